@@ -1,0 +1,3 @@
+//! Drivers: the [`DriverCommand`] type and scripted drivers.
+mod command;
+pub use command::*;

@@ -1,0 +1,3 @@
+//! Subcommands of the `rollsim` binary, one module each.
+pub mod calibrate;
+pub mod render;

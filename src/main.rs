@@ -1,0 +1,28 @@
+//! The `rollsim` command line.
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// rollsim: a truck driving simulator for rollover avoidance by Invariance Control.
+#[derive(Parser, Debug)]
+#[command(name = "rollsim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render PNG frames of a scenario off-screen.
+    Render(cli::render::Args),
+    /// Read the live axes of a wheel or gamepad and write the calibration file.
+    Calibrate(cli::calibrate::Args),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Render(a) => cli::render::run(a),
+        Command::Calibrate(a) => cli::calibrate::run(a),
+    }
+}
