@@ -13,6 +13,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Run a scenario headless and write telemetry.csv and summary.json.
+    Run(cli::run::Args),
     /// Render PNG frames of a scenario off-screen.
     Render(cli::render::Args),
     /// Read the live axes of a wheel or gamepad and write the calibration file.
@@ -22,6 +24,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Run(a) => cli::run::run(a),
         Command::Render(a) => cli::render::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),
     }

@@ -1,3 +1,4 @@
 //! Subcommands of the `rollsim` binary, one module each.
 pub mod calibrate;
 pub mod render;
+pub mod run;

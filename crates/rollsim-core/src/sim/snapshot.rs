@@ -9,7 +9,9 @@
 use crate::world::Course;
 
 /// Which authority currently steers the front wheels.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SteeringMode {
     /// The driver's command reaches the actuator unchanged.
@@ -30,7 +32,9 @@ impl SteeringMode {
 }
 
 /// Contact phase of the vehicle model (model.md §1.3).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactPhase {
     /// All four wheels on the ground: the paper's model, |R| < 1.

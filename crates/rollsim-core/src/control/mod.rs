@@ -1,0 +1,73 @@
+//! Steering controllers that sit between the driver and the actuator: the
+//! [`SteeringController`] trait and its implementations.
+//!
+//! The decision unit of the paper (Fig. 1) runs every sample period Δt: it
+//! either passes the driver's road-wheel command δ^drv or overrides it with
+//! its own angle, which is then held until the next sample.
+
+use crate::vehicle::{AxleForceDemand, VehicleState};
+
+/// The decision of one controller sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Decision {
+    /// Pass the driver's command through (the driver has full authority).
+    Driver,
+    /// Override: command this road-wheel angle \[rad] until the next sample.
+    Override(f64),
+}
+
+/// Work counters of a controller, for the summary and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ControllerStats {
+    /// Samples taken.
+    pub samples: u64,
+    /// Total model prediction steps (predictive controllers; 0 otherwise).
+    pub prediction_steps: u64,
+    /// Largest number of prediction steps in one sample.
+    pub worst_prediction_steps: u64,
+}
+
+/// What a controller sees at a sample instant.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleInput<'a> {
+    /// Sample time \[s].
+    pub t: f64,
+    /// Measured plant state (the controller uses its own nominal model).
+    pub state: &'a VehicleState,
+    /// Driver's road-wheel angle command δ^drv \[rad].
+    pub delta_drv: f64,
+    /// Current longitudinal axle force demand.
+    pub demand: AxleForceDemand,
+}
+
+/// A steering controller with a fixed sample period.
+pub trait SteeringController: Send {
+    /// Short name as in scenario files (`rac-discrete`, ...).
+    fn name(&self) -> &'static str;
+    /// Sample period Δt \[s].
+    fn sample_period(&self) -> f64;
+    /// Boundary-layer width ε: the controller may override once |R| ≥ 1 − ε.
+    fn epsilon(&self) -> f64;
+    /// One sample of the decision and calculation units.
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision;
+    /// Work counters so far.
+    fn stats(&self) -> ControllerStats {
+        ControllerStats::default()
+    }
+}
+
+pub mod params;
+pub use params::*;
+pub mod rac_discrete;
+pub mod rac_predictive;
+pub use rac_discrete::RacDiscrete;
+pub use rac_predictive::RacPredictive;
+
+/// ε of Theorem 2, eq. (12), for the nominal `model` and sample period Δt.
+/// Placeholder until the design tool lands.
+pub fn theorem2_epsilon(
+    _model: &crate::vehicle::VehicleModel,
+    _sample_period: f64,
+) -> Result<f64, String> {
+    Err("\"theorem2\" is not available yet: give a number in (0, 1)".into())
+}

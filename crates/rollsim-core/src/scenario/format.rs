@@ -1,0 +1,335 @@
+//! The TOML scenario format (serde, unknown keys rejected). See the README
+//! for a commented example; every section except `[vehicle]` is optional.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{RacDiscreteParams, RacPredictiveParams};
+use crate::driver::PathFollowerParams;
+
+macro_rules! overrides {
+    ($($f:ident),* $(,)?) => {
+        /// `[vehicle]`: a preset plus any parameter overridden by name.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct VehicleSection {
+            /// `truck` or `truck-high-cg` (default `truck`).
+            pub preset: Option<String>,
+            $(
+                #[allow(missing_docs)]
+                pub $f: Option<f64>,
+            )*
+        }
+        impl VehicleSection {
+            /// (name, value) of every override that is set.
+            pub fn overrides(&self) -> Vec<(&'static str, f64)> {
+                let mut v = Vec::new();
+                $( if let Some(x) = self.$f { v.push((stringify!($f), x)); } )*
+                v
+            }
+        }
+    };
+}
+
+overrides!(
+    m1,
+    z1,
+    m2,
+    j_x,
+    j_z,
+    l_f,
+    l_r,
+    track,
+    h_roll,
+    h,
+    c_phi,
+    d_phi,
+    c_alpha_f,
+    c_alpha_r,
+    c_s_f,
+    c_s_r,
+    mu0,
+    a_s,
+    steering_ratio,
+    xi_max,
+    xi_rate_max,
+    actuator_fn_hz,
+    actuator_zeta,
+    actuator_fa_hz,
+    rolling_resistance,
+    drag_area,
+    air_density,
+    max_drive_power,
+    max_drive_force,
+    max_brake_decel,
+    brake_front_share,
+    cruise_gain,
+    width,
+    length,
+    wheel_radius,
+);
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name (default: the file stem).
+    pub name: Option<String>,
+    /// Free text.
+    pub description: Option<String>,
+    /// Vehicle preset and overrides.
+    #[serde(default)]
+    pub vehicle: VehicleSection,
+    /// The road.
+    #[serde(default)]
+    pub road: RoadSection,
+    /// Pylons.
+    #[serde(default)]
+    pub pylons: PylonSection,
+    /// Initial state.
+    #[serde(default)]
+    pub initial: InitialSection,
+    /// Driver.
+    #[serde(default)]
+    pub driver: DriverSection,
+    /// Controller.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// Integration settings.
+    #[serde(default)]
+    pub sim: SimSection,
+    /// End conditions.
+    #[serde(default)]
+    pub end: EndSection,
+}
+
+/// `[road]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RoadSection {
+    /// Length \[m] (default 600).
+    pub length: f64,
+    /// Number of lanes (default 2).
+    pub lanes: u32,
+    /// Lane width \[m] (default 3.75).
+    pub lane_width: f64,
+}
+
+impl Default for RoadSection {
+    fn default() -> Self {
+        Self {
+            length: 600.0,
+            lanes: 2,
+            lane_width: 3.75,
+        }
+    }
+}
+
+/// `[pylons]`: the layout and the cone size.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PylonSection {
+    /// `none`, `points`, `alternating` (the paper's course), `iso3888-1`, `iso3888-2`.
+    pub layout: String,
+    /// Explicit cones `[[x, y], ...]` \[m] for `layout = "points"`.
+    pub points: Vec<[f64; 2]>,
+    /// `alternating`: x of the first group \[m].
+    pub first_x: f64,
+    /// `alternating`: distance between groups \[m].
+    pub spacing: f64,
+    /// `alternating`: number of groups.
+    pub groups: u32,
+    /// `alternating`: cones across the blocked lane in each group.
+    pub cones_per_group: u32,
+    /// `alternating`: lane blocked by the first group (0 = right).
+    pub first_blocked_lane: u32,
+    /// ISO 3888: x of the course entry \[m].
+    pub start_x: f64,
+    /// ISO 3888: vehicle width b for the gate widths \[m] (default: the vehicle's width).
+    pub vehicle_width: Option<f64>,
+    /// Cone base radius \[m].
+    pub radius: f64,
+    /// Cone height \[m].
+    pub height: f64,
+}
+
+impl Default for PylonSection {
+    fn default() -> Self {
+        Self {
+            layout: "none".into(),
+            points: Vec::new(),
+            first_x: 300.0,
+            spacing: 60.0,
+            groups: 3,
+            cones_per_group: 3,
+            first_blocked_lane: 0,
+            start_x: 100.0,
+            vehicle_width: None,
+            radius: 0.15,
+            height: 0.75,
+        }
+    }
+}
+
+/// `[initial]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSection {
+    /// Speed \[km/h] (default 60).
+    pub speed_kmh: f64,
+    /// Start lane (0 = right), ignored when `y` is given.
+    pub lane: u32,
+    /// Start x \[m].
+    pub x: f64,
+    /// Start y \[m] (default: centre of `lane`).
+    pub y: Option<f64>,
+}
+
+impl Default for InitialSection {
+    fn default() -> Self {
+        Self {
+            speed_kmh: 60.0,
+            lane: 0,
+            x: 0.0,
+            y: None,
+        }
+    }
+}
+
+/// `[driver]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DriverSection {
+    /// `path-follower`, `profile`, `straight`, `ramp-steer`, `j-turn`, `fishhook`, `sine-with-dwell`.
+    pub kind: String,
+    /// Path follower: preview time \[s].
+    pub preview_time: f64,
+    /// Path follower: minimum preview distance \[m].
+    pub min_preview: f64,
+    /// Path follower: first-order lag of the driver \[s].
+    pub lag: f64,
+    /// Path follower: steering-wheel rate limit \[deg/s].
+    pub max_rate_deg_s: f64,
+    /// Path follower: steering-wheel angle limit \[deg].
+    pub max_angle_deg: f64,
+    /// Path follower: length of a lane change on the reference path \[m].
+    pub lane_change_length: f64,
+    /// Path follower: distance before a pylon group by which the lane change is complete \[m].
+    pub lane_change_lead: f64,
+    /// Profile: inline points `[[t_s, steer_deg], ...]`.
+    pub points: Vec<[f64; 2]>,
+    /// Profile: CSV file of `t_s,steer_deg` lines (relative to the scenario file).
+    pub file: Option<String>,
+    /// Manoeuvres: start time \[s].
+    pub start: f64,
+    /// Manoeuvres: steering-wheel rate \[deg/s].
+    pub rate_deg_s: Option<f64>,
+    /// Manoeuvres: amplitude at the steering wheel \[deg] (sign = direction).
+    pub amplitude_deg: Option<f64>,
+    /// Manoeuvres: amplitude as a multiple of the steering-wheel angle that gives
+    /// 0.3 g in a slow ramp at the initial speed (sign = direction).
+    pub scalar: Option<f64>,
+    /// Ramp steer: largest steering-wheel angle \[deg].
+    pub max_deg: f64,
+    /// Fishhook / sine with dwell: dwell time \[s].
+    pub dwell: Option<f64>,
+    /// Sine with dwell: frequency \[Hz].
+    pub frequency: f64,
+    /// Fishhook: roll rate at which the reversal starts \[deg/s].
+    pub reversal_roll_rate_deg_s: f64,
+    /// Fishhook: fixed reversal time after the start \[s] (instead of roll-rate feedback).
+    pub reversal_after: Option<f64>,
+}
+
+impl Default for DriverSection {
+    fn default() -> Self {
+        Self {
+            kind: "straight".into(),
+            preview_time: PathFollowerParams::default().preview_time,
+            min_preview: PathFollowerParams::default().min_preview,
+            lag: PathFollowerParams::default().lag,
+            max_rate_deg_s: PathFollowerParams::default().max_rate_deg_s,
+            max_angle_deg: PathFollowerParams::default().max_angle_deg,
+            lane_change_length: 45.0,
+            lane_change_lead: 8.0,
+            points: Vec::new(),
+            file: None,
+            start: 1.0,
+            rate_deg_s: None,
+            amplitude_deg: None,
+            scalar: None,
+            max_deg: 400.0,
+            dwell: None,
+            frequency: 0.7,
+            reversal_roll_rate_deg_s: 1.5,
+            reversal_after: None,
+        }
+    }
+}
+
+/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive"` and its keys.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ControllerSection {
+    /// No controller: the driver always steers.
+    #[default]
+    None,
+    /// The paper's discrete-time RAC (Theorem 2).
+    RacDiscrete(RacDiscreteParams),
+    /// rollsim's predictive safety filter.
+    RacPredictive(RacPredictiveParams),
+}
+
+impl ControllerSection {
+    /// The scenario name of the controller.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::RacDiscrete(_) => "rac-discrete",
+            Self::RacPredictive(_) => "rac-predictive",
+        }
+    }
+}
+
+/// `[sim]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSection {
+    /// Physics step \[s] (default 0.001).
+    pub dt: f64,
+    /// Telemetry row every N steps (default 1).
+    pub telemetry_every: u32,
+    /// Controller decisions delayed by N samples (computation delay).
+    pub controller_delay_samples: u32,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            telemetry_every: 1,
+            controller_delay_samples: 0,
+        }
+    }
+}
+
+/// `[end]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EndSection {
+    /// Time limit \[s] (default 60).
+    pub t_max: f64,
+    /// Completion x \[m] (default: the road length).
+    pub x_end: Option<f64>,
+    /// Stop at the first wheel lift.
+    pub stop_on_wheel_lift: bool,
+}
+
+impl Default for EndSection {
+    fn default() -> Self {
+        Self {
+            t_max: 60.0,
+            x_end: None,
+            stop_on_wheel_lift: false,
+        }
+    }
+}

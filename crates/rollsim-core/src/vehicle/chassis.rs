@@ -1,0 +1,295 @@
+//! Chassis equations of the extended one-track model with roll mass
+//! (model.md §1, paper §5 / Fig. 3) and the rollover coefficient (§1.1, eq. 3).
+
+use super::params::{VehicleParams, G};
+use super::tyre::HsriTyre;
+
+/// Speed below which slip angles and β̇ use this floor in their denominators \[m/s].
+pub const LOW_SPEED_GUARD: f64 = 1.0;
+
+/// The chassis state q_x of the paper that the rollover coefficient depends on
+/// (position and heading do not enter R).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ChassisState {
+    /// Speed over ground v \[m/s].
+    pub v: f64,
+    /// Side-slip angle β \[rad].
+    pub beta: f64,
+    /// Yaw rate r \[rad/s].
+    pub r: f64,
+    /// Roll angle φ \[rad].
+    pub phi: f64,
+    /// Roll rate φ̇ \[rad/s].
+    pub phi_dot: f64,
+}
+
+/// Longitudinal force demand per axle \[N] (positive drives, negative brakes),
+/// turned into wheel slip for the HSRI tyres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxleForceDemand {
+    /// Front axle \[N].
+    pub front: f64,
+    /// Rear axle \[N].
+    pub rear: f64,
+}
+
+/// Everything one evaluation of the four-wheel chassis equations yields.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ChassisEval {
+    /// Lateral acceleration of the chassis a_y = v̇_y + r v_x \[m/s²].
+    pub a_y: f64,
+    /// Longitudinal acceleration a_x = v̇_x − r v_y \[m/s²].
+    pub a_x: f64,
+    /// Roll acceleration φ̈ \[rad/s²].
+    pub phi_ddot: f64,
+    /// Yaw acceleration ṙ \[rad/s²].
+    pub r_dot: f64,
+    /// Speed derivative v̇ \[m/s²].
+    pub v_dot: f64,
+    /// Side-slip derivative β̇ \[rad/s].
+    pub beta_dot: f64,
+    /// Rollover coefficient R (eq. 3 via §1.1), not clamped: |R| > 1 means a lift.
+    pub rollover_coefficient: f64,
+    /// Lateral force of the front axle in body axes F_Yf \[N].
+    pub fy_front: f64,
+    /// Lateral force of the rear axle F_yr \[N].
+    pub fy_rear: f64,
+    /// Longitudinal force in body axes, total \[N].
+    pub fx_total: f64,
+    /// Front / rear axle vertical loads \[N].
+    pub fz_axles: [f64; 2],
+    /// Residual |R_out − R_in| of the load ↔ force fixed point when it stopped.
+    pub fixed_point_residual: f64,
+    /// Number of tyre-force evaluations the fixed point took.
+    pub fixed_point_evals: u32,
+}
+
+/// Pre-computed constants of the chassis equations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chassis {
+    p: VehicleParams,
+    m: f64,
+    l: f64,
+    h_cg: f64,
+    front: HsriTyre,
+    rear: HsriTyre,
+}
+
+/// Maximum tyre-force evaluations of the load fixed point per chassis evaluation.
+pub const FIXED_POINT_MAX_EVALS: u32 = 8;
+/// Tolerance on R at which the load fixed point stops early.
+pub const FIXED_POINT_TOL: f64 = 1e-12;
+
+impl Chassis {
+    /// Builds the chassis from (validated) parameters. Per-wheel tyre stiffness
+    /// is half the axle stiffness (model.md §1.2).
+    pub fn new(p: &VehicleParams) -> Self {
+        Self {
+            p: p.clone(),
+            m: p.mass(),
+            l: p.wheelbase(),
+            h_cg: p.h_cg(),
+            front: HsriTyre {
+                c_alpha: 0.5 * p.c_alpha_f,
+                c_s: 0.5 * p.c_s_f,
+                mu0: p.mu0,
+                a_s: p.a_s,
+            },
+            rear: HsriTyre {
+                c_alpha: 0.5 * p.c_alpha_r,
+                c_s: 0.5 * p.c_s_r,
+                mu0: p.mu0,
+                a_s: p.a_s,
+            },
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &VehicleParams {
+        &self.p
+    }
+
+    /// Roll equation (3) terms: `(J_x + m2 h²) φ̈ = m2 h cos φ · a_y + τ(φ, φ̇)`
+    /// with `τ = m2 g h sin φ − c_φ φ − d_φ φ̇`. Returns (J_x + m2 h², m2 h cos φ, τ).
+    #[inline]
+    pub fn roll_equation_terms(&self, phi: f64, phi_dot: f64) -> (f64, f64, f64) {
+        let p = &self.p;
+        let inertia = p.j_x + p.m2 * p.h * p.h;
+        let coupling = p.m2 * p.h * phi.cos();
+        let torque = p.m2 * G * p.h * phi.sin() - p.c_phi * phi - p.d_phi * phi_dot;
+        (inertia, coupling, torque)
+    }
+
+    /// Roll acceleration from eq. (3) alone for a given chassis lateral
+    /// acceleration a_y (used for the roll mode with the chassis held, §6).
+    pub fn roll_acceleration(&self, phi: f64, phi_dot: f64, a_y: f64) -> f64 {
+        let (inertia, coupling, torque) = self.roll_equation_terms(phi, phi_dot);
+        (coupling * a_y + torque) / inertia
+    }
+
+    /// Rollover coefficient from the accelerations (model.md §1.1):
+    /// `R = 2 (m1 z1 a_y + m2 h_R a_y2 + c_φ φ + d_φ φ̇) / (T (m g + m2 a_z2))`
+    /// with `a_y2 = a_y − h (φ̈ cos φ − φ̇² sin φ)`, `a_z2 = −h (φ̈ sin φ + φ̇² cos φ)`.
+    #[inline]
+    pub fn rollover_from_accelerations(
+        &self,
+        phi: f64,
+        phi_dot: f64,
+        a_y: f64,
+        phi_ddot: f64,
+    ) -> f64 {
+        let p = &self.p;
+        let (s, c) = phi.sin_cos();
+        let a_y2 = a_y - p.h * (phi_ddot * c - phi_dot * phi_dot * s);
+        let a_z2 = -p.h * (phi_ddot * s + phi_dot * phi_dot * c);
+        2.0 * (p.m1 * p.z1 * a_y + p.m2 * p.h_roll * a_y2 + p.c_phi * phi + p.d_phi * phi_dot)
+            / (p.track * (self.m * G + p.m2 * a_z2))
+    }
+
+    /// Static axle loads with longitudinal load transfer for acceleration `a_x` \[N].
+    #[inline]
+    pub fn axle_loads(&self, a_x: f64) -> [f64; 2] {
+        let p = &self.p;
+        let transfer = self.m * a_x * self.h_cg / self.l;
+        [
+            (self.m * G * p.l_r / self.l - transfer).max(0.0),
+            (self.m * G * p.l_f / self.l + transfer).max(0.0),
+        ]
+    }
+
+    /// Running resistance (rolling + air) at speed `v` \[N], smooth through v = 0.
+    #[inline]
+    pub fn resistance(&self, v: f64) -> f64 {
+        let p = &self.p;
+        p.rolling_resistance * self.m * G * (v / 0.3).tanh()
+            + 0.5 * p.air_density * p.drag_area * v * v.abs()
+    }
+
+    /// Evaluates the four-wheel chassis equations (1)–(4) for chassis state `q`,
+    /// front wheel angle `xi1` and axle force demand.
+    ///
+    /// Tyre loads depend on R and R on the tyre forces; this algebraic loop is
+    /// solved by a secant iteration on R (at most [`FIXED_POINT_MAX_EVALS`] tyre
+    /// evaluations, stopping at |ΔR| ≤ [`FIXED_POINT_TOL`]): deterministic and
+    /// odd-symmetric. With `tip_side = Some(s)` the inner wheels are unloaded
+    /// (R = s, the tip phase of §1.3) and no iteration is needed.
+    pub fn evaluate(
+        &self,
+        q: &ChassisState,
+        xi1: f64,
+        demand: AxleForceDemand,
+        tip_side: Option<f64>,
+    ) -> ChassisEval {
+        let p = &self.p;
+        let (sb, cb) = q.beta.sin_cos();
+        let vx = q.v * cb;
+        let vy = q.v * sb;
+        let vx_guard = vx.max(LOW_SPEED_GUARD);
+        let alpha_f = xi1 - (vy + p.l_f * q.r).atan2(vx_guard);
+        let alpha_r = -(vy - p.l_r * q.r).atan2(vx_guard);
+        let (tan_f, tan_r) = (alpha_f.tan(), alpha_r.tan());
+        let resist = self.resistance(q.v);
+        let a_x_est = (demand.front + demand.rear - resist) / self.m;
+        let fz = self.axle_loads(a_x_est);
+        // Wheel slip from the demanded axle force (linear inverse, |s| ≤ 0.5).
+        let s_f = (demand.front / p.c_s_f).clamp(-0.5, 0.5);
+        let s_r = (demand.rear / p.c_s_r).clamp(-0.5, 0.5);
+        let (sx, cx) = xi1.sin_cos();
+        let (inertia, coupling, torque) = self.roll_equation_terms(q.phi, q.phi_dot);
+        let rhs1_extra = -p.m2 * p.h * q.phi_dot * q.phi_dot * q.phi.sin();
+        let det = self.m * inertia - coupling * coupling;
+
+        // g(R): tyre forces for loads split by R, then the 2×2 solve, then R again.
+        let forces = |r_in: f64| {
+            let rc = r_in.clamp(-1.0, 1.0);
+            let right = 0.5 * (1.0 + rc);
+            let left = 0.5 * (1.0 - rc);
+            let (fxf_r, fyf_r) = self.front.forces(s_f, tan_f, fz[0] * right, q.v);
+            let (fxf_l, fyf_l) = self.front.forces(s_f, tan_f, fz[0] * left, q.v);
+            let (fxr_r, fyr_r) = self.rear.forces(s_r, tan_r, fz[1] * right, q.v);
+            let (fxr_l, fyr_l) = self.rear.forces(s_r, tan_r, fz[1] * left, q.v);
+            let fxf = fxf_r + fxf_l;
+            let fyf = fyf_r + fyf_l;
+            let fxr = fxr_r + fxr_l;
+            let fyr = fyr_r + fyr_l;
+            let fy_front = fxf * sx + fyf * cx;
+            let fy_total = fy_front + fyr;
+            let fx_total = fxf * cx - fyf * sx + fxr;
+            (fy_front, fyr, fy_total, fx_total)
+        };
+        let solve = |fy_total: f64| {
+            // [m, −c; −c, I] [a_y; φ̈] = [F_Y + rhs1_extra; τ]
+            let b1 = fy_total + rhs1_extra;
+            let a_y = (inertia * b1 + coupling * torque) / det;
+            let phi_ddot = (coupling * b1 + self.m * torque) / det;
+            (a_y, phi_ddot)
+        };
+
+        let mut evals = 0u32;
+        let mut residual = 0.0;
+        let (fy_front, fy_rear, fy_total, fx_total, a_y, phi_ddot, r_out) = match tip_side {
+            Some(side) => {
+                let (ff, fr, ft, fx) = forces(side);
+                evals = 1;
+                let a_y = ft / self.m;
+                (ff, fr, ft, fx, a_y, 0.0, side)
+            }
+            None => {
+                let g = |r_in: f64| {
+                    let f = forces(r_in);
+                    let (a_y, phi_ddot) = solve(f.2);
+                    let r_out = self.rollover_from_accelerations(q.phi, q.phi_dot, a_y, phi_ddot);
+                    (r_out, f, a_y, phi_ddot)
+                };
+                // Initial guess: the kinematic a_y ≈ v r with the roll state.
+                let r0 = self.rollover_from_accelerations(q.phi, q.phi_dot, q.v * q.r, 0.0);
+                let mut x0 = r0;
+                let out0 = g(x0);
+                evals += 1;
+                let mut f0 = out0.0 - x0;
+                let mut x1 = out0.0;
+                let mut best = out0;
+                residual = f0.abs();
+                while evals < FIXED_POINT_MAX_EVALS && residual > FIXED_POINT_TOL {
+                    let out1 = g(x1);
+                    evals += 1;
+                    let f1 = out1.0 - x1;
+                    best = out1;
+                    residual = f1.abs();
+                    if residual <= FIXED_POINT_TOL || f1 == f0 {
+                        break;
+                    }
+                    let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+                    x0 = x1;
+                    f0 = f1;
+                    x1 = x2;
+                }
+                let (r_out, f, a_y, phi_ddot) = best;
+                (f.0, f.1, f.2, f.3, a_y, phi_ddot, r_out)
+            }
+        };
+        let _ = fy_total;
+        let r_dot = (p.l_f * fy_front - p.l_r * fy_rear) / p.j_z;
+        let a_x = (fx_total - resist) / self.m;
+        // v̇_x = a_x + r v_y, v̇_y = a_y − r v_x; v̇ and β̇ by rotation into the velocity frame.
+        let vx_dot = a_x + q.r * vy;
+        let vy_dot = a_y - q.r * vx;
+        let v_dot = cb * vx_dot + sb * vy_dot;
+        let beta_dot = (cb * vy_dot - sb * vx_dot) / q.v.max(LOW_SPEED_GUARD);
+        ChassisEval {
+            a_y,
+            a_x,
+            phi_ddot,
+            r_dot,
+            v_dot,
+            beta_dot,
+            rollover_coefficient: r_out,
+            fy_front,
+            fy_rear,
+            fx_total,
+            fz_axles: fz,
+            fixed_point_residual: residual,
+            fixed_point_evals: evals,
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! HSRI tyre model (Dugoff–Fancher–Segel family), model.md §5.
+//!
+//! Per tyre with longitudinal slip s, slip angle α and load F_z:
+//! ```text
+//! v_s = v_w sqrt(s² + tan²α)           μ = μ0 (1 − A_s v_s)   (μ ≥ 0)
+//! σ   = sqrt((C_s s)² + (C_α tan α)²) / (μ F_z (1 − |s|))
+//! f(σ) = 1 for σ ≤ 0.5,  (σ − 0.25)/σ²  for σ > 0.5
+//! F_x = C_s s / (1 − |s|) f(σ)      F_y = C_α tan α / (1 − |s|) f(σ)
+//! ```
+//! f is C¹ at σ = 0.5 (not C²): the "non-smooth" characteristic the paper allows.
+//! Sources: Dugoff, Fancher, Segel, SAE 700377 (1970); Tielking & Mital,
+//! UM-HSRI-PF-74-2 (1974). Signed slip: s > 0 drives, s < 0 brakes; the
+//! model is odd in s and in α.
+
+/// Stiffness and friction data of one tyre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HsriTyre {
+    /// Cornering stiffness C_α \[N/rad].
+    pub c_alpha: f64,
+    /// Longitudinal slip stiffness C_s \[N].
+    pub c_s: f64,
+    /// Peak friction coefficient μ0.
+    pub mu0: f64,
+    /// Friction reduction with slip speed A_s \[s/m].
+    pub a_s: f64,
+}
+
+/// Force reduction factor f(σ) of the HSRI model.
+#[inline]
+pub fn saturation(sigma: f64) -> f64 {
+    if sigma <= 0.5 {
+        1.0
+    } else {
+        (sigma - 0.25) / (sigma * sigma)
+    }
+}
+
+impl HsriTyre {
+    /// Longitudinal and lateral force (F_x, F_y) \[N] for slip `s` (|s| < 1),
+    /// `tan_alpha` = tan α, load `fz` \[N] and wheel speed `v_w` \[m/s].
+    /// A tyre without load (fz ≤ 0) gives no force.
+    #[inline]
+    pub fn forces(&self, s: f64, tan_alpha: f64, fz: f64, v_w: f64) -> (f64, f64) {
+        if fz <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let one_minus_s = 1.0 - s.abs();
+        let kx = self.c_s * s;
+        let ky = self.c_alpha * tan_alpha;
+        let demand = (kx * kx + ky * ky).sqrt();
+        if demand == 0.0 {
+            return (0.0, 0.0);
+        }
+        let v_s = v_w.abs() * (s * s + tan_alpha * tan_alpha).sqrt();
+        let mu = (self.mu0 * (1.0 - self.a_s * v_s)).max(0.0);
+        let capacity = mu * fz * one_minus_s;
+        let f = if capacity <= 0.0 {
+            0.0
+        } else {
+            saturation(demand / capacity)
+        };
+        (kx / one_minus_s * f, ky / one_minus_s * f)
+    }
+}

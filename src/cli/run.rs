@@ -1,0 +1,114 @@
+//! `rollsim run SCENARIO [--out DIR] [--dt SECONDS]`: headless run with telemetry.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use rollsim_core::scenario::Scenario;
+use rollsim_core::sim::{write_csv, Summary};
+
+/// Arguments of `rollsim run`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Output folder (default: out/<scenario-name>/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Physics step in seconds (overrides the scenario's `sim.dt`).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Print the summary as JSON only.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Loads a scenario, applying a `--dt` override.
+pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
+    let mut sc = Scenario::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(dt) = dt {
+        if !(dt > 0.0 && dt <= 0.01) {
+            anyhow::bail!("--dt {dt}: must be in (0, 0.01] seconds");
+        }
+        sc.file.sim.dt = dt;
+    }
+    Ok(sc)
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let sc = load_scenario(&args.scenario, args.dt)?;
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(sc.name()));
+    let (summary, _) = run_scenario(&sc, &out)?;
+    if !args.quiet {
+        println!("{}", describe(&summary, &out));
+    }
+    Ok(())
+}
+
+/// Runs a scenario to its end and writes `telemetry.csv` and `summary.json` into `out`.
+pub fn run_scenario(
+    sc: &Scenario,
+    out: &Path,
+) -> anyhow::Result<(Summary, Vec<rollsim_core::sim::TelemetryRow>)> {
+    let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let start = Instant::now();
+    sim.run_to_end();
+    let wall = start.elapsed().as_secs_f64();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let csv = out.join("telemetry.csv");
+    let file =
+        std::fs::File::create(&csv).with_context(|| format!("cannot write {}", csv.display()))?;
+    write_csv(std::io::BufWriter::new(file), sim.telemetry())
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let mut summary = sim.summary();
+    summary.wall_time_s = start.elapsed().as_secs_f64().max(wall);
+    let json = out.join("summary.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&summary)?)
+        .with_context(|| format!("cannot write {}", json.display()))?;
+    Ok((summary, sim.telemetry().to_vec()))
+}
+
+/// One-paragraph human summary.
+pub fn describe(s: &Summary, out: &Path) -> String {
+    let outcome = if s.rolled_over {
+        "ROLLED OVER".to_string()
+    } else if s.wheel_lift {
+        format!(
+            "lifted its wheels {} time(s) but stayed upright",
+            s.wheel_lift_count
+        )
+    } else {
+        "kept all wheels on the ground".to_string()
+    };
+    let ctrl = if s.controller == "none" {
+        "no controller".to_string()
+    } else {
+        format!(
+            "{} overrode the driver {:.1} % of the time in {} episode(s) (RMS override {:.1}° at the steering wheel)",
+            s.controller,
+            100.0 * s.override_fraction,
+            s.override_episodes,
+            s.rms_override_deg
+        )
+    };
+    format!(
+        "{}: the truck {outcome}; max |R| = {:.3} (min margin {:.3}), max |a_y| = {:.2} m/s², {} pylon(s) hit{}; {ctrl}. \
+         Simulated {:.2} s in {} steps of {} ms in {:.3} s wall ({:.0}× real time); end: {}. Wrote {}/telemetry.csv and summary.json.",
+        s.scenario,
+        s.max_abs_r,
+        s.min_margin,
+        s.max_abs_a_y,
+        s.pylons_hit,
+        if s.left_road { ", left the road" } else { "" },
+        s.sim_time_s,
+        s.steps,
+        s.dt * 1e3,
+        s.wall_time_s,
+        s.sim_time_s / s.wall_time_s.max(1e-9),
+        s.end_reason.map(|r| format!("{r:?}").to_lowercase()).unwrap_or_else(|| "running".into()),
+        out.display()
+    )
+}
