@@ -65,6 +65,8 @@ pub fn run_scenario(
         .with_context(|| format!("cannot write {}", csv.display()))?;
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64().max(wall);
+    let scene = out.join("scene.json");
+    std::fs::write(&scene, serde_json::to_string_pretty(sim.course())?).with_context(|| format!("cannot write {}", scene.display()))?;
     let json = out.join("summary.json");
     std::fs::write(&json, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("cannot write {}", json.display()))?;

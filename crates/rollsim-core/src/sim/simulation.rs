@@ -49,6 +49,8 @@ pub struct Summary {
     pub scenario: String,
     /// Controller name (`none` without one).
     pub controller: String,
+    /// The controller's boundary-layer width ε (`null` without a controller).
+    pub epsilon: Option<f64>,
     /// Largest |R| over the run (saturates at 1 once wheels lift).
     pub max_abs_r: f64,
     /// Smallest margin 1 − |R|.
@@ -646,6 +648,7 @@ impl Simulation {
                 .map(|c| c.name())
                 .unwrap_or("none")
                 .to_string(),
+            epsilon: self.controller.as_ref().map(|c| c.epsilon()),
             max_abs_r: self.max_abs_r,
             min_margin: 1.0 - self.max_abs_r,
             wheel_lift: self.wheel_lift_count > 0,
