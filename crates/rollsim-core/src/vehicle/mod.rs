@@ -12,3 +12,14 @@ pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
 pub use params::{ParamError, Preset, VehicleParams, G};
 pub use tyre::HsriTyre;
+
+/// One RK4 step of the plant with a held command (benchmarks and tools).
+pub fn rk4_step_bench(
+    model: &VehicleModel,
+    state: &mut VehicleState,
+    dt: f64,
+    demand: AxleForceDemand,
+    delta: f64,
+) {
+    crate::sim::rk4_vehicle(model, state, dt, demand, |_| delta);
+}

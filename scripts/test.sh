@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Runs every test of rollsim: installs/checks the Debian packages, starts a
+# virtual X server for the windowed smoke test, then runs the whole suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+eval "$(scripts/deps.sh --window)"
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"; chmod 700 "$XDG_RUNTIME_DIR"
+xvfb_pid=""
+if [[ -z "${DISPLAY:-}" ]]; then
+  export DISPLAY=:97
+  Xvfb "$DISPLAY" -screen 0 1280x800x24 -nolisten tcp >/dev/null 2>&1 &
+  xvfb_pid=$!
+  trap '[[ -n "$xvfb_pid" ]] && kill "$xvfb_pid" 2>/dev/null || true' EXIT
+  sleep 1
+fi
+cargo test --workspace --all-targets --locked "$@"
