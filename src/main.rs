@@ -13,6 +13,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Drive a scenario interactively (window, wheel/gamepad/keyboard, force feedback).
+    Drive(cli::drive::Args),
     /// Run a scenario headless and write telemetry.csv and summary.json.
     Run(cli::run::Args),
     /// Render PNG frames of a scenario off-screen.
@@ -24,6 +26,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
         Command::Render(a) => cli::render::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),

@@ -1,4 +1,5 @@
 //! Subcommands of the `rollsim` binary, one module each.
 pub mod calibrate;
+pub mod drive;
 pub mod render;
 pub mod run;

@@ -1,0 +1,113 @@
+//! Latest-value cells between the threads (short mutexes, never held across work).
+
+use std::sync::Mutex;
+use std::time::Instant;
+
+use rollsim_core::driver::DriverCommand;
+use rollsim_core::sim::Snapshot;
+
+/// The latest driver command, stamped with the instant its input was sampled.
+#[derive(Debug)]
+pub struct CommandCell {
+    inner: Mutex<(DriverCommand, Option<Instant>, u64)>,
+}
+
+impl Default for CommandCell {
+    fn default() -> Self {
+        Self {
+            inner: Mutex::new((DriverCommand::default(), None, 0)),
+        }
+    }
+}
+
+impl CommandCell {
+    /// Publishes a command sampled at `sampled`.
+    pub fn set(&self, cmd: DriverCommand, sampled: Instant) {
+        let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        g.0 = cmd;
+        g.1 = Some(sampled);
+        g.2 += 1;
+    }
+    /// The latest command, its sample instant and a sequence number.
+    pub fn get(&self) -> (DriverCommand, Option<Instant>, u64) {
+        *self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// What the physics thread publishes after each batch of steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Published {
+    /// The newest snapshot.
+    pub current: Snapshot,
+    /// The one before it (for interpolation).
+    pub previous: Snapshot,
+    /// Wall instant at which `current` was published.
+    pub at: Instant,
+    /// Wall instant at which `previous` was published.
+    pub previous_at: Instant,
+    /// Sample instant of the newest input that `current` includes.
+    pub input_sampled: Option<Instant>,
+    /// Run number (increments on restart).
+    pub run: u64,
+    /// Simulation paused.
+    pub paused: bool,
+}
+
+/// The latest published snapshot.
+#[derive(Debug, Default)]
+pub struct SnapshotCell {
+    inner: Mutex<Option<Published>>,
+}
+
+impl SnapshotCell {
+    /// Publishes `snap`, keeping the previous one for interpolation.
+    pub fn publish(&self, snap: Snapshot, input_sampled: Option<Instant>, run: u64, paused: bool) {
+        let now = Instant::now();
+        let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        let (previous, previous_at) = match g.as_ref() {
+            Some(p) if p.run == run => (p.current, p.at),
+            _ => (snap, now),
+        };
+        *g = Some(Published {
+            current: snap,
+            previous,
+            at: now,
+            previous_at,
+            input_sampled,
+            run,
+            paused,
+        });
+    }
+    /// The latest publication.
+    pub fn latest(&self) -> Option<Published> {
+        *self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// Linear interpolation between two snapshots for display at fraction `a`
+/// (0 = `p`, 1 = `q`) of the way; discrete fields come from `q`.
+pub fn interpolate(p: &Snapshot, q: &Snapshot, a: f64) -> Snapshot {
+    let a = a.clamp(0.0, 1.0);
+    let l = |x: f64, y: f64| x + (y - x) * a;
+    Snapshot {
+        t: l(p.t, q.t),
+        x: l(p.x, q.x),
+        y: l(p.y, q.y),
+        psi: l(p.psi, q.psi),
+        v: l(p.v, q.v),
+        beta: l(p.beta, q.beta),
+        r: l(p.r, q.r),
+        phi: l(p.phi, q.phi),
+        phi_dot: l(p.phi_dot, q.phi_dot),
+        a_y: l(p.a_y, q.a_y),
+        a_x: l(p.a_x, q.a_x),
+        rollover_coefficient: l(p.rollover_coefficient, q.rollover_coefficient),
+        tip_angle: l(p.tip_angle, q.tip_angle),
+        steering_wheel_driver: l(p.steering_wheel_driver, q.steering_wheel_driver),
+        steering_wheel_command: l(p.steering_wheel_command, q.steering_wheel_command),
+        delta_drv: l(p.delta_drv, q.delta_drv),
+        delta_cmd: l(p.delta_cmd, q.delta_cmd),
+        delta_wheel: l(p.delta_wheel, q.delta_wheel),
+        ..*q
+    }
+}

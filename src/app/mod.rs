@@ -1,0 +1,14 @@
+//! The interactive drive: a winit window on the render (main) thread, a
+//! physics thread paced to wall time, an input thread polling devices and a
+//! force-feedback thread. Data flows one way: input → [`CommandCell`] →
+//! physics → [`SnapshotCell`] → render and force feedback.
+pub mod cells;
+pub mod input_thread;
+pub mod physics;
+pub mod stats;
+pub mod window;
+
+pub use cells::{CommandCell, Published, SnapshotCell};
+pub use physics::{spawn_physics, PhysicsConfig, PhysicsHandle, PhysicsMsg, PhysicsResult};
+pub use stats::{LatencyStats, PhysicsStats};
+pub use window::{drive, DriveOptions};

@@ -1,0 +1,197 @@
+//! The physics thread: steps the scenario's plant and controller at the fixed
+//! step, paced to wall time, with the latest driver command; publishes the
+//! snapshot; records the command stream so a run can be replayed bit-exactly.
+
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::{Receiver, Sender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use rollsim_core::driver::CommandStream;
+use rollsim_core::scenario::Scenario;
+use rollsim_core::sim::{Simulation, Snapshot, TelemetryRow};
+
+use super::cells::{CommandCell, SnapshotCell};
+use super::stats::PhysicsStats;
+
+/// Messages to the physics thread.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhysicsMsg {
+    /// Start the run again from the scenario's initial state.
+    Restart,
+    /// Switch the RAC on or off.
+    ToggleRac,
+    /// Pause or resume.
+    TogglePause,
+    /// End the thread.
+    Stop,
+}
+
+/// How the physics thread runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhysicsConfig {
+    /// Simulated seconds per wall second (1 = real time). `f64::INFINITY`: as fast as possible.
+    pub speed: f64,
+    /// Stop after this many steps (tests); `None` runs until told to stop.
+    pub max_steps: Option<u64>,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            max_steps: None,
+        }
+    }
+}
+
+/// What the physics thread returns when it ends: the last run's telemetry and command stream.
+#[derive(Debug)]
+pub struct PhysicsResult {
+    /// Telemetry of the last run.
+    pub telemetry: Vec<TelemetryRow>,
+    /// Commands the last run consumed, per step.
+    pub stream: CommandStream,
+    /// Final snapshot.
+    pub last: Snapshot,
+}
+
+/// A running physics thread.
+pub struct PhysicsHandle {
+    /// Send control messages.
+    pub tx: Sender<PhysicsMsg>,
+    /// Timing counters.
+    pub stats: Arc<PhysicsStats>,
+    /// The thread.
+    pub join: JoinHandle<anyhow::Result<PhysicsResult>>,
+}
+
+impl PhysicsHandle {
+    /// Stops the thread and returns its result.
+    pub fn stop(self) -> anyhow::Result<PhysicsResult> {
+        let _ = self.tx.send(PhysicsMsg::Stop);
+        self.join
+            .join()
+            .map_err(|_| anyhow::anyhow!("the physics thread panicked"))?
+    }
+}
+
+/// Starts the physics thread for `scenario`; commands come from `commands`,
+/// snapshots go to `out` (and to `on_publish`, e.g. the force-feedback cell).
+pub fn spawn_physics(
+    scenario: Scenario,
+    commands: Arc<CommandCell>,
+    out: Arc<SnapshotCell>,
+    on_publish: Option<Box<dyn Fn(&Snapshot) + Send>>,
+    config: PhysicsConfig,
+    rx: Receiver<PhysicsMsg>,
+    tx: Sender<PhysicsMsg>,
+) -> anyhow::Result<PhysicsHandle> {
+    let stats = Arc::new(PhysicsStats::default());
+    let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let stats_t = stats.clone();
+    let join = std::thread::Builder::new()
+        .name("rollsim-physics".into())
+        .spawn(move || -> anyhow::Result<PhysicsResult> {
+            let dt = sim.dt();
+            let period = if config.speed.is_finite() {
+                Duration::from_secs_f64(dt / config.speed.max(1e-3))
+            } else {
+                Duration::ZERO
+            };
+            let mut stream = CommandStream::default();
+            let mut run = 0u64;
+            let mut paused = false;
+            let mut rac_on = true;
+            let mut base = Instant::now();
+            let mut k: u64 = 0;
+            let mut last_sampled = None;
+            let publish = |sim: &Simulation, sampled, run, paused| {
+                let s = sim.snapshot();
+                out.publish(s, sampled, run, paused);
+                if let Some(f) = &on_publish {
+                    f(&s);
+                }
+            };
+            publish(&sim, None, run, paused);
+            loop {
+                // Control messages.
+                let mut stop = false;
+                while let Ok(msg) = rx.try_recv() {
+                    match msg {
+                        PhysicsMsg::Stop => stop = true,
+                        PhysicsMsg::Restart => {
+                            sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+                            sim.set_controller_enabled(rac_on);
+                            stream = CommandStream::default();
+                            run += 1;
+                            base = Instant::now();
+                            k = 0;
+                        }
+                        PhysicsMsg::ToggleRac => {
+                            rac_on = !rac_on;
+                            sim.set_controller_enabled(rac_on);
+                        }
+                        PhysicsMsg::TogglePause => {
+                            paused = !paused;
+                            if !paused {
+                                base = Instant::now() - period * k as u32;
+                            }
+                        }
+                    }
+                }
+                if stop || config.max_steps.is_some_and(|m| sim.steps() >= m) {
+                    break;
+                }
+                if paused {
+                    publish(&sim, last_sampled, run, true);
+                    std::thread::sleep(Duration::from_millis(5));
+                    continue;
+                }
+                // How many steps are due by now?
+                let now = Instant::now();
+                let due = if period.is_zero() {
+                    k + 64
+                } else {
+                    (now.duration_since(base).as_secs_f64() / period.as_secs_f64()) as u64
+                };
+                if k >= due {
+                    let next = base + period.mul_f64((k + 1) as f64);
+                    std::thread::sleep(next.saturating_duration_since(Instant::now()));
+                    continue;
+                }
+                // Catch up, but publish at least every 8 steps.
+                let batch_end = due.min(k + 8);
+                while k < batch_end {
+                    let (cmd, sampled, _) = commands.get();
+                    stream.push(sim.steps(), cmd);
+                    sim.step_with(cmd);
+                    last_sampled = sampled;
+                    k += 1;
+                    stats_t.steps.fetch_add(1, Ordering::Relaxed);
+                    if !period.is_zero() {
+                        // Step k (1-based) is due by the end of the next period.
+                        let deadline = base + period.mul_f64((k + 1) as f64);
+                        let late = Instant::now().saturating_duration_since(deadline);
+                        if !late.is_zero() {
+                            stats_t.missed.fetch_add(1, Ordering::Relaxed);
+                            stats_t
+                                .max_late_us
+                                .fetch_max(late.as_micros() as u64, Ordering::Relaxed);
+                        }
+                    }
+                    if config.max_steps.is_some_and(|m| sim.steps() >= m) {
+                        break;
+                    }
+                }
+                publish(&sim, last_sampled, run, false);
+            }
+            Ok(PhysicsResult {
+                telemetry: sim.telemetry().to_vec(),
+                stream,
+                last: sim.snapshot(),
+            })
+        })?;
+    Ok(PhysicsHandle { tx, stats, join })
+}

@@ -1,0 +1,83 @@
+//! Counters the debug overlay and `--bench` report.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Physics-thread timing counters (lock-free).
+#[derive(Debug, Default)]
+pub struct PhysicsStats {
+    /// Steps taken (all runs).
+    pub steps: AtomicU64,
+    /// Steps that finished more than one period after their deadline.
+    pub missed: AtomicU64,
+    /// Largest lateness of a step past its deadline \[µs].
+    pub max_late_us: AtomicU64,
+}
+
+impl PhysicsStats {
+    /// (steps, missed, max lateness µs).
+    pub fn read(&self) -> (u64, u64, u64) {
+        (
+            self.steps.load(Ordering::Relaxed),
+            self.missed.load(Ordering::Relaxed),
+            self.max_late_us.load(Ordering::Relaxed),
+        )
+    }
+    /// Fraction of steps that missed their deadline.
+    pub fn missed_fraction(&self) -> f64 {
+        let (s, m, _) = self.read();
+        if s == 0 {
+            0.0
+        } else {
+            m as f64 / s as f64
+        }
+    }
+}
+
+/// Running statistics of a duration series \[s].
+#[derive(Clone, Debug, Default)]
+pub struct LatencyStats {
+    samples: Vec<f64>,
+}
+
+impl LatencyStats {
+    /// Adds a sample \[s].
+    pub fn push(&mut self, x: f64) {
+        if self.samples.len() < 1_000_000 {
+            self.samples.push(x);
+        }
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+    /// No samples yet.
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+    /// Mean \[s].
+    pub fn mean(&self) -> f64 {
+        if self.samples.is_empty() {
+            0.0
+        } else {
+            self.samples.iter().sum::<f64>() / self.samples.len() as f64
+        }
+    }
+    /// Quantile q in \[0, 1] \[s].
+    pub fn quantile(&self, q: f64) -> f64 {
+        if self.samples.is_empty() {
+            return 0.0;
+        }
+        let mut v = self.samples.clone();
+        v.sort_by(f64::total_cmp);
+        v[((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize]
+    }
+    /// Most recent samples' mean over the last `n` \[s].
+    pub fn recent_mean(&self, n: usize) -> f64 {
+        let k = self.samples.len().min(n);
+        if k == 0 {
+            0.0
+        } else {
+            self.samples[self.samples.len() - k..].iter().sum::<f64>() / k as f64
+        }
+    }
+}

@@ -1,0 +1,536 @@
+//! The render thread: a winit window, a wgpu surface and the shared
+//! [`Renderer`]; reads the latest snapshot each frame and never blocks the physics.
+
+use std::sync::mpsc::Receiver;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use rollsim_core::scenario::Scenario;
+use rollsim_core::sim::{SceneInfo, Snapshot};
+use rollsim_input::ffb::{open_wheel_sink, FfbCell, ForceFeedbackThread};
+use rollsim_input::{Calibration, Key};
+use rollsim_render::{Camera, CameraKind, Frame, HudOptions, Renderer};
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+use super::cells::{interpolate, CommandCell, SnapshotCell};
+use super::input_thread::{spawn_input, InputThread, Messages, ScriptedSteering, UiAction};
+use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
+use super::stats::LatencyStats;
+
+/// Options of `rollsim drive`.
+#[derive(Clone, Debug)]
+pub struct DriveOptions {
+    /// The scenario (its driver is replaced by the human).
+    pub scenario: Scenario,
+    /// Window size \[px].
+    pub size: [u32; 2],
+    /// Initial camera.
+    pub camera: CameraKind,
+    /// Measure for this many seconds, print the figures and exit.
+    pub bench_seconds: Option<f64>,
+    /// Exit after this many seconds (smoke tests).
+    pub exit_after: Option<f64>,
+    /// Steer with a scripted slalom instead of the devices.
+    pub scripted: Option<ScriptedSteering>,
+    /// Show the debug overlay from the start.
+    pub debug_overlay: bool,
+    /// Send force feedback to a wheel if one is found.
+    pub force_feedback: bool,
+}
+
+/// Errors a user can act on before any window opens.
+pub fn check_display() -> anyhow::Result<()> {
+    let has = ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|x| !x.is_empty()));
+    if !has {
+        anyhow::bail!(
+            "rollsim drive needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set).\n\
+             Without one, run the course headless with `rollsim run SCENARIO` (telemetry and summary) \
+             or render frames with `rollsim render SCENARIO --at 10,15 --out DIR`; \
+             for a virtual display, start `Xvfb :99 &` and set DISPLAY=:99."
+        );
+    }
+    Ok(())
+}
+
+fn map_key(code: KeyCode) -> Option<Key> {
+    Some(match code {
+        KeyCode::ArrowLeft => Key::Left,
+        KeyCode::ArrowRight => Key::Right,
+        KeyCode::ArrowUp => Key::Up,
+        KeyCode::ArrowDown => Key::Down,
+        KeyCode::KeyR => Key::R,
+        KeyCode::Space => Key::Space,
+        KeyCode::KeyC => Key::C,
+        KeyCode::KeyP => Key::P,
+        KeyCode::Escape => Key::Escape,
+        KeyCode::F3 => Key::F3,
+        _ => return None,
+    })
+}
+
+struct Gpu {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    config: wgpu::SurfaceConfiguration,
+    renderer: Renderer,
+}
+
+struct App {
+    opts: DriveOptions,
+    scene: SceneInfo,
+    gpu: Option<Gpu>,
+    error: Option<anyhow::Error>,
+    physics: Option<PhysicsHandle>,
+    input: Option<InputThread>,
+    ffb: Option<ForceFeedbackThread>,
+    snapshots: Arc<SnapshotCell>,
+    ui_rx: Receiver<UiAction>,
+    messages: Messages,
+    camera: CameraKind,
+    debug: bool,
+    paused: bool,
+    rac_on: bool,
+    started: Instant,
+    last_frame: Option<Instant>,
+    frame_times: LatencyStats,
+    latency: LatencyStats,
+    frames: u64,
+    bench_start: Option<(Instant, u64, u64)>,
+    report: Option<String>,
+}
+
+impl App {
+    fn init_gpu(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title(format!("rollsim — {}", self.scene.name))
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.opts.size[0],
+                self.opts.size[1],
+            ));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot open a window")?,
+        );
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance
+            .create_surface(window.clone())
+            .context("cannot create a wgpu surface for the window")?;
+        let adapter =
+            pollster::block_on(
+                instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env()
+                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
+                    force_fallback_adapter: false,
+                    compatible_surface: Some(&surface),
+                    apply_limit_buckets: false,
+                }),
+            )
+            .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("rollsim window"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .context("cannot open the GPU device")?;
+        let size = window.inner_size();
+        let mut config = surface
+            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
+            .context("the surface is not supported by the adapter")?;
+        let caps = surface.get_capabilities(&adapter);
+        if let Some(f) = caps.formats.iter().copied().find(|f| f.is_srgb()) {
+            config.format = f;
+        }
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        config.desired_maximum_frame_latency = 1;
+        surface.configure(&device, &config);
+        let renderer = Renderer::new(
+            &device,
+            &queue,
+            config.format,
+            [config.width, config.height],
+        );
+        let queue = queue.clone();
+        self.gpu = Some(Gpu {
+            window,
+            surface,
+            device,
+            queue,
+            config,
+            renderer,
+        });
+        Ok(())
+    }
+
+    fn shutdown(&mut self) {
+        if let Some(f) = self.ffb.take() {
+            f.stop();
+        }
+        if let Some(i) = self.input.take() {
+            i.stop();
+        }
+        if let Some(p) = self.physics.take() {
+            let _ = p.stop();
+        }
+    }
+
+    fn debug_lines(&self) -> Vec<String> {
+        let (steps, missed, max_late) = self
+            .physics
+            .as_ref()
+            .map(|p| p.stats.read())
+            .unwrap_or_default();
+        let ft = self.frame_times.recent_mean(60);
+        vec![
+            format!(
+                "frame {:.2} ms ({:.0} fps)",
+                ft * 1e3,
+                if ft > 0.0 { 1.0 / ft } else { 0.0 }
+            ),
+            format!(
+                "physics {steps} steps, missed {missed} ({:.3} %), max late {:.2} ms",
+                if steps > 0 {
+                    100.0 * missed as f64 / steps as f64
+                } else {
+                    0.0
+                },
+                max_late as f64 / 1e3
+            ),
+            format!(
+                "input→photon {:.1} ms (mean of last 60)",
+                self.latency.recent_mean(60) * 1e3
+            ),
+        ]
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        while let Ok(a) = self.ui_rx.try_recv() {
+            match a {
+                UiAction::CycleCamera => {
+                    self.camera = match self.camera {
+                        CameraKind::Driver => CameraKind::Chase,
+                        CameraKind::Chase => CameraKind::Driver,
+                    }
+                }
+                UiAction::ToggleDebug => self.debug = !self.debug,
+                UiAction::TogglePause => {
+                    self.paused = !self.paused;
+                    if let Some(f) = &self.ffb {
+                        f.set_paused(self.paused);
+                    }
+                }
+                UiAction::ToggleRac => self.rac_on = !self.rac_on,
+                UiAction::Quit => {
+                    event_loop.exit();
+                    return;
+                }
+            }
+        }
+        let Some(published) = self.snapshots.latest() else {
+            return;
+        };
+        // Show the state one publication period ago, interpolated between the
+        // last two publications (smooth motion whatever the two rates are).
+        let span = published
+            .at
+            .duration_since(published.previous_at)
+            .as_secs_f64();
+        let since = Instant::now().duration_since(published.at).as_secs_f64();
+        let snap: Snapshot = if span > 0.0 {
+            interpolate(&published.previous, &published.current, since / span)
+        } else {
+            published.current
+        };
+        let mut messages: Vec<String> = Vec::new();
+        {
+            let mut m = self.messages.lock().unwrap_or_else(|e| e.into_inner());
+            m.retain(|(_, at)| at.elapsed() < Duration::from_secs(6));
+            messages.extend(m.iter().map(|(t, _)| t.clone()));
+        }
+        if published.paused {
+            messages.push("PAUSED (P to resume)".into());
+        }
+        if !self.rac_on {
+            messages.push("RAC OFF (Space to switch on)".into());
+        }
+        let debug_lines = if self.debug {
+            self.debug_lines()
+        } else {
+            Vec::new()
+        };
+        let extra = |ctx: &egui::Context| {
+            if debug_lines.is_empty() {
+                return;
+            }
+            egui::Area::new(egui::Id::unique("debug-overlay"))
+                .fixed_pos(egui::pos2(12.0, 12.0))
+                .show(ctx, |ui| {
+                    egui::Frame::new()
+                        .fill(egui::Color32::from_black_alpha(180))
+                        .inner_margin(8.0)
+                        .show(ui, |ui| {
+                            for l in &debug_lines {
+                                ui.label(
+                                    egui::RichText::new(l)
+                                        .monospace()
+                                        .color(egui::Color32::WHITE),
+                                );
+                            }
+                        });
+                });
+        };
+        let Some(gpu) = self.gpu.as_mut() else { return };
+        let frame = match gpu.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                gpu.surface.configure(&gpu.device, &gpu.config);
+                return;
+            }
+            _ => return,
+        };
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(gpu.config.format),
+            ..Default::default()
+        });
+        let camera = Camera::for_kind(self.camera, &self.scene, &snap);
+        gpu.renderer.render(
+            &self.scene,
+            &snap,
+            Frame {
+                camera: Some(camera),
+                hud: HudOptions {
+                    messages: &messages,
+                    extra: Some(&extra),
+                    ..HudOptions::default()
+                },
+                egui_input: None,
+            },
+            &view,
+        );
+        gpu.window.pre_present_notify();
+        gpu.queue.present(frame);
+        let now = Instant::now();
+        if let Some(sampled) = published.input_sampled {
+            self.latency.push(now.duration_since(sampled).as_secs_f64());
+        }
+        if let Some(last) = self.last_frame {
+            self.frame_times
+                .push(now.duration_since(last).as_secs_f64());
+        }
+        self.last_frame = Some(now);
+        self.frames += 1;
+        self.check_bench(event_loop, now);
+    }
+
+    fn check_bench(&mut self, event_loop: &ActiveEventLoop, now: Instant) {
+        let elapsed = now.duration_since(self.started).as_secs_f64();
+        if let Some(secs) = self.opts.bench_seconds {
+            // Warm up 1 s, then measure.
+            if self.bench_start.is_none() && elapsed >= 1.0 {
+                let (steps, missed, _) = self
+                    .physics
+                    .as_ref()
+                    .map(|p| p.stats.read())
+                    .unwrap_or_default();
+                self.bench_start = Some((now, self.frames, steps - missed.min(steps)));
+                self.frame_times = LatencyStats::default();
+                self.latency = LatencyStats::default();
+                if let Some(p) = &self.physics {
+                    p.stats
+                        .missed
+                        .store(0, std::sync::atomic::Ordering::Relaxed);
+                    p.stats.steps.store(0, std::sync::atomic::Ordering::Relaxed);
+                    p.stats
+                        .max_late_us
+                        .store(0, std::sync::atomic::Ordering::Relaxed);
+                }
+            }
+            if let Some((t0, f0, _)) = self.bench_start {
+                let span = now.duration_since(t0).as_secs_f64();
+                if span >= secs {
+                    let (steps, missed, max_late) = self
+                        .physics
+                        .as_ref()
+                        .map(|p| p.stats.read())
+                        .unwrap_or_default();
+                    let frames = self.frames - f0;
+                    let size = self
+                        .gpu
+                        .as_ref()
+                        .map(|g| [g.config.width, g.config.height])
+                        .unwrap_or_default();
+                    self.report = Some(format!(
+                        "rollsim drive --bench {secs}: {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
+                         (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
+                         missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
+                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms",
+                        size[0],
+                        size[1],
+                        frames as f64 / span,
+                        self.frame_times.mean() * 1e3,
+                        self.frame_times.quantile(0.95) * 1e3,
+                        steps as f64 / span,
+                        if steps > 0 { 100.0 * missed as f64 / steps as f64 } else { 0.0 },
+                        max_late as f64 / 1e3,
+                        self.latency.mean() * 1e3,
+                        self.latency.quantile(0.95) * 1e3,
+                        self.latency.quantile(1.0) * 1e3,
+                    ));
+                    event_loop.exit();
+                }
+            }
+        }
+        if self.opts.exit_after.is_some_and(|t| elapsed >= t) {
+            event_loop.exit();
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gpu.is_none() {
+            if let Err(e) = self.init_gpu(event_loop) {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(gpu) = self.gpu.as_mut() {
+                    gpu.config.width = size.width.max(1);
+                    gpu.config.height = size.height.max(1);
+                    gpu.surface.configure(&gpu.device, &gpu.config);
+                    gpu.renderer.resize([gpu.config.width, gpu.config.height]);
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } => {
+                if event.repeat {
+                    return;
+                }
+                if let PhysicalKey::Code(code) = event.physical_key {
+                    if let (Some(k), Some(input)) = (map_key(code), self.input.as_ref()) {
+                        let _ = input.keys.send((k, event.state == ElementState::Pressed));
+                    }
+                }
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(g) = &self.gpu {
+            g.window.request_redraw();
+        }
+    }
+}
+
+/// Runs the interactive drive until the window closes (or the bench ends).
+pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
+    check_display()?;
+    let (calibration, cal_note) = match Calibration::load_default_location() {
+        Ok((c, path)) => (c, format!("calibration: {}", path.display())),
+        Err(e) => (
+            Calibration::default(),
+            format!("calibration: defaults ({e})"),
+        ),
+    };
+    println!("rollsim drive: {} — {cal_note}", opts.scenario.name());
+    println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, Esc quit");
+    let event_loop = EventLoop::new().map_err(|e| {
+        anyhow::anyhow!("cannot connect to the display: {e}. Use `rollsim run` or `rollsim render` without a display.")
+    })?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+
+    let commands = Arc::new(CommandCell::default());
+    let snapshots = Arc::new(SnapshotCell::default());
+    let messages: Messages = Arc::new(Mutex::new(Vec::new()));
+    let (ptx, prx) = std::sync::mpsc::channel();
+    let (utx, urx) = std::sync::mpsc::channel();
+    let scene = opts
+        .scenario
+        .build()
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .scene_info();
+
+    let ffb_cell = FfbCell::new();
+    let ffb = if opts.force_feedback {
+        let (sink, note) = open_wheel_sink(None);
+        if let Some(n) = note {
+            println!("{n}");
+        }
+        ForceFeedbackThread::spawn(ffb_cell.clone(), sink, calibration.ffb.clone()).ok()
+    } else {
+        None
+    };
+    let cell_for_physics = ffb_cell.clone();
+    let physics = spawn_physics(
+        opts.scenario.clone(),
+        commands.clone(),
+        snapshots.clone(),
+        Some(Box::new(move |s: &Snapshot| {
+            cell_for_physics.publish_snapshot(s)
+        })),
+        PhysicsConfig::default(),
+        prx,
+        ptx.clone(),
+    )?;
+    let input = spawn_input(
+        calibration,
+        commands,
+        snapshots.clone(),
+        ptx,
+        utx,
+        messages.clone(),
+        opts.scripted,
+    )?;
+    let mut app = App {
+        camera: opts.camera,
+        debug: opts.debug_overlay,
+        opts,
+        scene,
+        gpu: None,
+        error: None,
+        physics: Some(physics),
+        input: Some(input),
+        ffb,
+        snapshots,
+        ui_rx: urx,
+        messages,
+        paused: false,
+        rac_on: true,
+        started: Instant::now(),
+        last_frame: None,
+        frame_times: LatencyStats::default(),
+        latency: LatencyStats::default(),
+        frames: 0,
+        bench_start: None,
+        report: None,
+    };
+    let run = event_loop.run_app(&mut app);
+    app.shutdown();
+    run.context("the window's event loop failed")?;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    if let Some(r) = app.report.take() {
+        println!("{r}");
+    }
+    Ok(())
+}

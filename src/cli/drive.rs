@@ -1,0 +1,83 @@
+//! `rollsim drive [SCENARIO]`: the interactive simulator.
+
+use std::path::PathBuf;
+
+use rollsim::app::input_thread::ScriptedSteering;
+use rollsim::app::{drive, DriveOptions};
+use rollsim::render::CameraKind;
+
+/// Arguments of `rollsim drive`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario file (default: the paper's pylon course).
+    #[arg(default_value = "scenarios/pylon_course.toml")]
+    pub scenario: PathBuf,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// Initial camera: driver or chase.
+    #[arg(long, default_value = "driver")]
+    pub camera: String,
+    /// Measure frame rate, missed physics deadlines and input-to-photon
+    /// latency for SECONDS (after 1 s warm-up), print them and exit.
+    #[arg(long, value_name = "SECONDS")]
+    pub bench: Option<f64>,
+    /// Exit after SECONDS.
+    #[arg(long, value_name = "SECONDS")]
+    pub exit_after: Option<f64>,
+    /// Steer with a scripted slalom (demo / smoke test) instead of the devices.
+    #[arg(long)]
+    pub scripted_input: bool,
+    /// Show the debug overlay (F3) from the start.
+    #[arg(long)]
+    pub debug: bool,
+    /// Do not send force feedback to a wheel.
+    #[arg(long)]
+    pub no_ffb: bool,
+}
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--size {s}: width must be a whole number"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--size {s}: height must be a whole number"))?;
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        anyhow::bail!("--size {s}: width and height must be between 16 and 8192");
+    }
+    Ok([w, h])
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let scenario = super::run::load_scenario(&args.scenario, None)?;
+    let camera: CameraKind = args
+        .camera
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--camera: {e}"))?;
+    if let Some(b) = args.bench {
+        if !(b > 0.0 && b.is_finite()) {
+            anyhow::bail!("--bench {b}: must be a positive number of seconds");
+        }
+    }
+    drive(DriveOptions {
+        scenario,
+        size: parse_size(&args.size)?,
+        camera,
+        bench_seconds: args.bench,
+        exit_after: args.exit_after,
+        scripted: args.scripted_input.then_some(ScriptedSteering {
+            amplitude: 60f64.to_radians(),
+            period: 4.0,
+        }),
+        debug_overlay: args.debug,
+        force_feedback: !args.no_ffb,
+    })
+}
