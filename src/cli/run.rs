@@ -66,7 +66,8 @@ pub fn run_scenario(
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64().max(wall);
     let scene = out.join("scene.json");
-    std::fs::write(&scene, serde_json::to_string_pretty(sim.course())?).with_context(|| format!("cannot write {}", scene.display()))?;
+    std::fs::write(&scene, serde_json::to_string_pretty(sim.course())?)
+        .with_context(|| format!("cannot write {}", scene.display()))?;
     let json = out.join("summary.json");
     std::fs::write(&json, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("cannot write {}", json.display()))?;

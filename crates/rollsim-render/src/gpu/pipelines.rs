@@ -1,0 +1,179 @@
+//! The three scene pipelines (sky, ground layers, solid meshes) and the
+//! uniform buffer and bind group they share. Built once per renderer.
+
+use std::mem::size_of;
+
+use super::globals::Globals;
+use super::DEPTH_FORMAT;
+use crate::mesh::Vertex;
+use crate::scene::Instance;
+
+/// Pipelines and the uniform binding of the scene pass.
+#[derive(Debug)]
+pub struct ScenePipelines {
+    /// Full-screen sky gradient; no depth write.
+    pub sky: wgpu::RenderPipeline,
+    /// Flat ground layers and decals in painter's order: depth always passes and
+    /// is written, alpha-blended.
+    pub ground: wgpu::RenderPipeline,
+    /// Opaque meshes with depth test and back-face culling.
+    pub solid: wgpu::RenderPipeline,
+    /// Uniform buffer holding [`Globals`].
+    pub globals: wgpu::Buffer,
+    /// Bind group 0.
+    pub bind_group: wgpu::BindGroup,
+}
+
+const VERTEX_ATTRS: [wgpu::VertexAttribute; 3] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+const INSTANCE_ATTRS: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+    3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
+];
+
+fn mesh_buffers() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
+    [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &VERTEX_ATTRS,
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: size_of::<Instance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &INSTANCE_ATTRS,
+        }),
+    ]
+}
+
+struct PipelineSpec<'a> {
+    label: &'a str,
+    vs: &'a str,
+    fs: &'a str,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    cull: Option<wgpu::Face>,
+    depth_write: bool,
+    depth_compare: wgpu::CompareFunction,
+    blend: Option<wgpu::BlendState>,
+}
+
+impl ScenePipelines {
+    /// Creates the pipelines for colour `format` and `samples` MSAA samples.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("rollsim scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::SCENE_WGSL.into()),
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("rollsim globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<Globals>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("rollsim globals"),
+            size: size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("rollsim globals"),
+            layout: &bgl,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("rollsim scene"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let make = |spec: PipelineSpec<'_>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(spec.label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(spec.vs),
+                    compilation_options: Default::default(),
+                    buffers: spec.buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: spec.cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(spec.depth_write),
+                    depth_compare: Some(spec.depth_compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(spec.fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: spec.blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let buffers = mesh_buffers();
+        let sky = make(PipelineSpec {
+            label: "rollsim sky",
+            vs: "vs_sky",
+            fs: "fs_sky",
+            buffers: &[],
+            cull: None,
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Always,
+            blend: None,
+        });
+        let ground = make(PipelineSpec {
+            label: "rollsim ground",
+            vs: "vs_mesh",
+            fs: "fs_mesh",
+            buffers: &buffers,
+            cull: None,
+            depth_write: true,
+            depth_compare: wgpu::CompareFunction::Always,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+        });
+        let solid = make(PipelineSpec {
+            label: "rollsim solid",
+            vs: "vs_mesh",
+            fs: "fs_mesh",
+            buffers: &buffers,
+            cull: Some(wgpu::Face::Back),
+            depth_write: true,
+            depth_compare: wgpu::CompareFunction::Less,
+            blend: None,
+        });
+        ScenePipelines {
+            sky,
+            ground,
+            solid,
+            globals,
+            bind_group,
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! Headless rendering: its own wgpu instance, adapter and device (no surface),
+//! an sRGB target texture and a reused read-back buffer.
+
+use rollsim_core::sim::{SceneInfo, Snapshot};
+
+use crate::camera::{Camera, CameraKind};
+use crate::error::RenderError;
+use crate::readback::{padded_bytes_per_row, unpad_rows};
+use crate::renderer::{Frame, Renderer, RendererOptions};
+
+/// Colour format of the off-screen target (PNG bytes come out as they are).
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// A [`Renderer`] drawing into its own texture and reading frames back as images.
+#[derive(Debug)]
+pub struct OffscreenRenderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter_info: wgpu::AdapterInfo,
+    renderer: Renderer,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    stride: u32,
+    size: [u32; 2],
+    scratch: Vec<u8>,
+}
+
+/// Creates an instance (backends from `WGPU_BACKEND`, default all), and asks
+/// for an adapter and a device. Any failure to find an adapter becomes
+/// [`RenderError::NoAdapter`] with the installation help.
+pub fn create_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        ..Default::default()
+    }))
+    .map_err(|e| RenderError::no_adapter(e.to_string()))?;
+    let info = adapter.get_info();
+    let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("rollsim offscreen"),
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .map_err(|source| RenderError::RequestDevice {
+        adapter: format!("{} ({:?})", info.name, info.backend),
+        source,
+    })?;
+    Ok((adapter, device, queue))
+}
+
+impl OffscreenRenderer {
+    /// An off-screen renderer of `width` × `height` pixels with default options.
+    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        Self::with_options(width, height, RendererOptions::default())
+    }
+
+    /// An off-screen renderer with explicit options.
+    pub fn with_options(width: u32, height: u32, options: RendererOptions) -> Result<Self, RenderError> {
+        let (adapter, device, queue) = create_device()?;
+        let max = device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::InvalidSize { width, height, max });
+        }
+        let size = [width, height];
+        let renderer = Renderer::with_options(&device, &queue, OFFSCREEN_FORMAT, size, options);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("rollsim offscreen target"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let stride = padded_bytes_per_row(width, 4);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("rollsim readback"),
+            size: stride as u64 * height as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(OffscreenRenderer {
+            device,
+            queue,
+            adapter_info: adapter.get_info(),
+            renderer,
+            texture,
+            view,
+            readback,
+            stride,
+            size,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// The adapter in use (name, backend, driver).
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.adapter_info
+    }
+
+    /// Image size \[width, height].
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// The inner renderer.
+    pub fn renderer_mut(&mut self) -> &mut Renderer {
+        &mut self.renderer
+    }
+
+    /// Renders `snapshot` from the built-in camera `camera` with the default
+    /// HUD and reads it back.
+    pub fn render_png(
+        &mut self,
+        scene: &SceneInfo,
+        snapshot: &Snapshot,
+        camera: CameraKind,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let frame = Frame {
+            camera: Some(Camera::for_kind(camera, scene, snapshot)),
+            ..Default::default()
+        };
+        self.render_frame(scene, snapshot, frame)
+    }
+
+    /// Renders with full control over camera and HUD and reads the frame back.
+    pub fn render_frame(
+        &mut self,
+        scene: &SceneInfo,
+        snapshot: &Snapshot,
+        frame: Frame<'_>,
+    ) -> Result<image::RgbaImage, RenderError> {
+        self.renderer.render(scene, snapshot, frame, &self.view);
+        self.read_back()
+    }
+
+    fn read_back(&mut self) -> Result<image::RgbaImage, RenderError> {
+        let [width, height] = self.size;
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("rollsim readback"),
+            });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.stride),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit(std::iter::once(encoder.finish()));
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let copied = slice.get_mapped_range().map(|data| {
+            unpad_rows(&data, width as usize * 4, self.stride as usize, height as usize, &mut self.scratch);
+        });
+        self.readback.unmap();
+        copied.map_err(|e| RenderError::Readback(e.to_string()))?;
+        let pixels = std::mem::take(&mut self.scratch);
+        image::RgbaImage::from_raw(width, height, pixels)
+            .ok_or_else(|| RenderError::Readback("image buffer has the wrong size".to_owned()))
+    }
+}
