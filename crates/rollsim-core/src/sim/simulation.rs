@@ -204,6 +204,11 @@ impl Simulation {
         sim
     }
 
+    /// Replaces the driver (e.g. with a [`crate::driver::ReplayDriver`] of a recorded run).
+    pub fn set_driver(&mut self, driver: Box<dyn Driver>) {
+        self.driver = driver;
+    }
+
     /// Turns telemetry recording on or off (on by default).
     pub fn set_recording(&mut self, on: bool) {
         self.record = on;

@@ -1,0 +1,177 @@
+//! The interactive drive's threading: the physics does not depend on the
+//! renderer, and a windowed run under Xvfb shows a picture and exits cleanly.
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rand::{Rng, SeedableRng};
+use rollsim::app::{spawn_physics, CommandCell, PhysicsConfig, SnapshotCell};
+use rollsim::core::driver::{DriverCommand, ReplayDriver};
+use rollsim::core::scenario::Scenario;
+use rollsim::core::sim::write_csv;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn csv(rows: &[rollsim::core::sim::TelemetryRow]) -> Vec<u8> {
+    let mut v = Vec::new();
+    write_csv(&mut v, rows).unwrap();
+    v
+}
+
+/// A run whose render thread sleeps random amounts gives telemetry
+/// byte-identical to the headless run of the same command stream.
+#[test]
+fn physics_is_independent_of_the_renderer() {
+    let sc = scenario("pylon_course.toml");
+    let commands = Arc::new(CommandCell::default());
+    let snapshots = Arc::new(SnapshotCell::default());
+    let (tx, rx) = std::sync::mpsc::channel();
+    let steps = 4000;
+    let physics = spawn_physics(
+        sc.clone(),
+        commands.clone(),
+        snapshots.clone(),
+        None,
+        PhysicsConfig {
+            speed: 4.0,
+            max_steps: Some(steps),
+        },
+        rx,
+        tx.clone(),
+    )
+    .unwrap();
+    let done = Arc::new(AtomicBool::new(false));
+    // Input: a command that changes with wall time (like a human).
+    let d = done.clone();
+    let c = commands.clone();
+    let input = std::thread::spawn(move || {
+        let t0 = Instant::now();
+        while !d.load(Ordering::Relaxed) {
+            let t = t0.elapsed().as_secs_f64();
+            c.set(DriverCommand::steer(0.8 * (2.0 * t).sin()), Instant::now());
+            std::thread::sleep(Duration::from_millis(3));
+        }
+    });
+    // "Renderer": reads snapshots with random sleeps.
+    let d = done.clone();
+    let s = snapshots.clone();
+    let render = std::thread::spawn(move || {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut frames = 0u32;
+        while !d.load(Ordering::Relaxed) {
+            let _ = s.latest();
+            frames += 1;
+            std::thread::sleep(Duration::from_micros(rng.random_range(0..40_000)));
+        }
+        frames
+    });
+    let result = physics.join.join().unwrap().unwrap();
+    done.store(true, Ordering::Relaxed);
+    input.join().unwrap();
+    let frames = render.join().unwrap();
+    assert!(frames > 5, "the render thread ran {frames} frames");
+    assert_eq!(result.telemetry.len() as u64, steps);
+    assert!(
+        result.stream.entries.len() > 10,
+        "the command stream must vary"
+    );
+
+    let mut replay = sc.build().unwrap();
+    replay.set_driver(Box::new(ReplayDriver {
+        stream: result.stream,
+    }));
+    for _ in 0..steps {
+        replay.step();
+    }
+    assert!(
+        csv(replay.telemetry()) == csv(&result.telemetry),
+        "replayed telemetry differs from the threaded run"
+    );
+}
+
+/// Reads an XWD screenshot (ZPixmap, 24/32 bits per pixel) into RGB pixels.
+fn parse_xwd(data: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
+    let be = |i: usize| u32::from_be_bytes(data[4 * i..4 * i + 4].try_into().unwrap());
+    let header = be(0) as usize;
+    let (w, h) = (be(4), be(5));
+    let byte_order = be(7);
+    let bpp = be(11) as usize;
+    let bpl = be(12) as usize;
+    let ncolors = be(19) as usize;
+    assert!(bpp == 32 || bpp == 24, "unexpected XWD depth {bpp}");
+    let start = header + 12 * ncolors;
+    let mut px = Vec::with_capacity((w * h) as usize);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let o = start + y * bpl + x * bpp / 8;
+            let b = &data[o..o + 3];
+            px.push(if byte_order == 0 {
+                [b[2], b[1], b[0]]
+            } else {
+                [b[0], b[1], b[2]]
+            });
+        }
+    }
+    (w, h, px)
+}
+
+/// Opens `rollsim drive` with scripted input under Xvfb (started by the
+/// README's test command), takes a screenshot, checks it is not blank and
+/// that the process exits 0.
+#[test]
+fn windowed_smoke_test_under_xvfb() {
+    let display = std::env::var("DISPLAY").unwrap_or_default();
+    assert!(
+        !display.is_empty(),
+        "no DISPLAY: run the tests with scripts/test.sh, which starts Xvfb (package xvfb)"
+    );
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rollsim"))
+        .args([
+            "drive",
+            "--scripted-input",
+            "--exit-after",
+            "6",
+            "--no-ffb",
+            "--size",
+            "640x360",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .spawn()
+        .expect("cannot start rollsim drive");
+    std::thread::sleep(Duration::from_secs(4));
+    let shot = std::process::Command::new("xwd")
+        .args(["-root", "-silent", "-display", &display])
+        .output()
+        .expect("cannot run xwd (package x11-apps)");
+    let status = child.wait().unwrap();
+    assert!(status.success(), "rollsim drive exited with {status}");
+    assert!(shot.status.success(), "xwd failed");
+    let (w, h, px) = parse_xwd(&shot.stdout);
+    assert!(w >= 640 && h >= 360);
+    let mut colours = std::collections::HashSet::new();
+    let mut bright = 0usize;
+    for p in &px {
+        colours.insert([p[0] >> 3, p[1] >> 3, p[2] >> 3]);
+        if p.iter().map(|&c| c as u32).sum::<u32>() > 150 {
+            bright += 1;
+        }
+    }
+    assert!(
+        colours.len() > 50,
+        "the screenshot looks blank: {} colours",
+        colours.len()
+    );
+    assert!(
+        bright > px.len() / 20,
+        "the screenshot is mostly black: {bright} bright pixels of {}",
+        px.len()
+    );
+}
