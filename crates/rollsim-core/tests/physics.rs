@@ -251,3 +251,34 @@ fn actuator_gain_and_limits() {
     let td = a.settling_time(0.0, 0.1, 0.002, 1e-3, 3.0).unwrap();
     assert!(td > 0.1 && td < 1.0, "T^d = {td}");
 }
+
+/// Tip phase (model.md §1.3): the critical tilt is atan(T / (2 h_cg)) for an
+/// upright load; a J-turn lifts the wheels, then rolls the truck over, and the
+/// fallen truck ends on its side.
+#[test]
+fn tip_phase_lift_then_rollover() {
+    let p = Preset::Truck.params();
+    let model = VehicleModel::new(p.clone()).unwrap();
+    let crit = model.critical_tip_angle(0.0, 1.0);
+    assert!((crit - (p.track / (2.0 * p.h_cg())).atan()).abs() < 1e-12);
+    // Load leaning towards the pivot lowers the critical angle.
+    assert!(model.critical_tip_angle(0.05, 1.0) < crit);
+
+    let path = common::scenarios_dir().join("j_turn.toml");
+    let sc = rollsim_core::scenario::Scenario::load(&path).unwrap();
+    let mut sim = sc.build().unwrap();
+    sim.run_to_end();
+    let s = sim.summary();
+    assert!(s.rolled_over, "the J-turn must roll the truck over");
+    use rollsim_core::sim::Event;
+    let lift = s.events.iter().position(|e| matches!(e, Event::WheelLift { .. })).unwrap();
+    let roll = s.events.iter().position(|e| matches!(e, Event::Rollover { .. })).unwrap();
+    assert!(lift < roll);
+    // The fall keeps animating after the run ended, onto the side.
+    for _ in 0..4000 {
+        sim.step();
+    }
+    let snap = sim.snapshot();
+    assert!((snap.tip_angle.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "{}", snap.tip_angle);
+    assert!(snap.rolled_over && snap.finished);
+}

@@ -423,7 +423,8 @@ impl Simulation {
             &self.state.chassis(),
             self.state.x[idx::XI1],
             demand,
-            (self.state.phase == ContactPhase::Tipping).then_some(self.state.tip_side),
+            (self.state.phase == ContactPhase::Tipping)
+                .then_some((self.state.tip_side, self.state.x[idx::THETA])),
         );
         if let Some(ev) = self
             .model
@@ -437,7 +438,8 @@ impl Simulation {
                 &self.state.chassis(),
                 self.state.x[idx::XI1],
                 demand,
-                (self.state.phase == ContactPhase::Tipping).then_some(self.state.tip_side),
+                (self.state.phase == ContactPhase::Tipping)
+                .then_some((self.state.tip_side, self.state.x[idx::THETA])),
             );
         }
         let r_now = eval.rollover_coefficient;

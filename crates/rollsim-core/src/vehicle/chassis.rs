@@ -110,20 +110,23 @@ impl Chassis {
     }
 
     /// Roll equation (3) terms: `(J_x + m2 h²) φ̈ = m2 h cos φ · a_y + τ(φ, φ̇)`
-    /// with `τ = m2 g h sin φ − c_φ φ − d_φ φ̇`. Returns (J_x + m2 h², m2 h cos φ, τ).
+    /// with `τ = m2 g h sin(φ + θ_s) − c_φ φ − d_φ φ̇`, where θ_s is the signed
+    /// tilt of the chassis itself (0 on four wheels, the tip angle while two
+    /// wheels are lifted: gravity acts on the load's absolute lean).
+    /// Returns (J_x + m2 h², m2 h cos φ, τ).
     #[inline]
-    pub fn roll_equation_terms(&self, phi: f64, phi_dot: f64) -> (f64, f64, f64) {
+    pub fn roll_equation_terms(&self, phi: f64, phi_dot: f64, chassis_tilt: f64) -> (f64, f64, f64) {
         let p = &self.p;
         let inertia = p.j_x + p.m2 * p.h * p.h;
         let coupling = p.m2 * p.h * phi.cos();
-        let torque = p.m2 * G * p.h * phi.sin() - p.c_phi * phi - p.d_phi * phi_dot;
+        let torque = p.m2 * G * p.h * (phi + chassis_tilt).sin() - p.c_phi * phi - p.d_phi * phi_dot;
         (inertia, coupling, torque)
     }
 
     /// Roll acceleration from eq. (3) alone for a given chassis lateral
     /// acceleration a_y (used for the roll mode with the chassis held, §6).
     pub fn roll_acceleration(&self, phi: f64, phi_dot: f64, a_y: f64) -> f64 {
-        let (inertia, coupling, torque) = self.roll_equation_terms(phi, phi_dot);
+        let (inertia, coupling, torque) = self.roll_equation_terms(phi, phi_dot, 0.0);
         (coupling * a_y + torque) / inertia
     }
 
@@ -171,14 +174,15 @@ impl Chassis {
     /// Tyre loads depend on R and R on the tyre forces; this algebraic loop is
     /// solved by a secant iteration on R (at most [`FIXED_POINT_MAX_EVALS`] tyre
     /// evaluations, stopping at |ΔR| ≤ [`FIXED_POINT_TOL`]): deterministic and
-    /// odd-symmetric. With `tip_side = Some(s)` the inner wheels are unloaded
-    /// (R = s, the tip phase of §1.3) and no iteration is needed.
+    /// odd-symmetric. With `tip = Some((s, θ))` the inner wheels are unloaded
+    /// (R = s, the tip phase of §1.3), no iteration is needed, and gravity in
+    /// the roll equation acts on the load's absolute lean φ + s θ.
     pub fn evaluate(
         &self,
         q: &ChassisState,
         xi1: f64,
         demand: AxleForceDemand,
-        tip_side: Option<f64>,
+        tip: Option<(f64, f64)>,
     ) -> ChassisEval {
         let p = &self.p;
         let (sb, cb) = q.beta.sin_cos();
@@ -195,7 +199,8 @@ impl Chassis {
         let s_f = (demand.front / p.c_s_f).clamp(-0.5, 0.5);
         let s_r = (demand.rear / p.c_s_r).clamp(-0.5, 0.5);
         let (sx, cx) = xi1.sin_cos();
-        let (inertia, coupling, torque) = self.roll_equation_terms(q.phi, q.phi_dot);
+        let tilt = tip.map(|(side, theta)| side * theta).unwrap_or(0.0);
+        let (inertia, coupling, torque) = self.roll_equation_terms(q.phi, q.phi_dot, tilt);
         let rhs1_extra = -p.m2 * p.h * q.phi_dot * q.phi_dot * q.phi.sin();
         let det = self.m * inertia - coupling * coupling;
 
@@ -227,12 +232,12 @@ impl Chassis {
 
         let mut evals = 0u32;
         let mut residual = 0.0;
-        let (fy_front, fy_rear, fy_total, fx_total, a_y, phi_ddot, r_out) = match tip_side {
-            Some(side) => {
+        let (fy_front, fy_rear, fy_total, fx_total, a_y, phi_ddot, r_out) = match tip {
+            Some((side, _)) => {
                 let (ff, fr, ft, fx) = forces(side);
                 evals = 1;
-                let a_y = ft / self.m;
-                (ff, fr, ft, fx, a_y, 0.0, side)
+                let (a_y, phi_ddot) = solve(ft);
+                (ff, fr, ft, fx, a_y, phi_ddot, side)
             }
             None => {
                 let g = |r_in: f64| {

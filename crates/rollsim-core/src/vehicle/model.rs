@@ -213,7 +213,7 @@ impl VehicleModel {
         d[idx::PSI] = q.r;
         match state.phase {
             ContactPhase::FourWheel | ContactPhase::Tipping => {
-                let tip = (state.phase == ContactPhase::Tipping).then_some(state.tip_side);
+                let tip = (state.phase == ContactPhase::Tipping).then_some((state.tip_side, x[idx::THETA]));
                 let e = self.chassis.evaluate(&q, xi[0], demand, tip);
                 d[idx::V] = e.v_dot;
                 d[idx::BETA] = e.beta_dot;
@@ -222,11 +222,10 @@ impl VehicleModel {
                 d[idx::XI1] = dxi[0];
                 d[idx::XI2] = dxi[1];
                 d[idx::XI3] = dxi[2];
-                if tip.is_none() {
-                    d[idx::PHI] = q.phi_dot;
-                    d[idx::PHI_DOT] = e.phi_ddot;
-                } else {
-                    // The load rests on the compressed suspension: φ frozen.
+                // The load keeps rolling on its spring-damper in both phases.
+                d[idx::PHI] = q.phi_dot;
+                d[idx::PHI_DOT] = e.phi_ddot;
+                if tip.is_some() {
                     d[idx::THETA] = x[idx::THETA_DOT];
                     d[idx::THETA_DOT] =
                         self.tip_acceleration(x[idx::THETA], q.phi, state.tip_side, e.a_y);
