@@ -17,6 +17,8 @@ enum Command {
     Drive(cli::drive::Args),
     /// Run a scenario headless and write telemetry.csv and summary.json.
     Run(cli::run::Args),
+    /// Replay a recorded drive bit-exactly, with the RAC as recorded, on or off.
+    Replay(cli::replay::Args),
     /// Render PNG frames of a scenario off-screen.
     Render(cli::render::Args),
     /// Read the live axes of a wheel or gamepad and write the calibration file.
@@ -28,6 +30,7 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Replay(a) => cli::replay::run(a),
         Command::Render(a) => cli::render::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),
     }

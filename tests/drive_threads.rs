@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
-use rollsim::app::{spawn_physics, CommandCell, PhysicsConfig, SnapshotCell};
+use rollsim::app::{spawn_physics, CommandCell, PhysicsConfig, RacReplay, Recording, SnapshotCell};
 use rollsim::core::driver::{DriverCommand, ReplayDriver};
 use rollsim::core::scenario::Scenario;
 use rollsim::core::sim::write_csv;

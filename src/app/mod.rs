@@ -5,10 +5,12 @@
 pub mod cells;
 pub mod input_thread;
 pub mod physics;
+pub mod recording;
 pub mod stats;
 pub mod window;
 
 pub use cells::{CommandCell, Published, SnapshotCell};
 pub use physics::{spawn_physics, PhysicsConfig, PhysicsHandle, PhysicsMsg, PhysicsResult};
+pub use recording::{RacReplay, Recording};
 pub use stats::{LatencyStats, PhysicsStats};
 pub use window::{drive, DriveOptions};

@@ -55,6 +55,10 @@ pub struct PhysicsResult {
     pub stream: CommandStream,
     /// Final snapshot.
     pub last: Snapshot,
+    /// Steps at which the RAC was switched, with its new state (last run).
+    pub rac_toggles: Vec<(u64, bool)>,
+    /// Whether the RAC was on at the start of the last run.
+    pub rac_initially: bool,
 }
 
 /// A running physics thread.
@@ -104,6 +108,8 @@ pub fn spawn_physics(
             let mut run = 0u64;
             let mut paused = false;
             let mut rac_on = true;
+            let mut rac_initially = true;
+            let mut rac_toggles: Vec<(u64, bool)> = Vec::new();
             let mut base = Instant::now();
             let mut k: u64 = 0;
             let mut last_sampled = None;
@@ -125,6 +131,8 @@ pub fn spawn_physics(
                             sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
                             sim.set_controller_enabled(rac_on);
                             stream = CommandStream::default();
+                            rac_toggles.clear();
+                            rac_initially = rac_on;
                             run += 1;
                             base = Instant::now();
                             k = 0;
@@ -132,6 +140,7 @@ pub fn spawn_physics(
                         PhysicsMsg::ToggleRac => {
                             rac_on = !rac_on;
                             sim.set_controller_enabled(rac_on);
+                            rac_toggles.push((sim.steps(), rac_on));
                         }
                         PhysicsMsg::TogglePause => {
                             paused = !paused;
@@ -191,6 +200,8 @@ pub fn spawn_physics(
                 telemetry: sim.telemetry().to_vec(),
                 stream,
                 last: sim.snapshot(),
+                rac_toggles,
+                rac_initially,
             })
         })?;
     Ok(PhysicsHandle { tx, stats, join })

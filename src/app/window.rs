@@ -41,6 +41,9 @@ pub struct DriveOptions {
     pub debug_overlay: bool,
     /// Send force feedback to a wheel if one is found.
     pub force_feedback: bool,
+    /// Save the last run's recording (scenario, commands, RAC switches) and
+    /// telemetry here when the window closes.
+    pub record_dir: Option<std::path::PathBuf>,
 }
 
 /// Errors a user can act on before any window opens.
@@ -181,8 +184,51 @@ impl App {
             i.stop();
         }
         if let Some(p) = self.physics.take() {
-            let _ = p.stop();
+            match p.stop() {
+                Ok(result) => {
+                    if let Some(dir) = self.opts.record_dir.clone() {
+                        if let Err(e) = self.save_recording(&dir, result) {
+                            eprintln!("rollsim drive: could not save the recording: {e:#}");
+                        }
+                    }
+                }
+                Err(e) => eprintln!("rollsim drive: {e:#}"),
+            }
         }
+    }
+
+    fn save_recording(
+        &self,
+        dir: &std::path::Path,
+        result: super::physics::PhysicsResult,
+    ) -> anyhow::Result<()> {
+        let steps = result
+            .stream
+            .entries
+            .last()
+            .map(|_| result.telemetry.len() as u64)
+            .unwrap_or(0);
+        if steps == 0 {
+            return Ok(());
+        }
+        let rec = super::recording::Recording {
+            scenario_path: self.opts.scenario.path.clone(),
+            scenario_text: self.opts.scenario.text.clone(),
+            steps,
+            rac_initially: result.rac_initially,
+            rac_toggles: result.rac_toggles,
+            stream: result.stream,
+        };
+        let path = rec.save(dir)?;
+        let csv = dir.join("telemetry.csv");
+        let file = std::fs::File::create(&csv)?;
+        rollsim_core::sim::write_csv(std::io::BufWriter::new(file), &result.telemetry)?;
+        println!(
+            "rollsim drive: recorded {steps} steps to {} (replay: rollsim replay {} [--rac on|off])",
+            path.display(),
+            dir.display()
+        );
+        Ok(())
     }
 
     fn debug_lines(&self) -> Vec<String> {

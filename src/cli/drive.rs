@@ -34,6 +34,12 @@ pub struct Args {
     /// Do not send force feedback to a wheel.
     #[arg(long)]
     pub no_ffb: bool,
+    /// Where to save the recording of the last run (default out/drive/<scenario>-<unix time>/).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Do not save a recording.
+    #[arg(long)]
+    pub no_record: bool,
 }
 
 /// Parses `WIDTHxHEIGHT`.
@@ -58,6 +64,7 @@ pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = super::run::load_scenario(&args.scenario, None)?;
+    let name = scenario.name();
     let camera: CameraKind = args
         .camera
         .parse()
@@ -79,5 +86,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }),
         debug_overlay: args.debug,
         force_feedback: !args.no_ffb,
+        record_dir: if args.no_record {
+            None
+        } else {
+            Some(args.record.unwrap_or_else(|| {
+                let secs = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_secs())
+                    .unwrap_or(0);
+                PathBuf::from("out/drive").join(format!("{}-{secs}", name))
+            }))
+        },
     })
 }

@@ -2,4 +2,5 @@
 pub mod calibrate;
 pub mod drive;
 pub mod render;
+pub mod replay;
 pub mod run;

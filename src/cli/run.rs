@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rollsim_core::scenario::Scenario;
-use rollsim_core::sim::{write_csv, Summary};
+use rollsim_core::sim::{write_csv, Simulation, Summary};
 
 /// Arguments of `rollsim run`.
 #[derive(clap::Args, Debug)]
@@ -41,37 +41,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(sc.name()));
-    let (summary, _) = run_scenario(&sc, &out)?;
+    let summary = run_scenario(&sc, &out)?;
     if !args.quiet {
         println!("{}", describe(&summary, &out));
     }
     Ok(())
 }
 
-/// Runs a scenario to its end and writes `telemetry.csv` and `summary.json` into `out`.
-pub fn run_scenario(
-    sc: &Scenario,
-    out: &Path,
-) -> anyhow::Result<(Summary, Vec<rollsim_core::sim::TelemetryRow>)> {
+/// Runs a scenario to its end and writes `telemetry.csv`, `summary.json` and
+/// `scene.json` into `out`. `wall_time_s` is the time the simulation took.
+pub fn run_scenario(sc: &Scenario, out: &Path) -> anyhow::Result<Summary> {
     let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     sim.run_to_end();
-    let wall = start.elapsed().as_secs_f64();
+    let mut summary = sim.summary();
+    summary.wall_time_s = start.elapsed().as_secs_f64();
+    write_outputs(&sim, &summary, out)?;
+    Ok(summary)
+}
+
+/// Writes a finished simulation's `telemetry.csv`, `summary.json` and `scene.json` into `out`.
+pub fn write_outputs(sim: &Simulation, summary: &Summary, out: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let csv = out.join("telemetry.csv");
     let file =
         std::fs::File::create(&csv).with_context(|| format!("cannot write {}", csv.display()))?;
     write_csv(std::io::BufWriter::new(file), sim.telemetry())
         .with_context(|| format!("cannot write {}", csv.display()))?;
-    let mut summary = sim.summary();
-    summary.wall_time_s = start.elapsed().as_secs_f64().max(wall);
     let scene = out.join("scene.json");
     std::fs::write(&scene, serde_json::to_string_pretty(sim.course())?)
         .with_context(|| format!("cannot write {}", scene.display()))?;
     let json = out.join("summary.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&summary)?)
+    std::fs::write(&json, serde_json::to_string_pretty(summary)?)
         .with_context(|| format!("cannot write {}", json.display()))?;
-    Ok((summary, sim.telemetry().to_vec()))
+    Ok(())
 }
 
 /// One-paragraph human summary.

@@ -1,0 +1,101 @@
+//! Recording of an interactive run (scenario + driver command stream + RAC
+//! switches) and its bit-exact replay, with the RAC as recorded, on or off
+//! (architecture rule 5).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use rollsim_core::driver::{CommandStream, ReplayDriver};
+use rollsim_core::scenario::Scenario;
+use rollsim_core::sim::Simulation;
+use serde::{Deserialize, Serialize};
+
+/// File name of a recording inside its folder.
+pub const RECORDING_FILE: &str = "recording.json";
+
+/// Everything needed to replay a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Recording {
+    /// Path of the scenario file when recorded (informative).
+    pub scenario_path: PathBuf,
+    /// The scenario's full text (replays do not depend on the file still existing).
+    pub scenario_text: String,
+    /// Physics steps recorded.
+    pub steps: u64,
+    /// RAC state at the start.
+    pub rac_initially: bool,
+    /// (step, new RAC state) switches.
+    pub rac_toggles: Vec<(u64, bool)>,
+    /// The driver's commands.
+    pub stream: CommandStream,
+}
+
+/// How a replay treats the controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RacReplay {
+    /// As recorded (including switches).
+    AsRecorded,
+    /// Forced on throughout.
+    On,
+    /// Forced off throughout.
+    Off,
+}
+
+impl Recording {
+    /// Writes `DIR/recording.json`.
+    pub fn save(&self, dir: &Path) -> anyhow::Result<PathBuf> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let path = dir.join(RECORDING_FILE);
+        std::fs::write(&path, serde_json::to_vec(self)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(path)
+    }
+
+    /// Reads `DIR/recording.json` (or the file itself if `path` is a file).
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let file = if path.is_dir() {
+            path.join(RECORDING_FILE)
+        } else {
+            path.to_path_buf()
+        };
+        let text = std::fs::read_to_string(&file)
+            .with_context(|| format!("cannot read the recording {}", file.display()))?;
+        serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a rollsim recording", file.display()))
+    }
+
+    /// Builds the scenario of the recording.
+    pub fn scenario(&self) -> anyhow::Result<Scenario> {
+        Scenario::from_str(&self.scenario_text, &self.scenario_path)
+            .map_err(|e| anyhow::anyhow!("{e}"))
+    }
+
+    /// Replays the recording to its recorded length; returns the simulation.
+    pub fn replay(&self, rac: RacReplay) -> anyhow::Result<Simulation> {
+        let sc = self.scenario()?;
+        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        sim.set_driver(Box::new(ReplayDriver {
+            stream: self.stream.clone(),
+        }));
+        let initially = match rac {
+            RacReplay::AsRecorded => self.rac_initially,
+            RacReplay::On => true,
+            RacReplay::Off => false,
+        };
+        sim.set_controller_enabled(initially);
+        let mut toggles = self.rac_toggles.iter().peekable();
+        while sim.steps() < self.steps && !sim.is_finished() {
+            if rac == RacReplay::AsRecorded {
+                while let Some(&&(step, on)) = toggles.peek() {
+                    if step > sim.steps() {
+                        break;
+                    }
+                    sim.set_controller_enabled(on);
+                    toggles.next();
+                }
+            }
+            sim.step();
+        }
+        Ok(sim)
+    }
+}
