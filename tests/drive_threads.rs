@@ -140,6 +140,7 @@ fn windowed_smoke_test_under_xvfb() {
             "--exit-after",
             "6",
             "--no-ffb",
+            "--no-record",
             "--size",
             "640x360",
         ])
