@@ -86,14 +86,34 @@ fn physics_is_independent_of_the_renderer() {
 
     let mut replay = sc.build().unwrap();
     replay.set_driver(Box::new(ReplayDriver {
-        stream: result.stream,
+        stream: result.stream.clone(),
     }));
     for _ in 0..steps {
         replay.step();
     }
+    let live = csv(&result.telemetry);
     assert!(
-        csv(replay.telemetry()) == csv(&result.telemetry),
+        csv(replay.telemetry()) == live,
         "replayed telemetry differs from the threaded run"
+    );
+
+    // The same through a saved recording (JSON round trip of every command).
+    let rec = Recording {
+        scenario_path: sc.path.clone(),
+        scenario_text: sc.text.clone(),
+        steps,
+        rac_initially: result.rac_initially,
+        rac_toggles: result.rac_toggles.clone(),
+        stream: result.stream,
+    };
+    let dir = std::env::temp_dir().join(format!("rollsim-rec-{}", std::process::id()));
+    rec.save(&dir).unwrap();
+    let loaded = Recording::load(&dir).unwrap();
+    assert_eq!(loaded, rec);
+    let sim = loaded.replay(RacReplay::AsRecorded).unwrap();
+    assert!(
+        csv(sim.telemetry()) == live,
+        "replay from the saved recording differs"
     );
 }
 

@@ -2,7 +2,7 @@
 //! a fixed rate, publishes the driver command, forwards discrete actions.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, Sender};
+use std::sync::mpsc::Sender;
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -80,8 +80,7 @@ pub fn spawn_input(
     messages: Messages,
     scripted: Option<ScriptedSteering>,
 ) -> anyhow::Result<InputThread> {
-    let (keys_tx, keys_rx): (Sender<(Key, bool)>, Receiver<(Key, bool)>) =
-        std::sync::mpsc::channel();
+    let (keys_tx, keys_rx) = std::sync::mpsc::channel::<(Key, bool)>();
     let stop = Arc::new(AtomicBool::new(false));
     let stop_t = stop.clone();
     let join = std::thread::Builder::new()

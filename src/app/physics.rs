@@ -15,6 +15,9 @@ use rollsim_core::sim::{Simulation, Snapshot, TelemetryRow};
 use super::cells::{CommandCell, SnapshotCell};
 use super::stats::PhysicsStats;
 
+/// Called with every published snapshot (e.g. to feed force feedback).
+pub type PublishHook = Box<dyn Fn(&Snapshot) + Send>;
+
 /// Messages to the physics thread.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PhysicsMsg {
@@ -87,7 +90,7 @@ pub fn spawn_physics(
     scenario: Scenario,
     commands: Arc<CommandCell>,
     out: Arc<SnapshotCell>,
-    on_publish: Option<Box<dyn Fn(&Snapshot) + Send>>,
+    on_publish: Option<PublishHook>,
     config: PhysicsConfig,
     rx: Receiver<PhysicsMsg>,
     tx: Sender<PhysicsMsg>,
