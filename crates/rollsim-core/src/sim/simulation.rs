@@ -340,6 +340,15 @@ impl Simulation {
         }
     }
 
+    /// Chassis outputs (accelerations, R) at the current state and phase.
+    fn evaluate_chassis(&self, demand: AxleForceDemand) -> crate::vehicle::ChassisEval {
+        let tip = (self.state.phase == ContactPhase::Tipping)
+            .then_some((self.state.tip_side, self.state.x[idx::THETA]));
+        self.model
+            .chassis()
+            .evaluate(&self.state.chassis(), self.state.x[idx::XI1], demand, tip)
+    }
+
     fn mode(&self) -> SteeringMode {
         match self.decision {
             Decision::Driver => SteeringMode::Driver,
@@ -419,13 +428,7 @@ impl Simulation {
         let delta_drv = cmd.steering_wheel_angle / i_s;
 
         // Chassis outputs at the current state; phase changes happen here.
-        let mut eval = self.model.chassis().evaluate(
-            &self.state.chassis(),
-            self.state.x[idx::XI1],
-            demand,
-            (self.state.phase == ContactPhase::Tipping)
-                .then_some((self.state.tip_side, self.state.x[idx::THETA])),
-        );
+        let mut eval = self.evaluate_chassis(demand);
         if let Some(ev) = self
             .model
             .update_phase(&mut self.state, eval.rollover_coefficient)
@@ -434,13 +437,7 @@ impl Simulation {
             if self.end.is_some() {
                 return;
             }
-            eval = self.model.chassis().evaluate(
-                &self.state.chassis(),
-                self.state.x[idx::XI1],
-                demand,
-                (self.state.phase == ContactPhase::Tipping)
-                .then_some((self.state.tip_side, self.state.x[idx::THETA])),
-            );
+            eval = self.evaluate_chassis(demand);
         }
         let r_now = eval.rollover_coefficient;
         self.last_r = r_now;
@@ -495,29 +492,8 @@ impl Simulation {
         let sw_diff = (delta_cmd - delta_drv) * i_s;
         self.override_sq_sum += sw_diff * sw_diff;
         if self.record && self.step % self.config.telemetry_every.max(1) as u64 == 0 {
-            let x = &self.state.x;
-            self.telemetry.push(TelemetryRow {
-                t: self.t,
-                x: x[idx::X],
-                y: x[idx::Y],
-                psi: x[idx::PSI],
-                v: x[idx::V],
-                beta: x[idx::BETA],
-                r: x[idx::R],
-                phi: x[idx::PHI],
-                phi_dot: x[idx::PHI_DOT],
-                a_y: eval.a_y,
-                a_x: eval.a_x,
-                delta_drv,
-                delta_cmd,
-                delta_wheel: x[idx::XI1],
-                steer_drv: cmd.steering_wheel_angle,
-                rollover_coefficient: r_now.clamp(-1.0, 1.0),
-                tip_angle: self.state.signed_tip_angle(),
-                throttle,
-                brake,
-                mode: self.mode(),
-            });
+            let row = TelemetryRow::from(&self.snapshot());
+            self.telemetry.push(row);
         }
 
         // Integrate: open-loop drivers are evaluated at the stage times.

@@ -1,6 +1,6 @@
 use std::io::Write;
 
-use super::SteeringMode;
+use super::{Snapshot, SteeringMode};
 
 /// One telemetry row (SI units, radians). Column names as in the CSV header.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,6 +49,33 @@ pub struct TelemetryRow {
 
 /// CSV header, in [`TelemetryRow`] field order.
 pub const TELEMETRY_HEADER: &str = "t,x,y,psi,v,beta,r,phi,phi_dot,a_y,a_x,delta_drv,delta_cmd,delta_wheel,steer_drv,rollover_coefficient,tip_angle,throttle,brake,mode";
+
+impl From<&Snapshot> for TelemetryRow {
+    fn from(s: &Snapshot) -> Self {
+        Self {
+            t: s.t,
+            x: s.x,
+            y: s.y,
+            psi: s.psi,
+            v: s.v,
+            beta: s.beta,
+            r: s.r,
+            phi: s.phi,
+            phi_dot: s.phi_dot,
+            a_y: s.a_y,
+            a_x: s.a_x,
+            delta_drv: s.delta_drv,
+            delta_cmd: s.delta_cmd,
+            delta_wheel: s.delta_wheel,
+            steer_drv: s.steering_wheel_driver,
+            rollover_coefficient: s.rollover_coefficient,
+            tip_angle: s.tip_angle,
+            throttle: s.throttle,
+            brake: s.brake,
+            mode: s.mode,
+        }
+    }
+}
 
 impl TelemetryRow {
     /// All numeric values in column order (mode as 0/1).
