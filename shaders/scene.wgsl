@@ -1,65 +1,60 @@
-// rollsim scene shader: sky gradient (full-screen triangle) and lit, fogged meshes.
-// World axes ISO 8855: x forward along the road, y left, z up.
+// rollsim scene shader. World axes ISO 8855: x forward along the road, y left, z up.
+//
+// Built for CPU rasterisers (lavapipe), where every fragment instruction
+// counts: lighting and fog are computed per vertex (the ground is a grid of
+// cells small enough for that), colours leave the vertex stage gamma-encoded
+// (sRGB) so a plain Unorm target needs no per-pixel conversion, and every
+// fragment shader just returns its interpolated colour. The sky is a
+// vertex-coloured dome drawn after the scene, so only visible sky is shaded.
 
 struct Globals {
     view_proj: mat4x4<f32>,
-    inv_view_proj: mat4x4<f32>,
     camera_pos: vec4<f32>,
     // xyz: unit vector towards the sun.
     sun_dir: vec4<f32>,
-    sky_zenith: vec4<f32>,
+    // Gamma-encoded (sRGB) fog colour (the sky at the horizon).
     sky_horizon: vec4<f32>,
-    // x: fog distance [m] (fog = 1 - exp(-(d/x)^2)), y: 1 = encode sRGB here
-    // (target format is not *Srgb), z, w: unused.
+    // x: fog coefficient k, fog = 1 - exp2(-k d^2); y, z, w: unused.
     params: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
 
-fn encode_output(linear: vec3<f32>) -> vec4<f32> {
-    let c = clamp(linear, vec3<f32>(0.0), vec3<f32>(1.0));
-    if (g.params.y > 0.5) {
-        let lo = c * 12.92;
-        let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
-        return vec4<f32>(select(hi, lo, c <= vec3<f32>(0.0031308)), 1.0);
+// True when the colour target is *Srgb: the hardware then encodes, so the
+// fragment stage must hand it linear values.
+override SRGB_TARGET: bool = false;
+
+fn gamma_from_linear(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+fn linear_from_gamma(c: vec3<f32>) -> vec3<f32> {
+    let lo = c / 12.92;
+    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
+}
+
+fn target_colour(gamma: vec4<f32>) -> vec4<f32> {
+    if (SRGB_TARGET) {
+        return vec4<f32>(linear_from_gamma(gamma.rgb), gamma.a);
     }
-    return vec4<f32>(c, 1.0);
+    return gamma;
 }
 
-// ---------------------------------------------------------------- sky
-
-struct SkyOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) ndc: vec2<f32>,
-};
-
-@vertex
-fn vs_sky(@builtin(vertex_index) i: u32) -> SkyOut {
-    // One triangle covering the screen.
-    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(i & 2u) * 2.0 - 1.0;
-    var out: SkyOut;
-    out.clip = vec4<f32>(x, y, 0.0, 1.0);
-    out.ndc = vec2<f32>(x, y);
-    return out;
+fn fog_factor(world: vec3<f32>) -> f32 {
+    // 1 - exp(-(d/L)^2), with k = log2(e) / L^2.
+    let d = world - g.camera_pos.xyz;
+    return 1.0 - exp2(-g.params.x * dot(d, d));
 }
 
-fn sky_colour(dir: vec3<f32>) -> vec3<f32> {
-    let e = clamp(dir.z, 0.0, 1.0);
-    let t = pow(e, 0.45);
-    var c = mix(g.sky_horizon.rgb, g.sky_zenith.rgb, t);
-    // A soft glow around the sun.
-    let s = max(dot(dir, g.sun_dir.xyz), 0.0);
-    c = c + vec3<f32>(1.0, 0.95, 0.8) * (0.25 * pow(s, 32.0) + 0.8 * pow(s, 800.0));
-    return c;
-}
-
-@fragment
-fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    let near = g.inv_view_proj * vec4<f32>(in.ndc, 0.0, 1.0);
-    let far = g.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
-    let dir = normalize(far.xyz / far.w - near.xyz / near.w);
-    return encode_output(sky_colour(dir));
+// Lambert sun plus a sky/ground hemisphere, in linear light.
+fn lit(albedo: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let sun = max(dot(n, g.sun_dir.xyz), 0.0);
+    let hemi = mix(vec3<f32>(0.22, 0.22, 0.20), vec3<f32>(0.50, 0.55, 0.65), 0.5 + 0.5 * n.z);
+    return albedo * (hemi + vec3<f32>(1.0, 0.96, 0.88) * (0.80 * sun));
 }
 
 // ---------------------------------------------------------------- meshes
@@ -79,44 +74,79 @@ struct InstanceIn {
     @location(8) tint: vec4<f32>,
 };
 
-struct MeshOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) color: vec4<f32>,
+struct Placed {
+    world: vec3<f32>,
+    normal: vec3<f32>,
+    clip: vec4<f32>,
 };
 
-@vertex
-fn vs_mesh(v: VertexIn, inst: InstanceIn) -> MeshOut {
+fn place(v: VertexIn, inst: InstanceIn) -> Placed {
     let model = mat4x4<f32>(inst.m0, inst.m1, inst.m2, inst.m3);
     let world = model * vec4<f32>(v.position * inst.scale.xyz, 1.0);
     // The model matrix is rigid, so scaling the normal by 1/scale first gives
     // the inverse-transpose of the whole transform.
-    let n = (model * vec4<f32>(v.normal / inst.scale.xyz, 0.0)).xyz;
-    var out: MeshOut;
-    out.clip = g.view_proj * world;
-    out.world = world.xyz;
-    out.normal = n;
+    let n = normalize((model * vec4<f32>(v.normal / inst.scale.xyz, 0.0)).xyz);
+    var p: Placed;
+    p.world = world.xyz;
+    p.normal = n;
+    p.clip = g.view_proj * world;
+    return p;
+}
+
+struct FlatOut {
+    @builtin(position) clip: vec4<f32>,
+    // Lit, fogged, gamma-encoded colour.
+    @location(0) color: vec4<f32>,
+};
+
+// Ground layers, decals and solid meshes: lighting and fog per vertex.
+@vertex
+fn vs_mesh(v: VertexIn, inst: InstanceIn) -> FlatOut {
+    let p = place(v, inst);
+    let albedo = v.color * inst.tint;
+    let c = gamma_from_linear(lit(albedo.rgb, p.normal));
+    var out: FlatOut;
+    out.clip = p.clip;
+    out.color = vec4<f32>(mix(c, g.sky_horizon.rgb, fog_factor(p.world)), albedo.a);
+    return out;
+}
+
+@fragment
+fn fs_flat(in: FlatOut) -> @location(0) vec4<f32> {
+    return target_colour(in.color);
+}
+
+// The sky dome (and anything else unlit): vertex colours are already
+// gamma-encoded and are passed through.
+@vertex
+fn vs_unlit(v: VertexIn, inst: InstanceIn) -> FlatOut {
+    let p = place(v, inst);
+    var out: FlatOut;
+    out.clip = p.clip;
     out.color = v.color * inst.tint;
     return out;
 }
 
-fn lit(albedo: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let sun = max(dot(n, g.sun_dir.xyz), 0.0);
-    let hemi = mix(vec3<f32>(0.22, 0.22, 0.20), vec3<f32>(0.50, 0.55, 0.65), 0.5 + 0.5 * n.z);
-    return albedo * (hemi + vec3<f32>(1.0, 0.96, 0.88) * (0.80 * sun));
-}
+// ---------------------------------------------------------------- HUD plates
 
-@fragment
-fn fs_mesh(in: MeshOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    var n = normalize(in.normal);
-    if (!front) {
-        n = -n;
-    }
-    var c = lit(in.color.rgb, n);
-    let d = distance(in.world, g.camera_pos.xyz) / g.params.x;
-    let fog = 1.0 - exp(-d * d);
-    c = mix(c, g.sky_horizon.rgb, fog);
-    let out = encode_output(c);
-    return vec4<f32>(out.rgb, in.color.a);
+struct PlateIn {
+    // Left, top, right, bottom in NDC.
+    @location(0) rect: vec4<f32>,
+    // Gamma-encoded colour.
+    @location(1) color: vec4<f32>,
+};
+
+@vertex
+fn vs_plate(@builtin(vertex_index) i: u32, p: PlateIn) -> FlatOut {
+    // Two triangles: corners 0 1 2, 2 1 3 of (left|right) x (top|bottom).
+    let corner = array<vec2<u32>, 6>(
+        vec2<u32>(0u, 0u), vec2<u32>(0u, 1u), vec2<u32>(1u, 0u),
+        vec2<u32>(1u, 0u), vec2<u32>(0u, 1u), vec2<u32>(1u, 1u),
+    )[i];
+    let x = select(p.rect.x, p.rect.z, corner.x == 1u);
+    let y = select(p.rect.y, p.rect.w, corner.y == 1u);
+    var out: FlatOut;
+    out.clip = vec4<f32>(x, y, 0.0, 1.0);
+    out.color = p.color;
+    return out;
 }

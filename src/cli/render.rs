@@ -1,10 +1,339 @@
-//! `rollsim render` (placeholder until implemented).
+//! `rollsim render`: step a scenario deterministically and write PNG frames
+//! rendered off-screen (no window, no GPU needed with Mesa lavapipe).
+//!
+//! `--at` renders the given times, `--every` a frame sequence from t = 0 until
+//! `--until` or until the run has ended (plus [`TAIL`] seconds, so a rollover's
+//! fall is on film). Files are named `frame_<t>.png` with t zero-padded to
+//! millisecond precision, so a lexical sort is a time sort. PNG encoding runs
+//! on a second thread, overlapped with rendering.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::thread;
+use std::time::Instant;
+
+use anyhow::Context;
+use rollsim_core::scenario::Scenario;
+use rollsim_core::sim::Simulation;
+use rollsim_render::{Camera, CameraKind, Frame, OffscreenRenderer};
+
+/// Seconds a `--every` sequence keeps going after the run has ended.
+pub const TAIL: f64 = 2.0;
+/// Longest sequence `--every` renders without `--until` \[s of sim time].
+pub const MAX_SEQUENCE: f64 = 3600.0;
 
 /// Arguments of `rollsim render`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Simulation times to render \[s], comma separated (e.g. `--at 0,5.5,12`).
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    pub at: Vec<f64>,
+    /// Also render a frame sequence every SECONDS of simulation time.
+    #[arg(long, value_name = "SECONDS")]
+    pub every: Option<f64>,
+    /// End of the `--every` sequence \[s] (default: end of the run + 2 s).
+    #[arg(long, value_name = "SECONDS")]
+    pub until: Option<f64>,
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Camera: driver (the driver's eye, rolls with the cab) or chase.
+    #[arg(long, default_value = "driver", value_parser = parse_camera)]
+    pub camera: CameraKind,
+    /// Leave the HUD out.
+    #[arg(long)]
+    pub no_hud: bool,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Parses `WIDTHxHEIGHT`, e.g. `1280x720`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (16..=8192).contains(n))
+            .ok_or_else(|| {
+                format!("`{s}`: each side must be a whole number of pixels in 16..=8192")
+            })
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+fn parse_camera(s: &str) -> Result<CameraKind, String> {
+    s.parse()
+}
+
+/// File name of the frame at time `t`, e.g. `frame_0012.500.png`.
+pub fn frame_name(t: f64) -> String {
+    format!("frame_{:08.3}.png", t.max(0.0))
+}
+
+/// The render times: the sorted, de-duplicated `--at` times merged with a
+/// `--every` stream whose end depends on when the run finishes.
+#[derive(Debug)]
+pub struct Schedule {
+    at: Vec<f64>,
+    every: Option<f64>,
+    until: Option<f64>,
+    k: u64,
+}
+
+impl Schedule {
+    /// Validates the options and builds the schedule.
+    pub fn new(at: &[f64], every: Option<f64>, until: Option<f64>) -> anyhow::Result<Self> {
+        if at.is_empty() && every.is_none() {
+            anyhow::bail!("nothing to render: give --at T1,T2,... and/or --every SECONDS");
+        }
+        if let Some(t) = at.iter().find(|t| !t.is_finite() || **t < 0.0) {
+            anyhow::bail!("--at: time {t} must be finite and ≥ 0");
+        }
+        if let Some(e) = every {
+            if !(e.is_finite() && e >= 0.001) {
+                anyhow::bail!("--every {e}: must be at least 0.001 s");
+            }
+        }
+        if let Some(u) = until {
+            if !(u.is_finite() && u >= 0.0) {
+                anyhow::bail!("--until {u}: must be finite and ≥ 0");
+            }
+        }
+        let mut at: Vec<f64> = at.to_vec();
+        at.sort_by(f64::total_cmp);
+        at.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        at.reverse(); // pop from the back = earliest first
+        Ok(Schedule {
+            at,
+            every,
+            until,
+            k: 0,
+        })
+    }
+
+    /// The next time to render, given when the run finished (if it has).
+    pub fn next(&mut self, finished_at: Option<f64>) -> Option<f64> {
+        let stream = self.every.and_then(|e| {
+            let t = self.k as f64 * e;
+            let end = match (self.until, finished_at) {
+                (Some(u), _) => u,
+                (None, Some(f)) => f + TAIL,
+                (None, None) => MAX_SEQUENCE,
+            };
+            (t <= end + 1e-9).then_some(t)
+        });
+        let listed = self.at.last().copied();
+        match (stream, listed) {
+            (Some(s), Some(a)) if (s - a).abs() < 1e-9 => {
+                self.k += 1;
+                self.at.pop();
+                Some(s)
+            }
+            (Some(s), Some(a)) if s < a => {
+                self.k += 1;
+                Some(s)
+            }
+            (_, Some(a)) => {
+                self.at.pop();
+                Some(a)
+            }
+            (Some(s), None) => {
+                self.k += 1;
+                Some(s)
+            }
+            (None, None) => None,
+        }
+    }
+}
+
+/// Steps `sim` until its time reaches `t` (to within half a step). Stops early
+/// if time no longer advances; records when the run first finished.
+fn advance_to(sim: &mut Simulation, t: f64, finished_at: &mut Option<f64>) {
+    let half = 0.5 * sim.dt();
+    while sim.time() + half < t {
+        let before = sim.time();
+        sim.step();
+        if finished_at.is_none() && sim.is_finished() {
+            *finished_at = Some(sim.time());
+        }
+        if sim.time() <= before {
+            break;
+        }
+    }
+    if finished_at.is_none() && sim.is_finished() {
+        *finished_at = Some(sim.time());
+    }
+}
+
+/// Encodes PNGs on a worker thread (fast zlib level), overlapping with rendering.
+struct PngWriter {
+    tx: Option<mpsc::SyncSender<(PathBuf, image::RgbaImage)>>,
+    worker: Option<thread::JoinHandle<anyhow::Result<()>>>,
+}
+
+impl PngWriter {
+    fn spawn() -> Self {
+        let (tx, rx) = mpsc::sync_channel::<(PathBuf, image::RgbaImage)>(3);
+        let worker = thread::spawn(move || {
+            for (path, img) in rx {
+                write_png(&path, &img)?;
+            }
+            Ok(())
+        });
+        PngWriter {
+            tx: Some(tx),
+            worker: Some(worker),
+        }
+    }
+
+    fn send(&mut self, path: PathBuf, img: image::RgbaImage) -> anyhow::Result<()> {
+        let sent = self.tx.as_ref().map(|tx| tx.send((path, img)).is_ok());
+        if sent != Some(true) {
+            // The worker stopped: report its error.
+            return self
+                .finish()
+                .and_then(|_| Err(anyhow::anyhow!("the PNG writer stopped")));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> anyhow::Result<()> {
+        self.tx = None;
+        match self.worker.take() {
+            Some(w) => w
+                .join()
+                .map_err(|_| anyhow::anyhow!("the PNG writer thread panicked"))?,
+            None => Ok(()),
+        }
+    }
+}
+
+/// Writes `img` as PNG with fast compression.
+pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
+    use image::ImageEncoder;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let encoder = image::codecs::png::PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    );
+    encoder
+        .write_image(
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`rollsim render` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut schedule = Schedule::new(&args.at, args.every, args.until)?;
+    let scenario = Scenario::load(&args.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let scene = sim.scene_info();
+    let (width, height) = args.size;
+    // Fails with the package list when there is no adapter.
+    let mut renderer = OffscreenRenderer::new(width, height)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let info = renderer.adapter_info();
+    eprintln!(
+        "rendering `{}` at {width}x{height} ({:?} camera) on {} ({:?})",
+        scene.name, args.camera, info.name, info.backend
+    );
+    let started = Instant::now();
+    let mut writer = PngWriter::spawn();
+    let mut finished_at = None;
+    let mut count = 0usize;
+    let mut last = None;
+    let quiet = args.every.is_some();
+    while let Some(t) = schedule.next(finished_at) {
+        advance_to(&mut sim, t, &mut finished_at);
+        let snapshot = sim.snapshot();
+        let frame = Frame {
+            camera: Some(Camera::for_kind(args.camera, &scene, &snapshot)),
+            hud: rollsim_render::HudOptions {
+                enabled: !args.no_hud,
+                ..Default::default()
+            },
+            egui_input: None,
+        };
+        let img = renderer.render_frame(&scene, &snapshot, frame)?;
+        let path = args.out.join(frame_name(t));
+        if !quiet {
+            println!("{} (t = {:.3} s)", path.display(), snapshot.t);
+        }
+        writer.send(path.clone(), img)?;
+        last = Some(path);
+        count += 1;
+    }
+    writer.finish()?;
+    let secs = started.elapsed().as_secs_f64();
+    println!(
+        "wrote {count} frame(s) to {} in {secs:.1} s ({:.1} ms/frame){}",
+        args.out.display(),
+        1e3 * secs / count.max(1) as f64,
+        last.map(|p| format!(", last {}", p.display()))
+            .unwrap_or_default()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn drain(mut s: Schedule, finished_at: Option<f64>) -> Vec<f64> {
+        std::iter::from_fn(|| s.next(finished_at)).collect()
+    }
+
+    #[test]
+    fn sizes_parse() {
+        assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
+        assert_eq!(parse_size("640X360"), Ok((640, 360)));
+        assert!(parse_size("1280").is_err());
+        assert!(parse_size("0x720").is_err());
+        assert!(parse_size("axb").is_err());
+    }
+
+    #[test]
+    fn frame_names_sort_by_time() {
+        assert_eq!(frame_name(12.5), "frame_0012.500.png");
+        assert!(frame_name(9.999) < frame_name(10.0));
+        assert!(frame_name(99.0) < frame_name(100.0));
+    }
+
+    #[test]
+    fn at_times_are_sorted_and_deduplicated() {
+        let s = Schedule::new(&[5.0, 1.0, 5.0, 0.0], None, None).unwrap();
+        assert_eq!(drain(s, None), vec![0.0, 1.0, 5.0]);
+    }
+
+    #[test]
+    fn every_runs_until_the_end_plus_tail_and_merges_at() {
+        let s = Schedule::new(&[0.25, 1.0], Some(0.5), None).unwrap();
+        assert_eq!(
+            drain(s, Some(1.0)),
+            vec![0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+        );
+        let s = Schedule::new(&[], Some(1.0), Some(2.0)).unwrap();
+        assert_eq!(drain(s, None), vec![0.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn bad_options_are_rejected() {
+        assert!(Schedule::new(&[], None, None).is_err());
+        assert!(Schedule::new(&[-1.0], None, None).is_err());
+        assert!(Schedule::new(&[], Some(0.0), None).is_err());
+        assert!(Schedule::new(&[f64::NAN], None, None).is_err());
+    }
 }

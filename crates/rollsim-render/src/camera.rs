@@ -128,7 +128,12 @@ impl Camera {
     /// View → clip transform for `aspect` = width / height (wgpu's NDC:
     /// depth 0..1, y up).
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect.max(1e-3), self.near, self.far)
+        glam::camera::rh::proj::directx::perspective(
+            self.fov_y,
+            aspect.max(1e-3),
+            self.near,
+            self.far,
+        )
     }
 
     /// World → clip.
@@ -139,9 +144,14 @@ impl Camera {
     /// Blend towards `other` by `t` (0..1): positions and field of view
     /// linearly, directions normalised (a cheap slerp for nearby views).
     pub fn lerp(&self, other: &Camera, t: f32) -> Camera {
-        let forward = self.forward.lerp(other.forward, t).normalize_or(other.forward);
+        let forward = self
+            .forward
+            .lerp(other.forward, t)
+            .normalize_or(other.forward);
         let up_raw = self.up.lerp(other.up, t);
-        let right = forward.cross(up_raw).normalize_or(forward.any_orthonormal_vector());
+        let right = forward
+            .cross(up_raw)
+            .normalize_or(forward.any_orthonormal_vector());
         Camera {
             eye: self.eye.lerp(other.eye, t),
             forward,

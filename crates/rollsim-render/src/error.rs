@@ -40,6 +40,9 @@ pub enum RenderError {
         /// Largest side the device supports.
         max: u32,
     },
+    /// The off-screen target format is not one the read-back understands.
+    #[error("unsupported off-screen format {0:?} (use Rgba8Unorm or Rgba8UnormSrgb)")]
+    UnsupportedFormat(wgpu::TextureFormat),
     /// Mapping the read-back buffer failed.
     #[error("reading the rendered frame back from the GPU failed: {0}")]
     Readback(String),

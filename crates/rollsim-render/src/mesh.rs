@@ -62,7 +62,15 @@ impl Mesh {
     }
 
     /// Appends a horizontal rectangle at height `z`, facing up (+z).
-    pub fn push_ground_rect(&mut self, x0: f32, x1: f32, y0: f32, y1: f32, z: f32, color: [f32; 4]) {
+    pub fn push_ground_rect(
+        &mut self,
+        x0: f32,
+        x1: f32,
+        y0: f32,
+        y1: f32,
+        z: f32,
+        color: [f32; 4],
+    ) {
         let (xa, xb) = (x0.min(x1), x0.max(x1));
         let (ya, yb) = (y0.min(y1), y0.max(y1));
         self.push_quad(
@@ -70,6 +78,41 @@ impl Mesh {
             [0.0, 0.0, 1.0],
             color,
         );
+    }
+
+    /// Appends a horizontal rectangle at height `z` facing up, split into a
+    /// grid of cells no larger than `cell` (so per-vertex fog interpolates
+    /// well across it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn push_ground_grid(
+        &mut self,
+        x0: f32,
+        x1: f32,
+        y0: f32,
+        y1: f32,
+        z: f32,
+        color: [f32; 4],
+        cell: f32,
+    ) {
+        let (xa, xb) = (x0.min(x1), x0.max(x1));
+        let (ya, yb) = (y0.min(y1), y0.max(y1));
+        let nx = (((xb - xa) / cell).ceil() as u32).max(1);
+        let ny = (((yb - ya) / cell).ceil() as u32).max(1);
+        let base = self.vertices.len() as u32;
+        for j in 0..=ny {
+            let y = ya + (yb - ya) * j as f32 / ny as f32;
+            for i in 0..=nx {
+                let x = xa + (xb - xa) * i as f32 / nx as f32;
+                self.push_vertex([x, y, z], [0.0, 0.0, 1.0], color);
+            }
+        }
+        let at = |i: u32, j: u32| base + j * (nx + 1) + i;
+        for j in 0..ny {
+            for i in 0..nx {
+                let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                self.indices.extend_from_slice(&[a, b, c, a, c, d]);
+            }
+        }
     }
 
     /// Appends another mesh.
@@ -247,6 +290,34 @@ pub fn cone_vertex_count(segments: u32, bands: usize) -> usize {
     bands * 2 * (n + 1) + 1 + n
 }
 
+/// A sky dome of radius 1 around the origin: rings at the given elevations
+/// \[rad] (ascending, the last one may be π/2 for the zenith), `segments`
+/// around, each ring coloured by `colour(elevation)`. Normals point inward
+/// (towards the viewer at the centre), triangles are counter-clockwise seen
+/// from inside.
+pub fn sky_dome(segments: u32, elevations: &[f32], colour: impl Fn(f32) -> [f32; 4]) -> Mesh {
+    let n = segments.max(3);
+    let mut m = Mesh::new();
+    for &e in elevations {
+        let (se, ce) = e.sin_cos();
+        for i in 0..=n {
+            let (sa, ca) = (TAU * i as f32 / n as f32).sin_cos();
+            let p = [ce * ca, ce * sa, se];
+            m.push_vertex(p, [-p[0], -p[1], -p[2]], colour(e));
+        }
+    }
+    let row = n + 1;
+    for r in 0..elevations.len().saturating_sub(1) as u32 {
+        for i in 0..n {
+            let (a, b) = (r * row + i, r * row + i + 1);
+            let (c, d) = (a + row, b + row);
+            // Seen from inside, azimuth runs clockwise: (a, c, b), (b, c, d).
+            m.indices.extend_from_slice(&[a, c, b, b, c, d]);
+        }
+    }
+    m
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -342,6 +413,33 @@ pub(crate) mod tests {
         assert_eq!(m.vertices.len(), 4);
         assert_well_formed(&m);
         assert!(m.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]));
+    }
+
+    #[test]
+    fn ground_grid_covers_the_rectangle() {
+        let mut m = Mesh::new();
+        m.push_ground_grid(0.0, 300.0, -10.0, 10.0, 0.0, [1.0; 4], 100.0);
+        assert_eq!(m.vertices.len(), 4 * 2);
+        assert_eq!(m.triangle_count(), 3 * 2);
+        assert_well_formed(&m);
+        let area: f32 = m
+            .indices
+            .chunks(3)
+            .map(|t| {
+                let p = |i: u32| Vec3::from(m.vertices[i as usize].position);
+                0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).length()
+            })
+            .sum();
+        assert!((area - 300.0 * 20.0).abs() < 1e-2);
+    }
+
+    #[test]
+    fn sky_dome_faces_inward() {
+        let e = [-0.3, 0.0, 0.2, 0.6, std::f32::consts::FRAC_PI_2];
+        let m = sky_dome(12, &e, |_| [1.0; 4]);
+        assert_eq!(m.vertices.len(), 5 * 13);
+        assert_eq!(m.triangle_count(), 4 * 12 * 2);
+        assert_well_formed(&m);
     }
 
     #[test]

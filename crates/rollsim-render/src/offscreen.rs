@@ -8,8 +8,10 @@ use crate::error::RenderError;
 use crate::readback::{padded_bytes_per_row, unpad_rows};
 use crate::renderer::{Frame, Renderer, RendererOptions};
 
-/// Colour format of the off-screen target (PNG bytes come out as they are).
-pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Colour format of the off-screen target. Not `*Srgb`: the shaders write
+/// gamma-encoded values, so the bytes read back are the PNG's sRGB bytes and
+/// the CPU rasteriser does no per-pixel conversion or sRGB blending.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// A [`Renderer`] drawing into its own texture and reading frames back as images.
 #[derive(Debug)]
@@ -30,7 +32,8 @@ pub struct OffscreenRenderer {
 /// for an adapter and a device. Any failure to find an adapter becomes
 /// [`RenderError::NoAdapter`] with the installation help.
 pub fn create_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
         power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
         force_fallback_adapter: false,
@@ -59,14 +62,37 @@ impl OffscreenRenderer {
     }
 
     /// An off-screen renderer with explicit options.
-    pub fn with_options(width: u32, height: u32, options: RendererOptions) -> Result<Self, RenderError> {
+    pub fn with_options(
+        width: u32,
+        height: u32,
+        options: RendererOptions,
+    ) -> Result<Self, RenderError> {
+        Self::with_target_format(width, height, options, OFFSCREEN_FORMAT)
+    }
+
+    /// An off-screen renderer drawing into `format`: [`OFFSCREEN_FORMAT`]
+    /// (fastest on CPU rasterisers) or `Rgba8UnormSrgb`, the kind of format a
+    /// window surface usually has (to test that path headless). Either way the
+    /// image read back holds sRGB-encoded bytes.
+    pub fn with_target_format(
+        width: u32,
+        height: u32,
+        options: RendererOptions,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        if !matches!(
+            format,
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb
+        ) {
+            return Err(RenderError::UnsupportedFormat(format));
+        }
         let (adapter, device, queue) = create_device()?;
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidSize { width, height, max });
         }
         let size = [width, height];
-        let renderer = Renderer::with_options(&device, &queue, OFFSCREEN_FORMAT, size, options);
+        let renderer = Renderer::with_options(&device, &queue, format, size, options);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("rollsim offscreen target"),
             size: wgpu::Extent3d {
@@ -77,7 +103,7 @@ impl OffscreenRenderer {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -185,7 +211,13 @@ impl OffscreenRenderer {
             .map_err(|e| RenderError::Readback(e.to_string()))?
             .map_err(|e| RenderError::Readback(e.to_string()))?;
         let copied = slice.get_mapped_range().map(|data| {
-            unpad_rows(&data, width as usize * 4, self.stride as usize, height as usize, &mut self.scratch);
+            unpad_rows(
+                &data,
+                width as usize * 4,
+                self.stride as usize,
+                height as usize,
+                &mut self.scratch,
+            );
         });
         self.readback.unmap();
         copied.map_err(|e| RenderError::Readback(e.to_string()))?;

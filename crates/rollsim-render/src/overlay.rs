@@ -3,7 +3,18 @@
 
 use rollsim_core::sim::{SceneInfo, Snapshot};
 
-use crate::hud::{self, layout, HudOptions};
+use crate::hud::{self, layout::HudLayout, HudOptions};
+
+/// What the egui pass needs to know about the frame's HUD.
+#[derive(Clone, Copy, Debug)]
+pub struct HudFrame<'a> {
+    /// Layout in points, shared with the plates.
+    pub layout: &'a HudLayout,
+    /// Pixels per point.
+    pub pixels_per_point: f32,
+    /// The caller's options.
+    pub options: &'a HudOptions<'a>,
+}
 
 /// egui context and its wgpu renderer.
 pub struct Overlay {
@@ -24,7 +35,9 @@ impl Overlay {
         let ctx = egui::Context::default();
         ctx.set_fonts(crate::fonts::font_definitions());
         ctx.set_visuals(egui::Visuals::dark());
-        let renderer = egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE);
+        // No MSAA, no dithering, glyph filtering in the shader.
+        let options = egui_wgpu::RendererOptions::PREDICTABLE;
+        let renderer = egui_wgpu::Renderer::new(device, format, options);
         Overlay { ctx, renderer }
     }
 
@@ -46,20 +59,20 @@ impl Overlay {
         size: [u32; 2],
         scene: &SceneInfo,
         snapshot: &Snapshot,
-        opts: &HudOptions<'_>,
+        hud_frame: &HudFrame<'_>,
         input: Option<egui::RawInput>,
     ) -> (Vec<wgpu::CommandBuffer>, egui::PlatformOutput) {
-        let ppp = opts
-            .pixels_per_point
-            .unwrap_or_else(|| layout::auto_pixels_per_point(size))
-            .max(0.1);
+        let ppp = hud_frame.pixels_per_point;
+        let opts = hud_frame.options;
         let mut raw = input.unwrap_or_default();
         let points = egui::vec2(size[0] as f32 / ppp, size[1] as f32 / ppp);
         raw.screen_rect = Some(egui::Rect::from_min_size(egui::Pos2::ZERO, points));
         // Deterministic: the only clock egui sees is the simulation's.
         raw.time = Some(snapshot.t);
         raw.predicted_dt = 1.0 / 30.0;
-        raw.max_texture_side = Some(device.limits().max_texture_dimension_2d as usize);
+        // A square-ish glyph atlas (egui makes it as wide as allowed): far better
+        // texel locality on CPU rasterisers than a 16384-wide strip.
+        raw.max_texture_side = Some((device.limits().max_texture_dimension_2d as usize).min(2048));
         raw.viewports
             .entry(egui::ViewportId::ROOT)
             .or_default()
@@ -72,7 +85,7 @@ impl Overlay {
             ..
         } = self.ctx.run_pass(raw, |ctx| {
             if opts.enabled {
-                hud::draw(ctx, scene, snapshot, opts);
+                hud::draw(ctx, hud_frame.layout, scene, snapshot, opts);
             }
             if let Some(extra) = opts.extra {
                 extra(ctx);
@@ -88,7 +101,9 @@ impl Overlay {
                 self.renderer.update_texture(device, queue, *id, delta);
             }
         }
-        let callbacks = self.renderer.update_buffers(device, queue, encoder, &prims, &screen);
+        let callbacks = self
+            .renderer
+            .update_buffers(device, queue, encoder, &prims, &screen);
         {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -23,6 +23,11 @@ pub fn srgb(r: u8, g: u8, b: u8) -> [f32; 4] {
     ]
 }
 
+/// An opaque colour as gamma-encoded (sRGB) 0..1 floats, unconverted.
+pub fn srgb_unit(r: u8, g: u8, b: u8) -> [f32; 4] {
+    [r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0]
+}
+
 /// A linear colour from sRGB bytes with straight alpha.
 pub fn srgba(r: u8, g: u8, b: u8, a: f32) -> [f32; 4] {
     let [r, g, b, _] = srgb(r, g, b);
@@ -85,11 +90,13 @@ pub mod scene {
     pub fn post_band() -> [f32; 4] {
         srgb(25, 25, 25)
     }
+    /// Gamma-encoded (the sky and fog are mixed in sRGB space).
     pub fn sky_zenith() -> [f32; 4] {
-        srgb(70, 130, 215)
+        super::srgb_unit(70, 130, 215)
     }
+    /// Gamma-encoded (the sky and fog are mixed in sRGB space).
     pub fn sky_horizon() -> [f32; 4] {
-        srgb(200, 220, 238)
+        super::srgb_unit(200, 220, 238)
     }
     pub fn white() -> [f32; 4] {
         [1.0, 1.0, 1.0, 1.0]

@@ -212,11 +212,17 @@ pub(crate) mod tests {
             ..Default::default()
         };
         let p = VehiclePose::new(&l, &s);
-        let left = p.body.transform_point3(Vec3::new(0.0, l.half_width, l.box_top));
-        let right = p.body.transform_point3(Vec3::new(0.0, -l.half_width, l.box_top));
+        let left = p
+            .body
+            .transform_point3(Vec3::new(0.0, l.half_width, l.box_top));
+        let right = p
+            .body
+            .transform_point3(Vec3::new(0.0, -l.half_width, l.box_top));
         assert!(left.z > right.z);
         // Positive rotation about +x: a point on the left (y > 0) rises.
-        let lp = p.body.transform_point3(Vec3::new(0.0, l.half_width, l.roll_height));
+        let lp = p
+            .body
+            .transform_point3(Vec3::new(0.0, l.half_width, l.roll_height));
         assert!(lp.z > l.roll_height);
         // Up moves to the right (−y): the box top leans right.
         assert!(p.body.transform_vector3(Vec3::Z).y < 0.0);

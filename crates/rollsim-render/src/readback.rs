@@ -10,7 +10,13 @@ pub fn padded_bytes_per_row(width: u32, bytes_per_pixel: u32) -> u32 {
 
 /// Copies `height` rows of `row_bytes` from `padded` (rows `stride` apart)
 /// into `out` (tightly packed), reusing its allocation.
-pub fn unpad_rows(padded: &[u8], row_bytes: usize, stride: usize, height: usize, out: &mut Vec<u8>) {
+pub fn unpad_rows(
+    padded: &[u8],
+    row_bytes: usize,
+    stride: usize,
+    height: usize,
+    out: &mut Vec<u8>,
+) {
     out.clear();
     out.reserve(row_bytes * height);
     for row in padded.chunks(stride).take(height) {

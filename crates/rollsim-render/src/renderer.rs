@@ -7,11 +7,14 @@ use rollsim_core::sim::{SceneInfo, Snapshot};
 use crate::camera::Camera;
 use crate::gpu::geometry::{GeometryLibrary, WorldGeometry};
 use crate::gpu::globals::Globals;
+use crate::gpu::instances::GrowableBuffer;
 use crate::gpu::instances::InstanceBuffer;
 use crate::gpu::pipelines::ScenePipelines;
 use crate::gpu::targets::Targets;
+use crate::hud::layout::{auto_pixels_per_point, HudLayout};
+use crate::hud::plates::{self, Plate, PlateInstance};
 use crate::hud::HudOptions;
-use crate::overlay::Overlay;
+use crate::overlay::{HudFrame, Overlay};
 use crate::scene::{self, DrawList, MeshKind};
 
 /// Construction options of a [`Renderer`].
@@ -23,9 +26,10 @@ pub struct RendererOptions {
 }
 
 impl Default for RendererOptions {
-    /// 4× MSAA (cheap enough on lavapipe at 1280×720; see the bench).
+    /// No MSAA: on lavapipe 4× MSAA more than doubles the frame time (see the
+    /// bench); a windowed app on a real GPU may ask for 4.
     fn default() -> Self {
-        RendererOptions { msaa_samples: 4 }
+        RendererOptions { msaa_samples: 1 }
     }
 }
 
@@ -56,13 +60,27 @@ pub struct Renderer {
     draw_list: DrawList,
     targets: Targets,
     overlay: Overlay,
+    plates: Vec<Plate>,
+    plate_instances: Vec<PlateInstance>,
+    plate_buffer: GrowableBuffer<PlateInstance>,
 }
 
 impl Renderer {
     /// A renderer for targets of `target_format` and `size` = \[width, height]
     /// pixels, with [`RendererOptions::default`].
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, target_format: wgpu::TextureFormat, size: [u32; 2]) -> Self {
-        Self::with_options(device, queue, target_format, size, RendererOptions::default())
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        target_format: wgpu::TextureFormat,
+        size: [u32; 2],
+    ) -> Self {
+        Self::with_options(
+            device,
+            queue,
+            target_format,
+            size,
+            RendererOptions::default(),
+        )
     }
 
     /// A renderer with explicit options.
@@ -86,6 +104,9 @@ impl Renderer {
             draw_list: DrawList::default(),
             targets: Targets::new(device, size, target_format, samples),
             overlay: Overlay::new(device, target_format),
+            plates: Vec::new(),
+            plate_instances: Vec::new(),
+            plate_buffer: GrowableBuffer::new(device, "rollsim hud plates", 64),
         }
     }
 
@@ -138,13 +159,33 @@ impl Renderer {
         };
         self.draw_list.clear();
         scene::frame_instances(&mut self.draw_list, scene, snapshot, camera.show_vehicle);
-        self.instances
-            .upload(&self.device, &self.queue, &[&world.statics, &self.draw_list]);
+        self.draw_list.sky.push(scene::sky_instance(&camera));
+        self.instances.upload(
+            &self.device,
+            &self.queue,
+            &[&world.statics, &self.draw_list],
+        );
         let size = self.targets.size;
         let aspect = size[0].max(1) as f32 / size[1].max(1) as f32;
-        let globals = Globals::new(&camera, aspect, !self.format.is_srgb());
+        let globals = Globals::new(&camera, aspect);
         self.queue
             .write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&globals));
+
+        let ppp = frame
+            .hud
+            .pixels_per_point
+            .unwrap_or_else(|| auto_pixels_per_point(size))
+            .max(0.1);
+        let layout = HudLayout::new([size[0] as f32 / ppp, size[1] as f32 / ppp]);
+        self.plates.clear();
+        if frame.hud.enabled {
+            plates::plates(&layout, snapshot, &mut self.plates);
+        }
+        self.plate_instances.clear();
+        self.plate_instances
+            .extend(self.plates.iter().map(|p| PlateInstance::new(p, size, ppp)));
+        self.plate_buffer
+            .upload(&self.device, &self.queue, &self.plate_instances);
 
         let mut encoder = self
             .device
@@ -152,6 +193,11 @@ impl Renderer {
                 label: Some("rollsim frame"),
             });
         self.encode_scene(&mut encoder, target, world);
+        let hud = HudFrame {
+            layout: &layout,
+            pixels_per_point: ppp,
+            options: &frame.hud,
+        };
         let (callbacks, platform) = self.overlay.encode(
             &self.device,
             &self.queue,
@@ -160,15 +206,23 @@ impl Renderer {
             size,
             scene,
             snapshot,
-            &frame.hud,
+            &hud,
             frame.egui_input,
         );
-        self.queue
-            .submit(callbacks.into_iter().chain(std::iter::once(encoder.finish())));
+        self.queue.submit(
+            callbacks
+                .into_iter()
+                .chain(std::iter::once(encoder.finish())),
+        );
         platform
     }
 
-    fn encode_scene(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, world: &WorldGeometry) {
+    fn encode_scene(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        world: &WorldGeometry,
+    ) {
         let (view, resolve) = match &self.targets.msaa_color {
             Some(msaa) => (msaa, Some(target)),
             None => (target, None),
@@ -180,7 +234,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target: resolve,
                 ops: wgpu::Operations {
-                    // The sky covers every pixel; clearing is still cheap and
+                    // The sky fills what the scene leaves; clearing is cheap and
                     // keeps uninitialised memory out of the picture.
                     load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
                     store: if resolve.is_some() {
@@ -204,9 +258,6 @@ impl Renderer {
         });
         let p = &self.pipelines;
         pass.set_bind_group(0, &p.bind_group, &[]);
-        // Sky.
-        pass.set_pipeline(&p.sky);
-        pass.draw(0..3, 0..1);
         // Ground layers in painter's order, then decals.
         pass.set_pipeline(&p.ground);
         pass.set_vertex_buffer(1, self.instances.buffer().slice(..));
@@ -215,11 +266,26 @@ impl Renderer {
         pass.draw_indexed(0..world.index_count, 0, 0..1);
         pass.set_vertex_buffer(0, self.library.vertices.slice(..));
         pass.set_index_buffer(self.library.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.set_pipeline(&p.decal);
         self.draw_kind(&mut pass, MeshKind::Shadow);
         // Solid meshes.
         pass.set_pipeline(&p.solid);
-        for kind in [MeshKind::Box, MeshKind::Wheel, MeshKind::Pylon, MeshKind::Cone] {
+        for kind in [
+            MeshKind::Box,
+            MeshKind::Wheel,
+            MeshKind::Pylon,
+            MeshKind::Cone,
+        ] {
             self.draw_kind(&mut pass, kind);
+        }
+        // Sky, only where nothing was drawn (depth still at the far plane).
+        pass.set_pipeline(&p.sky);
+        self.draw_kind(&mut pass, MeshKind::Sky);
+        // HUD plates over everything; egui adds text and lines in its own pass.
+        if !self.plate_buffer.is_empty() {
+            pass.set_pipeline(&p.plates);
+            pass.set_vertex_buffer(0, self.plate_buffer.buffer().slice(..));
+            pass.draw(0..6, 0..self.plate_buffer.len());
         }
     }
 

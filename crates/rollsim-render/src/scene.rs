@@ -14,8 +14,19 @@ use crate::pose::{TruckLayout, VehiclePose};
 pub const ROAD_BEFORE: f32 = 100.0;
 /// How far the drawn road extends after the course's end \[m].
 pub const ROAD_AFTER: f32 = 400.0;
-/// Half size of the square ground plane \[m].
-pub const GROUND_HALF: f32 = 4000.0;
+/// Half size of the square ground plane \[m] (at 3 km the fog has
+/// reached the horizon colour).
+pub const GROUND_HALF: f32 = 3000.0;
+/// Largest grass cell near the road \[m]: fog is computed per vertex, and
+/// linear interpolation of 1 − exp(−(d/L)²) over 150 m errs by less than 0.5 %.
+pub const GRASS_CELL: f32 = 150.0;
+/// Beyond [`NEAR_BAND`] from the road the camera is at least that far away,
+/// the fog's curvature is smaller, and cells may be this large \[m].
+pub const FAR_GRASS_CELL: f32 = 450.0;
+/// Width of the band beside the road with the finer grass cells \[m].
+pub const NEAR_BAND: f32 = 450.0;
+/// Largest cell along the road strips \[m].
+pub const STRIP_CELL: f32 = 100.0;
 /// Width of an edge line or lane divider \[m].
 pub const LINE_WIDTH: f32 = 0.15;
 /// Distance of the edge lines from the paved edge \[m].
@@ -69,6 +80,8 @@ pub enum MeshKind {
     Cone,
     /// [`crate::mesh::unit_quad`], drawn as a translucent ground decal.
     Shadow,
+    /// The sky dome around the camera, unlit.
+    Sky,
 }
 
 /// Instances grouped by mesh, in draw order.
@@ -82,8 +95,10 @@ pub struct DrawList {
     pub pylons: Vec<Instance>,
     /// Plain cones (tree crowns).
     pub cones: Vec<Instance>,
-    /// Ground decals (the truck's shadow).
+    /// Ground decals (the truck's shadow), multiplied onto the ground.
     pub shadows: Vec<Instance>,
+    /// The sky dome (one instance, centred on the camera).
+    pub sky: Vec<Instance>,
 }
 
 impl DrawList {
@@ -94,6 +109,7 @@ impl DrawList {
         self.pylons.clear();
         self.cones.clear();
         self.shadows.clear();
+        self.sky.clear();
     }
 
     /// The instances of one mesh kind.
@@ -104,6 +120,7 @@ impl DrawList {
             MeshKind::Pylon => &self.pylons,
             MeshKind::Cone => &self.cones,
             MeshKind::Shadow => &self.shadows,
+            MeshKind::Sky => &self.sky,
         }
     }
 
@@ -114,6 +131,7 @@ impl DrawList {
         self.pylons.extend_from_slice(&other.pylons);
         self.cones.extend_from_slice(&other.cones);
         self.shadows.extend_from_slice(&other.shadows);
+        self.sky.extend_from_slice(&other.sky);
     }
 
     /// Total number of instances.
@@ -123,6 +141,7 @@ impl DrawList {
             + self.pylons.len()
             + self.cones.len()
             + self.shadows.len()
+            + self.sky.len()
     }
 
     /// Whether there are no instances.
@@ -136,35 +155,47 @@ pub fn road_x_range(course: &Course) -> (f32, f32) {
     (-ROAD_BEFORE, course.road.length as f32 + ROAD_AFTER)
 }
 
-/// The flat, static part of the world, in painter's order (each later layer
-/// lies on the earlier ones): grass, shoulders, pavement, edge lines, lane
-/// dividers. Drawn without depth test against each other.
+/// The flat, static part of the world: grass around the road (four strips
+/// that leave the road area free, so no pixel is shaded twice), the gravel
+/// shoulders, the pavement, then the edge lines and lane dividers on top.
+/// Drawn in this order without depth test against each other.
 pub fn world_mesh(course: &Course) -> Mesh {
     let road = &course.road;
     let (x0, x1) = road_x_range(course);
     let (yr, yl) = (road.right_edge() as f32, road.left_edge() as f32);
+    let (sr, sl) = (yr - SHOULDER, yl + SHOULDER);
     let mut m = Mesh::new();
     let cx = 0.5 * (x0 + x1);
-    m.push_ground_rect(
-        cx - GROUND_HALF,
-        cx + GROUND_HALF,
-        -GROUND_HALF,
-        GROUND_HALF,
-        0.0,
-        col::grass(),
-    );
-    m.push_ground_rect(x0, x1, yr - SHOULDER, yl + SHOULDER, 0.0, col::shoulder());
-    m.push_ground_rect(x0, x1, yr, yl, 0.0, col::asphalt());
+    let (gx0, gx1) = (cx - GROUND_HALF, cx + GROUND_HALF);
+    let grass = col::grass();
+    let (g, s) = (GRASS_CELL, STRIP_CELL);
+    let (nl, nr) = (sl + NEAR_BAND, sr - NEAR_BAND);
+    m.push_ground_grid(gx0, gx1, sl, nl, 0.0, grass, g);
+    m.push_ground_grid(gx0, gx1, nl, GROUND_HALF, 0.0, grass, FAR_GRASS_CELL);
+    m.push_ground_grid(gx0, gx1, nr, sr, 0.0, grass, g);
+    m.push_ground_grid(gx0, gx1, -GROUND_HALF, nr, 0.0, grass, FAR_GRASS_CELL);
+    m.push_ground_grid(gx0, x0, sr, sl, 0.0, grass, g);
+    m.push_ground_grid(x1, gx1, sr, sl, 0.0, grass, g);
+    m.push_ground_grid(x0, x1, sr, yr, 0.0, col::shoulder(), s);
+    m.push_ground_grid(x0, x1, yl, sl, 0.0, col::shoulder(), s);
+    m.push_ground_grid(x0, x1, yr, yl, 0.0, col::asphalt(), s);
     let w = LINE_WIDTH;
     for y in [yr + EDGE_LINE_INSET, yl - EDGE_LINE_INSET] {
-        m.push_ground_rect(x0, x1, y - 0.5 * w, y + 0.5 * w, 0.0, col::marking());
+        m.push_ground_grid(x0, x1, y - 0.5 * w, y + 0.5 * w, 0.0, col::marking(), s);
     }
     let (dash, gap) = DASH;
     for lane in 1..road.lanes {
         let y = yr + lane as f32 * road.lane_width as f32;
         let mut x = x0;
         while x < x1 {
-            m.push_ground_rect(x, (x + dash).min(x1), y - 0.5 * w, y + 0.5 * w, 0.0, col::marking());
+            m.push_ground_rect(
+                x,
+                (x + dash).min(x1),
+                y - 0.5 * w,
+                y + 0.5 * w,
+                0.0,
+                col::marking(),
+            );
             x += dash + gap;
         }
     }
@@ -199,8 +230,16 @@ pub fn static_instances(course: &Course) -> DrawList {
     while x <= x1 {
         for y in [yr - SHOULDER - 0.3, yl + SHOULDER + 0.3] {
             let at = |z: f32| Affine3A::from_translation(Vec3::new(x, y, z));
-            out.boxes.push(Instance::new(at(0.5), Vec3::new(0.12, 0.12, 1.0), col::post()));
-            out.boxes.push(Instance::new(at(0.78), Vec3::new(0.13, 0.13, 0.2), col::post_band()));
+            out.boxes.push(Instance::new(
+                at(0.5),
+                Vec3::new(0.12, 0.12, 1.0),
+                col::post(),
+            ));
+            out.boxes.push(Instance::new(
+                at(0.78),
+                Vec3::new(0.13, 0.13, 0.2),
+                col::post_band(),
+            ));
         }
         x += POST_SPACING;
     }
@@ -292,27 +331,121 @@ pub fn push_truck(out: &mut DrawList, l: &TruckLayout, pose: &VehiclePose) {
     let hw = l.half_width;
     let rh = l.roll_height;
     // Chassis: frame rails and bumper.
-    add(part(ch, l.rear + 0.3, l.front - 0.3, -0.5, 0.5, rh - 0.2, rh + 0.25), col::frame());
-    add(part(ch, l.front - 0.12, l.front + 0.06, -hw + 0.05, hw - 0.05, rh - 0.25, rh + 0.25), col::frame());
+    add(
+        part(
+            ch,
+            l.rear + 0.3,
+            l.front - 0.3,
+            -0.5,
+            0.5,
+            rh - 0.2,
+            rh + 0.25,
+        ),
+        col::frame(),
+    );
+    add(
+        part(
+            ch,
+            l.front - 0.12,
+            l.front + 0.06,
+            -hw + 0.05,
+            hw - 0.05,
+            rh - 0.25,
+            rh + 0.25,
+        ),
+        col::frame(),
+    );
     for y in [-hw + 0.35, hw - 0.35] {
-        add(part(ch, l.front + 0.05, l.front + 0.08, y - 0.2, y + 0.2, rh - 0.05, rh + 0.12), col::headlight());
+        add(
+            part(
+                ch,
+                l.front + 0.05,
+                l.front + 0.08,
+                y - 0.2,
+                y + 0.2,
+                rh - 0.05,
+                rh + 0.12,
+            ),
+            col::headlight(),
+        );
     }
     // Body: cab with windscreen and side windows.
-    add(part(bd, l.cab_back, l.front, -hw, hw, l.cab_bottom, l.cab_top), col::cab());
+    add(
+        part(bd, l.cab_back, l.front, -hw, hw, l.cab_bottom, l.cab_top),
+        col::cab(),
+    );
     let glass_z0 = l.cab_top - 1.05;
-    add(part(bd, l.front - 0.02, l.front + 0.02, -hw + 0.15, hw - 0.15, glass_z0, l.cab_top - 0.15), col::glass());
+    add(
+        part(
+            bd,
+            l.front - 0.02,
+            l.front + 0.02,
+            -hw + 0.15,
+            hw - 0.15,
+            glass_z0,
+            l.cab_top - 0.15,
+        ),
+        col::glass(),
+    );
     for y in [-hw, hw] {
-        add(part(bd, l.front - 1.1, l.front - 0.2, y - 0.02, y + 0.02, glass_z0 + 0.1, l.cab_top - 0.2), col::glass());
+        add(
+            part(
+                bd,
+                l.front - 1.1,
+                l.front - 0.2,
+                y - 0.02,
+                y + 0.02,
+                glass_z0 + 0.1,
+                l.cab_top - 0.2,
+            ),
+            col::glass(),
+        );
     }
     // Body: load box, side stripes, rear door seam and tail lights.
-    add(part(bd, l.rear, l.box_front, -hw, hw, l.box_bottom, l.box_top), col::load_box());
+    add(
+        part(bd, l.rear, l.box_front, -hw, hw, l.box_bottom, l.box_top),
+        col::load_box(),
+    );
     let zs = l.box_bottom + 0.35 * (l.box_top - l.box_bottom);
     for y in [-hw, hw] {
-        add(part(bd, l.rear + 0.3, l.box_front - 0.3, y - 0.015, y + 0.015, zs, zs + 0.35), col::stripe());
+        add(
+            part(
+                bd,
+                l.rear + 0.3,
+                l.box_front - 0.3,
+                y - 0.015,
+                y + 0.015,
+                zs,
+                zs + 0.35,
+            ),
+            col::stripe(),
+        );
     }
-    add(part(bd, l.rear - 0.015, l.rear + 0.015, -0.03, 0.03, l.box_bottom + 0.1, l.box_top - 0.1), col::frame());
+    add(
+        part(
+            bd,
+            l.rear - 0.015,
+            l.rear + 0.015,
+            -0.03,
+            0.03,
+            l.box_bottom + 0.1,
+            l.box_top - 0.1,
+        ),
+        col::frame(),
+    );
     for y in [-hw + 0.25, hw - 0.25] {
-        add(part(bd, l.rear - 0.03, l.rear + 0.01, y - 0.15, y + 0.15, l.box_bottom + 0.1, l.box_bottom + 0.3), col::taillight());
+        add(
+            part(
+                bd,
+                l.rear - 0.03,
+                l.rear + 0.01,
+                y - 0.15,
+                y + 0.15,
+                l.box_bottom + 0.1,
+                l.box_bottom + 0.3,
+            ),
+            col::taillight(),
+        );
     }
     // Wheels: the front pair steers by ξ1.
     let r = l.wheel_radius;
@@ -321,19 +454,45 @@ pub fn push_truck(out: &mut DrawList, l: &TruckLayout, pose: &VehiclePose) {
             let m = ch
                 * Affine3A::from_translation(Vec3::new(x, y, r))
                 * Affine3A::from_rotation_z(steer);
-            out.wheels.push(Instance::new(m, Vec3::new(r, l.wheel_width, r), col::white()));
+            out.wheels.push(Instance::new(
+                m,
+                Vec3::new(r, l.wheel_width, r),
+                col::white(),
+            ));
         }
     }
     // Shadow: the body's footprint projected straight down.
-    let centre = bd.transform_point3(Vec3::new(0.5 * (l.front + l.rear), 0.0, 0.5 * (l.box_bottom + l.box_top)));
+    let centre = bd.transform_point3(Vec3::new(
+        0.5 * (l.front + l.rear),
+        0.0,
+        0.5 * (l.box_bottom + l.box_top),
+    ));
     let heading = ch.transform_vector3(Vec3::X);
     let yaw = heading.y.atan2(heading.x);
     let up = bd.transform_vector3(Vec3::Z);
     let tilt = up.z.clamp(-1.0, 1.0).acos();
     let height = l.box_top - l.box_bottom;
     let width = 2.0 * hw * tilt.cos().abs() + height * tilt.sin().abs() + 0.2;
-    let m = Affine3A::from_translation(Vec3::new(centre.x, centre.y, 0.0)) * Affine3A::from_rotation_z(yaw);
-    out.shadows.push(Instance::new(m, Vec3::new(l.front - l.rear + 0.2, width, 1.0), [0.0, 0.0, 0.0, 0.3]));
+    let m = Affine3A::from_translation(Vec3::new(centre.x, centre.y, 0.0))
+        * Affine3A::from_rotation_z(yaw);
+    out.shadows.push(Instance::new(
+        m,
+        Vec3::new(l.front - l.rear + 0.2, width, 1.0),
+        SHADOW_FACTOR,
+    ));
+}
+
+/// What the shadow decal multiplies the ground by (gamma-encoded).
+pub const SHADOW_FACTOR: [f32; 4] = [0.68, 0.68, 0.70, 1.0];
+
+/// The sky dome around `camera`, just inside its far plane.
+pub fn sky_instance(camera: &crate::camera::Camera) -> Instance {
+    let r = 0.9 * camera.far;
+    Instance::new(
+        Affine3A::from_translation(camera.eye),
+        Vec3::splat(r),
+        col::white(),
+    )
 }
 
 /// The dynamic instances of a frame: pylons (with hits) and, if
@@ -378,31 +537,80 @@ mod tests {
         }
     }
 
+    /// Triangles of `m` with colour `c`, as (min x, max x, min y, max y, area).
+    fn triangles_of(m: &Mesh, c: [f32; 4]) -> Vec<(f32, f32, f32, f32, f32)> {
+        m.indices
+            .chunks(3)
+            .filter(|t| m.vertices[t[0] as usize].color == c)
+            .map(|t| {
+                let p: Vec<Vec3> = t
+                    .iter()
+                    .map(|i| Vec3::from(m.vertices[*i as usize].position))
+                    .collect();
+                let area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+                let fold = |f: fn(f32, f32) -> f32, init: f32, k: usize| {
+                    p.iter().map(|v| v[k]).fold(init, f)
+                };
+                (
+                    fold(f32::min, f32::MAX, 0),
+                    fold(f32::max, f32::MIN, 0),
+                    fold(f32::min, f32::MAX, 1),
+                    fold(f32::max, f32::MIN, 1),
+                    area,
+                )
+            })
+            .collect()
+    }
+
     #[test]
-    fn road_quad_spans_the_course_and_lanes() {
+    fn road_spans_the_course_and_lanes() {
         let c = course();
         let m = world_mesh(&c);
-        // Third quad = pavement.
-        let pav = &m.vertices[8..12];
-        let xs: Vec<f32> = pav.iter().map(|v| v.position[0]).collect();
-        let ys: Vec<f32> = pav.iter().map(|v| v.position[1]).collect();
-        let (xmin, xmax) = (xs.iter().cloned().fold(f32::MAX, f32::min), xs.iter().cloned().fold(f32::MIN, f32::max));
-        let (ymin, ymax) = (ys.iter().cloned().fold(f32::MAX, f32::min), ys.iter().cloned().fold(f32::MIN, f32::max));
+        crate::mesh::tests::assert_well_formed(&m);
+        assert!(m
+            .vertices
+            .iter()
+            .all(|v| v.normal == [0.0, 0.0, 1.0] && v.position[2] == 0.0));
+        let road = triangles_of(&m, col::asphalt());
+        let xmin = road.iter().map(|t| t.0).fold(f32::MAX, f32::min);
+        let xmax = road.iter().map(|t| t.1).fold(f32::MIN, f32::max);
+        let ymin = road.iter().map(|t| t.2).fold(f32::MAX, f32::min);
+        let ymax = road.iter().map(|t| t.3).fold(f32::MIN, f32::max);
         assert_eq!((xmin, xmax), (-ROAD_BEFORE, 600.0 + ROAD_AFTER));
         assert_eq!((ymin, ymax), (-3.75, 3.75));
-        assert!(pav.iter().all(|v| v.color == col::asphalt() && v.normal == [0.0, 0.0, 1.0]));
-        // grass + shoulder + pavement + 2 edge lines + the dashes of one divider.
-        assert_eq!(m.vertices.len(), 4 * (5 + dash_count(&c)));
-        crate::mesh::tests::assert_well_formed(&m);
+        let area: f32 = road.iter().map(|t| t.4).sum();
+        assert!((area - 7.5 * (600.0 + ROAD_BEFORE + ROAD_AFTER)).abs() < 1.0);
+        // Grass and shoulders leave the pavement free (no pixel shaded twice).
+        for colour in [col::grass(), col::shoulder()] {
+            for t in triangles_of(&m, colour) {
+                let inside_x = t.0 < 600.0 + ROAD_AFTER && t.1 > -ROAD_BEFORE;
+                let inside_y = t.2 < 3.75 - 1e-3 && t.3 > -3.75 + 1e-3;
+                assert!(
+                    !(inside_x && inside_y),
+                    "ground triangle over the road: {t:?}"
+                );
+            }
+        }
+        // The grass is cut into cells small enough for per-vertex fog.
+        for t in triangles_of(&m, col::grass()) {
+            let near = t.2.abs().min(t.3.abs()) < NEAR_BAND;
+            let cell = if near { GRASS_CELL } else { FAR_GRASS_CELL } + 1e-2;
+            assert!(t.1 - t.0 <= cell && t.3 - t.2 <= cell, "{t:?}");
+        }
     }
 
     #[test]
     fn lane_divider_sits_between_the_lanes() {
         let c = course();
         let m = world_mesh(&c);
-        let first_dash = &m.vertices[20..24];
-        for v in first_dash {
-            assert!((v.position[1].abs() - 0.5 * LINE_WIDTH).abs() < 1e-6);
+        let lines = triangles_of(&m, col::marking());
+        let dashes: Vec<_> = lines
+            .iter()
+            .filter(|t| t.1 - t.0 <= DASH.0 + 1e-3)
+            .collect();
+        assert_eq!(dashes.len(), 2 * dash_count(&c));
+        for t in dashes {
+            assert!((t.2 + 0.5 * LINE_WIDTH).abs() < 1e-6 && (t.3 - 0.5 * LINE_WIDTH).abs() < 1e-6);
         }
     }
 
@@ -437,7 +645,8 @@ mod tests {
         assert_eq!(d.shadows.len(), 1);
         assert!(d.boxes.len() > 8);
         // Front wheels steer, rear wheels do not.
-        let axis = |i: usize| Mat4::from_cols_array_2d(&d.wheels[i].model).transform_vector3(Vec3::Y);
+        let axis =
+            |i: usize| Mat4::from_cols_array_2d(&d.wheels[i].model).transform_vector3(Vec3::Y);
         assert!((axis(0).x + 0.2f32.sin()).abs() < 1e-5);
         assert!(axis(2).x.abs() < 1e-6);
         // Shadow under the truck.

@@ -58,6 +58,33 @@ pub fn pylon_mesh() -> Mesh {
     mesh::cone(PYLON_SEGMENTS, &bands, col::cone())
 }
 
+/// Elevations of the sky dome's rings \[rad]: dense near the horizon where the
+/// gradient changes fastest, down to −20° below it (beyond the ground's edge).
+const SKY_RINGS: [f32; 11] = [
+    -0.35,
+    0.0,
+    0.02,
+    0.05,
+    0.1,
+    0.18,
+    0.3,
+    0.5,
+    0.8,
+    1.2,
+    std::f32::consts::FRAC_PI_2,
+];
+
+/// The sky: horizon colour at and below the horizon, blending to the zenith
+/// colour with √(sin elevation). Colours are gamma-encoded (drawn unlit).
+pub fn sky_dome() -> Mesh {
+    let (h, z) = (col::sky_horizon(), col::sky_zenith());
+    mesh::sky_dome(24, &SKY_RINGS, |e| {
+        let t = e.max(0.0).sin().sqrt();
+        let mix = |i: usize| h[i] + (z[i] - h[i]) * t;
+        [mix(0), mix(1), mix(2), 1.0]
+    })
+}
+
 fn library_meshes() -> Vec<(MeshKind, Mesh)> {
     let tree = [Band {
         z0: 0.0,
@@ -66,10 +93,17 @@ fn library_meshes() -> Vec<(MeshKind, Mesh)> {
     }];
     vec![
         (MeshKind::Box, mesh::unit_box()),
-        (MeshKind::Wheel, mesh::wheel(WHEEL_SEGMENTS, 0.55, col::tyre(), col::rim())),
+        (
+            MeshKind::Wheel,
+            mesh::wheel(WHEEL_SEGMENTS, 0.55, col::tyre(), col::rim()),
+        ),
         (MeshKind::Pylon, pylon_mesh()),
-        (MeshKind::Cone, mesh::cone(TREE_SEGMENTS, &tree, col::white())),
+        (
+            MeshKind::Cone,
+            mesh::cone(TREE_SEGMENTS, &tree, col::white()),
+        ),
         (MeshKind::Shadow, mesh::unit_quad()),
+        (MeshKind::Sky, sky_dome()),
     ]
 }
 

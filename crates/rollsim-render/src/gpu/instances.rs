@@ -4,12 +4,13 @@ use crate::scene::{DrawList, Instance, MeshKind};
 use std::ops::Range;
 
 /// Draw order of the instanced meshes.
-pub const KINDS: [MeshKind; 5] = [
+pub const KINDS: [MeshKind; 6] = [
     MeshKind::Shadow,
     MeshKind::Box,
     MeshKind::Wheel,
     MeshKind::Pylon,
     MeshKind::Cone,
+    MeshKind::Sky,
 ];
 
 /// The GPU instance buffer and where each mesh kind's instances lie in it.
@@ -19,7 +20,7 @@ pub struct InstanceBuffer {
     buffer: wgpu::Buffer,
     capacity: usize,
     staging: Vec<Instance>,
-    ranges: [Range<u32>; 5],
+    ranges: [Range<u32>; 6],
 }
 
 fn identity() -> Instance {
@@ -75,5 +76,65 @@ impl InstanceBuffer {
     pub fn range(&self, kind: MeshKind) -> Range<u32> {
         let k = KINDS.iter().position(|k| *k == kind).unwrap_or(0);
         self.ranges[k].clone()
+    }
+}
+
+/// A growable vertex buffer of plain instances, rewritten every frame.
+#[derive(Debug)]
+pub struct GrowableBuffer<T: bytemuck::Pod> {
+    buffer: wgpu::Buffer,
+    capacity: usize,
+    len: usize,
+    label: &'static str,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: bytemuck::Pod> GrowableBuffer<T> {
+    /// A buffer with room for `capacity` items.
+    pub fn new(device: &wgpu::Device, label: &'static str, capacity: usize) -> Self {
+        let capacity = capacity.max(16);
+        GrowableBuffer {
+            buffer: Self::create(device, label, capacity),
+            capacity,
+            len: 0,
+            label,
+            _t: std::marker::PhantomData,
+        }
+    }
+
+    fn create(device: &wgpu::Device, label: &'static str, capacity: usize) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: (capacity * std::mem::size_of::<T>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Replaces the contents with `items` (grows the buffer if needed).
+    pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, items: &[T]) {
+        if items.len() > self.capacity {
+            self.capacity = items.len().next_power_of_two();
+            self.buffer = Self::create(device, self.label, self.capacity);
+        }
+        self.len = items.len();
+        if !items.is_empty() {
+            queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(items));
+        }
+    }
+
+    /// Number of items of the last upload.
+    pub fn len(&self) -> u32 {
+        self.len as u32
+    }
+
+    /// Whether the last upload was empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The buffer.
+    pub fn buffer(&self) -> &wgpu::Buffer {
+        &self.buffer
     }
 }

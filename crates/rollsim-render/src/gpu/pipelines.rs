@@ -5,19 +5,26 @@ use std::mem::size_of;
 
 use super::globals::Globals;
 use super::DEPTH_FORMAT;
+use crate::hud::plates::PlateInstance;
 use crate::mesh::Vertex;
 use crate::scene::Instance;
 
-/// Pipelines and the uniform binding of the scene pass.
+/// Pipelines and the uniform binding of the scene pass, in draw order:
+/// ground, decal, solid, sky, plates.
 #[derive(Debug)]
 pub struct ScenePipelines {
-    /// Full-screen sky gradient; no depth write.
-    pub sky: wgpu::RenderPipeline,
-    /// Flat ground layers and decals in painter's order: depth always passes and
-    /// is written, alpha-blended.
+    /// Flat, opaque ground layers in painter's order: depth always passes and
+    /// is written (they lie under everything else).
     pub ground: wgpu::RenderPipeline,
+    /// Ground decals (shadows): unlit, multiply the colour below, no depth write.
+    pub decal: wgpu::RenderPipeline,
     /// Opaque meshes with depth test and back-face culling.
     pub solid: wgpu::RenderPipeline,
+    /// Vertex-coloured sky dome near the far plane, drawn after the scene so
+    /// only pixels nothing else covers are shaded.
+    pub sky: wgpu::RenderPipeline,
+    /// Opaque screen-space HUD plates, drawn over everything.
+    pub plates: wgpu::RenderPipeline,
     /// Uniform buffer holding [`Globals`].
     pub globals: wgpu::Buffer,
     /// Bind group 0.
@@ -26,6 +33,8 @@ pub struct ScenePipelines {
 
 const VERTEX_ATTRS: [wgpu::VertexAttribute; 3] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+const PLATE_ATTRS: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
 const INSTANCE_ATTRS: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
     3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
 ];
@@ -45,6 +54,22 @@ fn mesh_buffers() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
     ]
 }
 
+/// Multiplies the target by the fragment colour. Darkening by a factor k in
+/// gamma space is (nearly) darkening by k^2.2 in linear space, so a decal looks
+/// the same on Unorm and `*Srgb` targets (alpha blending would not).
+const MULTIPLY: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::Src,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
 struct PipelineSpec<'a> {
     label: &'a str,
     vs: &'a str,
@@ -58,7 +83,15 @@ struct PipelineSpec<'a> {
 
 impl ScenePipelines {
     /// Creates the pipelines for colour `format` and `samples` MSAA samples.
+    /// For an `*Srgb` format the shaders hand linear values to the hardware
+    /// encoder; otherwise they write gamma-encoded values directly (cheapest on
+    /// CPU rasterisers).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
+        let constants = [("SRGB_TARGET", if format.is_srgb() { 1.0 } else { 0.0 })];
+        let options = || wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("rollsim scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(crate::shaders::SCENE_WGSL.into()),
@@ -102,7 +135,7 @@ impl ScenePipelines {
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some(spec.vs),
-                    compilation_options: Default::default(),
+                    compilation_options: options(),
                     buffers: spec.buffers,
                 },
                 primitive: wgpu::PrimitiveState {
@@ -126,7 +159,7 @@ impl ScenePipelines {
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
                     entry_point: Some(spec.fs),
-                    compilation_options: Default::default(),
+                    compilation_options: options(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format,
                         blend: spec.blend,
@@ -138,40 +171,67 @@ impl ScenePipelines {
             })
         };
         let buffers = mesh_buffers();
-        let sky = make(PipelineSpec {
-            label: "rollsim sky",
-            vs: "vs_sky",
-            fs: "fs_sky",
-            buffers: &[],
-            cull: None,
-            depth_write: false,
-            depth_compare: wgpu::CompareFunction::Always,
-            blend: None,
-        });
         let ground = make(PipelineSpec {
             label: "rollsim ground",
             vs: "vs_mesh",
-            fs: "fs_mesh",
+            fs: "fs_flat",
             buffers: &buffers,
             cull: None,
             depth_write: true,
             depth_compare: wgpu::CompareFunction::Always,
-            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            blend: None,
+        });
+        let decal = make(PipelineSpec {
+            label: "rollsim decal",
+            vs: "vs_unlit",
+            fs: "fs_flat",
+            buffers: &buffers,
+            cull: None,
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Always,
+            blend: Some(MULTIPLY),
         });
         let solid = make(PipelineSpec {
             label: "rollsim solid",
             vs: "vs_mesh",
-            fs: "fs_mesh",
+            fs: "fs_flat",
             buffers: &buffers,
             cull: Some(wgpu::Face::Back),
             depth_write: true,
             depth_compare: wgpu::CompareFunction::Less,
             blend: None,
         });
+        let sky = make(PipelineSpec {
+            label: "rollsim sky",
+            vs: "vs_unlit",
+            fs: "fs_flat",
+            buffers: &buffers,
+            cull: None,
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::LessEqual,
+            blend: None,
+        });
+        let plate_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: size_of::<PlateInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &PLATE_ATTRS,
+        })];
+        let plates = make(PipelineSpec {
+            label: "rollsim hud plates",
+            vs: "vs_plate",
+            fs: "fs_flat",
+            buffers: &plate_buffers,
+            cull: None,
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Always,
+            blend: None,
+        });
         ScenePipelines {
-            sky,
             ground,
+            decal,
             solid,
+            sky,
+            plates,
             globals,
             bind_group,
         }

@@ -16,7 +16,12 @@ pub struct Targets {
 
 impl Targets {
     /// Creates the attachments.
-    pub fn new(device: &wgpu::Device, size: [u32; 2], format: wgpu::TextureFormat, samples: u32) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        size: [u32; 2],
+        format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Self {
         let extent = wgpu::Extent3d {
             width: size[0].max(1),
             height: size[1].max(1),

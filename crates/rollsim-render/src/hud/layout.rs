@@ -123,6 +123,84 @@ pub fn format_time(t: f64) -> String {
     format!("{t:.2} s")
 }
 
+/// Screen margin of the HUD \[points].
+pub const MARGIN: f32 = 16.0;
+/// Radius of the steering-wheel graphic \[points].
+pub const WHEEL_RADIUS: f32 = 54.0;
+
+/// Where every HUD element goes on a screen of `screen` points (origin top
+/// left, y down). Shared by the plates (drawn by the scene pass) and the egui
+/// text and lines drawn over them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HudLayout {
+    /// The whole screen.
+    pub screen: egui::Rect,
+    /// DRIVER / RAC OVERRIDE badge.
+    pub badge: egui::Rect,
+    /// Panel under the badge with the controller status.
+    pub status: egui::Rect,
+    /// Time and pylons panel, top right.
+    pub time: egui::Rect,
+    /// Panel around the R bar, top centre.
+    pub r_panel: egui::Rect,
+    /// The R bar itself (R = −1 at the left edge, +1 at the right).
+    pub bar: egui::Rect,
+    /// Speed panel, bottom left.
+    pub speed: egui::Rect,
+    /// Steering-wheel panel, bottom right.
+    pub wheel_panel: egui::Rect,
+    /// Centre of the steering wheel.
+    pub wheel_centre: egui::Pos2,
+    /// ROLLOVER / WHEEL LIFT banner, below the R bar.
+    pub banner: egui::Rect,
+}
+
+impl HudLayout {
+    /// The layout for a screen of `size` = \[width, height] points.
+    pub fn new(size: [f32; 2]) -> Self {
+        use egui::{pos2, vec2, Rect};
+        let [w, h] = [size[0].max(1.0), size[1].max(1.0)];
+        let m = MARGIN;
+        let badge = Rect::from_min_size(pos2(m, m), vec2(230.0, 46.0));
+        let status = Rect::from_min_size(badge.left_bottom(), vec2(badge.width(), 28.0));
+        let time = Rect::from_min_max(pos2(w - m - 200.0, m), pos2(w - m, m + 62.0));
+        let bar_width = (w - 2.0 * (m + 260.0 + 24.0)).clamp(260.0, 560.0);
+        let r_panel = Rect::from_center_size(pos2(0.5 * w, m + 48.0), vec2(bar_width + 28.0, 96.0));
+        let bar = Rect::from_min_size(
+            pos2(r_panel.left() + 14.0, r_panel.top() + 38.0),
+            vec2(bar_width, 24.0),
+        );
+        let speed = Rect::from_min_max(pos2(m, h - m - 86.0), pos2(m + 210.0, h - m));
+        let r = WHEEL_RADIUS;
+        let wheel_panel = Rect::from_min_max(
+            pos2(w - m - 2.0 * r - 40.0, h - m - 2.0 * r - 78.0),
+            pos2(w - m, h - m),
+        );
+        let wheel_centre = pos2(wheel_panel.center().x, wheel_panel.top() + 18.0 + r);
+        let banner = Rect::from_min_size(
+            pos2(0.5 * w - 0.5 * w.min(560.0), r_panel.bottom() + 14.0),
+            vec2(w.min(560.0), 76.0),
+        );
+        HudLayout {
+            screen: Rect::from_min_size(egui::Pos2::ZERO, vec2(w, h)),
+            badge,
+            status,
+            time,
+            r_panel,
+            bar,
+            speed,
+            wheel_panel,
+            wheel_centre,
+            banner,
+        }
+    }
+
+    /// The x of R = `v` on the bar.
+    pub fn bar_x(&self, v: f32) -> f32 {
+        bar_x(self.bar.left(), self.bar.right(), v)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -184,8 +262,42 @@ mod tests {
         assert_eq!(format_r(0.834), "+0.83");
         assert_eq!(format_r(-0.5), "\u{2212}0.50");
         assert_eq!(format_r(-0.001), "+0.00");
-        assert_eq!(format_time(3.14159), "3.14 s");
+        assert_eq!(format_time(12.345_6), "12.35 s");
         assert!((speed_kmh(20.0) - 72.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn layout_keeps_elements_apart_and_on_screen() {
+        for size in [
+            [1280.0, 720.0],
+            [1067.0, 600.0],
+            [1920.0, 1080.0],
+            [960.0, 720.0],
+        ] {
+            let l = HudLayout::new(size);
+            let rects = [
+                l.badge,
+                l.status,
+                l.time,
+                l.r_panel,
+                l.speed,
+                l.wheel_panel,
+                l.banner,
+            ];
+            for (i, a) in rects.iter().enumerate() {
+                assert!(l.screen.contains_rect(*a), "{size:?}: {a:?} off screen");
+                for b in &rects[i + 1..] {
+                    let overlap = a.intersect(*b);
+                    let apart = overlap.width() <= 0.0 || overlap.height() <= 0.0;
+                    assert!(apart, "{size:?}: {a:?} overlaps {b:?}");
+                }
+            }
+            assert!(l.r_panel.contains_rect(l.bar));
+            // Bar ends are R = ±1, the centre R = 0.
+            assert_eq!(l.bar_x(-1.0), l.bar.left());
+            assert_eq!(l.bar_x(1.0), l.bar.right());
+            assert!((l.bar_x(0.0) - l.bar.center().x).abs() < 1e-3);
+        }
     }
 
     #[test]

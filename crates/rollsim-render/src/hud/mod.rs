@@ -1,13 +1,20 @@
-//! The head-up display, drawn with egui's painter (no windows, so every frame
-//! is laid out the same way, with no first-frame sizing pass):
+//! The head-up display. It shows:
 //! DRIVER / RAC OVERRIDE indicator, R bar with the ±(1 − ε) thresholds, speed,
 //! a steering wheel with the driver's and the RAC's markings, sim time, pylons
 //! hit, caller messages, and the WHEEL LIFT / ROLLOVER banners.
+//!
+//! Built for CPU rasterisers, where an egui fragment (textured, blended)
+//! costs several scene fragments: every filled area is an opaque "plate"
+//! ([`plates`]) drawn by the scene pass with a trivial shader, and egui
+//! (painter only, no windows, so every frame lays out the same, with no
+//! first-frame sizing pass) draws just the text and the thin lines of the
+//! steering wheel on top. Both follow one [`layout::HudLayout`].
 
 pub mod layout;
+pub mod plates;
 
-use egui::{Align2, Color32, FontFamily, FontId, Painter, Pos2, Rect, Stroke, StrokeKind, Vec2};
-use rollsim_core::sim::{ContactPhase, SceneInfo, SteeringMode, Snapshot};
+use egui::{Align2, Color32, FontFamily, FontId, Painter, Pos2, Rect, Stroke, Vec2};
+use rollsim_core::sim::{ContactPhase, SceneInfo, Snapshot, SteeringMode};
 
 use crate::fonts;
 use layout::*;
@@ -54,13 +61,17 @@ const CHARSET: &str = " 0123456789+-\u{2212}.,:;/()%°=εφθ±ABCDEFGHIJKLMNOPQ
 /// Text sizes used by the HUD \[points].
 const SIZES: [f32; 5] = [14.0, 18.0, 24.0, 44.0, 60.0];
 
-const PANEL: Color32 = Color32::from_rgba_premultiplied(0, 0, 0, 150);
 const TEXT: Color32 = Color32::from_rgb(245, 245, 245);
-const DIM: Color32 = Color32::from_rgb(190, 190, 190);
+const DIM: Color32 = Color32::from_rgb(185, 188, 196);
+const SHADOW: Color32 = Color32::from_rgba_premultiplied(0, 0, 0, 200);
 /// Colour of the driver's marking and label.
 pub const DRIVER_COLOUR: Color32 = Color32::from_rgb(80, 200, 255);
-/// Colour of the RAC's marking, label and override indicator.
-pub const RAC_COLOUR: Color32 = Color32::from_rgb(255, 140, 0);
+/// Colour of the RAC's marking and label.
+pub const RAC_COLOUR: Color32 = rgb_const(plates::RAC_ORANGE);
+
+const fn rgb_const(c: [u8; 3]) -> Color32 {
+    Color32::from_rgb(c[0], c[1], c[2])
+}
 
 fn rgb(c: [u8; 3]) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
@@ -74,7 +85,7 @@ fn bold(size: f32) -> FontId {
     FontId::new(size, fonts::bold())
 }
 
-/// Lays out [`CHARSET`] at every size in both families (cached by egui after
+/// Lays out the HUD's character set at every size in both families (cached by egui after
 /// the first frame), so the atlas content does not depend on frame order.
 pub fn warm_glyph_atlas(painter: &Painter) {
     for size in SIZES {
@@ -84,216 +95,253 @@ pub fn warm_glyph_atlas(painter: &Painter) {
     }
 }
 
-/// Draws the HUD for `s` into `ctx` (call inside an egui pass).
-pub fn draw(ctx: &egui::Context, scene: &SceneInfo, s: &Snapshot, opts: &HudOptions<'_>) {
-    let painter = ctx.layer_painter(egui::LayerId::new(
+/// Draws the HUD's text and lines for `s` into `ctx` (call inside an egui
+/// pass); the plates under them come from [`plates::plates`] with the same layout.
+pub fn draw(
+    ctx: &egui::Context,
+    l: &HudLayout,
+    scene: &SceneInfo,
+    s: &Snapshot,
+    opts: &HudOptions<'_>,
+) {
+    let p = ctx.layer_painter(egui::LayerId::new(
         egui::Order::Background,
         egui::Id::unique("rollsim-hud"),
     ));
-    warm_glyph_atlas(&painter);
-    let screen = ctx.content_rect();
-    mode_indicator(&painter, screen, s);
-    let below = time_and_pylons(&painter, screen, scene, s);
-    messages(&painter, screen, below, opts.messages);
-    speed(&painter, screen, s);
-    let bar_bottom = r_bar(&painter, screen, s);
-    steering_wheel(&painter, screen, s);
-    banners(&painter, screen, bar_bottom, s);
+    warm_glyph_atlas(&p);
+    mode_indicator(&p, l, s);
+    time_and_pylons(&p, l, scene, s);
+    messages(&p, l, opts.messages);
+    speed(&p, l, s);
+    r_bar(&p, l, s);
+    steering_wheel(&p, l, s);
+    if let Some((title, _)) = plates::banner(s) {
+        let ink = if s.phase == ContactPhase::Tipping && !s.rolled_over {
+            Color32::BLACK
+        } else {
+            Color32::WHITE
+        };
+        p.text(
+            l.banner.center(),
+            Align2::CENTER_CENTER,
+            title,
+            bold(60.0),
+            ink,
+        );
+    }
 }
 
-const M: f32 = 16.0;
+fn text(
+    p: &Painter,
+    pos: Pos2,
+    anchor: Align2,
+    text: impl ToString,
+    f: FontId,
+    colour: Color32,
+) -> Rect {
+    p.text(pos, anchor, text.to_string(), f, colour)
+}
 
-fn mode_indicator(p: &Painter, screen: Rect, s: &Snapshot) {
-    let rect = Rect::from_min_size(screen.min + Vec2::splat(M), Vec2::new(270.0, 56.0));
-    let (title, fill, text) = match s.mode {
-        SteeringMode::Driver => ("DRIVER", Color32::from_rgb(25, 120, 60), TEXT),
-        SteeringMode::Override => ("RAC OVERRIDE", RAC_COLOUR, Color32::BLACK),
+/// Text with a dark drop shadow (for caller messages, which have no plate).
+fn shadowed(
+    p: &Painter,
+    pos: Pos2,
+    anchor: Align2,
+    text: impl ToString,
+    f: FontId,
+    colour: Color32,
+) -> Rect {
+    let galley = p.layout_no_wrap(text.to_string(), f, colour);
+    let rect = anchor.anchor_size(pos, galley.size());
+    p.galley_with_override_text_color(rect.min + Vec2::splat(1.5), galley.clone(), SHADOW);
+    p.galley(rect.min, galley, colour);
+    rect
+}
+
+fn mode_indicator(p: &Painter, l: &HudLayout, s: &Snapshot) {
+    let (title, ink) = match s.mode {
+        SteeringMode::Driver => ("DRIVER", TEXT),
+        SteeringMode::Override => ("RAC OVERRIDE", Color32::BLACK),
     };
-    p.rect_filled(rect, 8.0, fill);
-    p.rect_stroke(rect, 8.0, Stroke::new(2.0, Color32::WHITE), StrokeKind::Inside);
-    p.text(rect.center(), Align2::CENTER_CENTER, title, bold(24.0), text);
+    p.text(
+        l.badge.center(),
+        Align2::CENTER_CENTER,
+        title,
+        bold(24.0),
+        ink,
+    );
     let sub = match (s.controller_active, s.epsilon) {
         (true, Some(e)) => format!("RAC armed, \u{3b5} = {e:.2}"),
         (true, None) => "RAC armed".to_owned(),
         (false, _) => "RAC off".to_owned(),
     };
-    let sub_pos = rect.left_bottom() + Vec2::new(5.0, 10.0);
-    label(p, sub_pos, Align2::LEFT_TOP, sub, font(18.0), TEXT);
+    text(
+        p,
+        l.status.left_center() + Vec2::new(8.0, 0.0),
+        Align2::LEFT_CENTER,
+        sub,
+        font(18.0),
+        TEXT,
+    );
 }
 
-/// Text with a translucent panel behind it.
-fn label(p: &Painter, pos: Pos2, anchor: Align2, text: String, f: FontId, color: Color32) -> Rect {
-    let galley = p.layout_no_wrap(text, f, color);
-    let rect = anchor.anchor_size(pos, galley.size());
-    p.rect_filled(rect.expand(5.0), 5.0, PANEL);
-    p.galley(rect.min, galley, color);
-    rect
-}
-
-/// Width reserved for each top corner group \[points].
-const CORNER: f32 = 290.0;
-
-/// Sim time and pylons hit, top right; returns the bottom of the panel.
-fn time_and_pylons(p: &Painter, screen: Rect, scene: &SceneInfo, s: &Snapshot) -> f32 {
-    let right = screen.right() - M - 5.0;
-    let top = screen.top() + M + 5.0;
-    let r1 = label(p, Pos2::new(right, top), Align2::RIGHT_TOP, format!("t {}", format_time(s.t)), bold(24.0), TEXT);
-    let total = scene.course.pylons.len();
+fn time_and_pylons(p: &Painter, l: &HudLayout, scene: &SceneInfo, s: &Snapshot) {
+    let right = l.time.right() - 10.0;
+    text(
+        p,
+        Pos2::new(right, l.time.top() + 4.0),
+        Align2::RIGHT_TOP,
+        format!("t {}", format_time(s.t)),
+        bold(24.0),
+        TEXT,
+    );
     let colour = if s.pylons_hit > 0 { rgb(AMBER) } else { TEXT };
-    let text = format!("pylons hit {} / {}", s.pylons_hit, total);
-    let r2 = label(p, Pos2::new(right, r1.bottom() + 12.0), Align2::RIGHT_TOP, text, font(18.0), colour);
-    r2.bottom()
+    let line = format!(
+        "pylons hit {} / {}",
+        s.pylons_hit,
+        scene.course.pylons.len()
+    );
+    text(
+        p,
+        Pos2::new(right, l.time.bottom() - 6.0),
+        Align2::RIGHT_BOTTOM,
+        line,
+        font(18.0),
+        colour,
+    );
 }
 
-fn messages(p: &Painter, screen: Rect, top: f32, lines: &[String]) {
-    let mut pos = Pos2::new(screen.right() - M - 5.0, top + 16.0);
+fn messages(p: &Painter, l: &HudLayout, lines: &[String]) {
+    let mut y = l.time.bottom() + 10.0;
     for line in lines {
-        let r = label(p, pos, Align2::RIGHT_TOP, line.clone(), font(18.0), TEXT);
-        pos.y = r.bottom() + 12.0;
+        y = shadowed(
+            p,
+            Pos2::new(l.time.right(), y),
+            Align2::RIGHT_TOP,
+            line,
+            font(18.0),
+            TEXT,
+        )
+        .bottom()
+            + 4.0;
     }
 }
 
-fn speed(p: &Painter, screen: Rect, s: &Snapshot) {
-    let anchor = Pos2::new(screen.left() + M, screen.bottom() - M);
-    let panel = Rect::from_min_size(anchor - Vec2::new(0.0, 96.0), Vec2::new(200.0, 96.0));
-    p.rect_filled(panel, 8.0, PANEL);
-    p.text(
-        Pos2::new(panel.right() - 78.0, panel.center().y + 4.0),
-        Align2::RIGHT_CENTER,
+fn speed(p: &Painter, l: &HudLayout, s: &Snapshot) {
+    let base = Pos2::new(l.speed.left() + 138.0, l.speed.bottom() - 6.0);
+    text(
+        p,
+        base,
+        Align2::RIGHT_BOTTOM,
         format!("{:.0}", speed_kmh(s.v)),
         bold(60.0),
         TEXT,
     );
-    p.text(
-        Pos2::new(panel.right() - 70.0, panel.center().y + 18.0),
-        Align2::LEFT_CENTER,
+    text(
+        p,
+        base + Vec2::new(8.0, -10.0),
+        Align2::LEFT_BOTTOM,
         "km/h",
-        font(18.0),
+        font(24.0),
         DIM,
     );
 }
 
-/// The R bar: centred, filled from 0 towards R in the warning colour, with
-/// ticks at −1, −0.5, 0, 0.5, 1 and the ±(1 − ε) thresholds. Returns the
-/// bottom of its panel.
-fn r_bar(p: &Painter, screen: Rect, s: &Snapshot) -> f32 {
-    let width = (screen.width() - 2.0 * (M + CORNER + 24.0)).clamp(260.0, 560.0);
-    let bar = Rect::from_center_size(
-        Pos2::new(screen.center().x, screen.top() + M + 48.0),
-        Vec2::new(width, 26.0),
-    );
-    let panel = Rect::from_min_max(bar.min - Vec2::new(14.0, 40.0), bar.max + Vec2::new(14.0, 30.0));
-    p.rect_filled(panel, 8.0, PANEL);
+/// Labels of the R bar (the bar, fill, ticks and marks are plates).
+fn r_bar(p: &Painter, l: &HudLayout, s: &Snapshot) {
     let r = s.rollover_coefficient;
-    let level = warn_level(r, s.epsilon);
-    let colour = rgb(ramp_colour(level));
-    p.text(
-        Pos2::new(bar.left(), bar.top() - 8.0),
-        Align2::LEFT_BOTTOM,
+    let colour = rgb(ramp_colour(warn_level(r, s.epsilon)));
+    let top = l.r_panel.top() + 6.0;
+    text(
+        p,
+        Pos2::new(l.bar.left(), top + 4.0),
+        Align2::LEFT_TOP,
         "ROLLOVER COEFFICIENT R",
         font(18.0),
         DIM,
     );
-    p.text(
-        Pos2::new(bar.right(), bar.top() - 6.0),
-        Align2::RIGHT_BOTTOM,
+    text(
+        p,
+        Pos2::new(l.bar.right(), top),
+        Align2::RIGHT_TOP,
         format!("R {}", format_r(r)),
         bold(24.0),
         colour,
     );
-    p.rect_filled(bar, 4.0, Color32::from_rgb(45, 45, 50));
-    let (x0, x1) = (bar.left(), bar.right());
-    let cx = bar_x(x0, x1, 0.0);
-    let fx = bar_x(x0, x1, bar_fill(r));
-    let fill = Rect::from_x_y_ranges(cx.min(fx)..=cx.max(fx), bar.y_range());
-    if fill.width() > 0.0 {
-        p.rect_filled(fill, 0.0, colour);
-    }
-    p.rect_stroke(bar, 4.0, Stroke::new(2.0, Color32::WHITE), StrokeKind::Outside);
-    for (v, text) in [(-1.0, "\u{2212}1"), (-0.5, ""), (0.0, "0"), (0.5, ""), (1.0, "+1")] {
-        let x = bar_x(x0, x1, v);
-        let h = if text.is_empty() { 6.0 } else { 10.0 };
-        p.line_segment([Pos2::new(x, bar.bottom()), Pos2::new(x, bar.bottom() + h)], Stroke::new(2.0, TEXT));
-        if !text.is_empty() {
-            p.text(Pos2::new(x, bar.bottom() + 10.0), Align2::CENTER_TOP, text, font(14.0), DIM);
-        }
-    }
-    if let Some((lo, hi)) = thresholds(s.epsilon) {
-        for t in [lo, hi] {
-            let x = bar_x(x0, x1, t);
-            p.line_segment(
-                [Pos2::new(x, bar.top() - 6.0), Pos2::new(x, bar.bottom() + 6.0)],
-                Stroke::new(4.0, Color32::from_rgb(255, 60, 220)),
-            );
-        }
-        p.text(
-            Pos2::new(bar_x(x0, x1, hi), bar.bottom() + 10.0),
-            Align2::RIGHT_TOP,
-            "1\u{2212}\u{3b5} ",
+    let y = l.bar.bottom() + 10.0;
+    for (v, label) in [(-1.0, "\u{2212}1"), (0.0, "0"), (1.0, "+1")] {
+        text(
+            p,
+            Pos2::new(l.bar_x(v), y),
+            Align2::CENTER_TOP,
+            label,
             font(14.0),
-            Color32::from_rgb(255, 120, 230),
+            DIM,
         );
     }
-    panel.bottom()
+    if let Some((_, hi)) = thresholds(s.epsilon) {
+        let colour = rgb(plates::THRESHOLD);
+        text(
+            p,
+            Pos2::new(l.bar_x(hi) - 6.0, y),
+            Align2::RIGHT_TOP,
+            "1\u{2212}\u{3b5}",
+            font(14.0),
+            colour,
+        );
+    }
 }
 
 /// A steering wheel turned by the driver's angle; a second marking shows the
 /// RAC's command while it overrides.
-fn steering_wheel(p: &Painter, screen: Rect, s: &Snapshot) {
-    let radius = 58.0;
-    let c = Pos2::new(screen.right() - M - 20.0 - radius, screen.bottom() - M - radius - 62.0);
-    let panel = Rect::from_min_max(
-        Pos2::new(c.x - radius - 20.0, c.y - radius - 18.0),
-        Pos2::new(c.x + radius + 20.0, screen.bottom() - M),
-    );
-    p.rect_filled(panel, 8.0, PANEL);
+fn steering_wheel(p: &Painter, l: &HudLayout, s: &Snapshot) {
+    let (c, radius) = (l.wheel_centre, WHEEL_RADIUS);
     let a = s.steering_wheel_driver;
     let dir = |angle: f64| {
         let d = marker_direction(angle);
         Vec2::new(d[0], d[1])
     };
-    let rim = Color32::from_rgb(200, 200, 205);
-    p.circle_stroke(c, radius, Stroke::new(9.0, rim));
+    let rim = Color32::from_rgb(205, 205, 212);
+    p.circle_stroke(c, radius, Stroke::new(8.0, rim));
     // Three spokes at 9, 3 and 6 o'clock, turned with the wheel.
     for k in [-1.0f64, 1.0, 2.0] {
         let d = dir(a + k * std::f64::consts::FRAC_PI_2);
-        p.line_segment([c, c + d * (radius - 4.0)], Stroke::new(7.0, rim));
+        p.line_segment(
+            [c + d * 11.0, c + d * (radius - 4.0)],
+            Stroke::new(6.0, rim),
+        );
     }
-    p.circle_filled(c, 14.0, Color32::from_rgb(60, 60, 65));
+    p.circle_stroke(c, 9.0, Stroke::new(5.0, rim));
     let marker = |angle: f64, colour: Color32, width: f32| {
         let d = dir(angle);
-        p.line_segment([c + d * (radius - 12.0), c + d * (radius + 12.0)], Stroke::new(width, colour));
+        p.line_segment(
+            [c + d * (radius - 12.0), c + d * (radius + 12.0)],
+            Stroke::new(width, colour),
+        );
     };
     marker(a, DRIVER_COLOUR, 9.0);
     let overriding = s.mode == SteeringMode::Override;
     if overriding {
         marker(s.steering_wheel_command, RAC_COLOUR, 7.0);
     }
-    let mut y = c.y + radius + 14.0;
-    p.text(Pos2::new(c.x, y), Align2::CENTER_TOP, format!("driver {}", format_degrees(a)), font(18.0), DRIVER_COLOUR);
-    y += 22.0;
+    let y = c.y + radius + 14.0;
+    let r = text(
+        p,
+        Pos2::new(c.x, y),
+        Align2::CENTER_TOP,
+        format!("driver {}", format_degrees(a)),
+        font(18.0),
+        DRIVER_COLOUR,
+    );
     if overriding {
-        p.text(
-            Pos2::new(c.x, y),
+        let line = format!("RAC {}", format_degrees(s.steering_wheel_command));
+        text(
+            p,
+            Pos2::new(c.x, r.bottom() + 1.0),
             Align2::CENTER_TOP,
-            format!("RAC {}", format_degrees(s.steering_wheel_command)),
+            line,
             font(18.0),
             RAC_COLOUR,
         );
     }
-}
-
-/// ROLLOVER (red) or WHEEL LIFT (amber) across the screen, just below the R bar
-/// (above the truck in the chase view).
-fn banners(p: &Painter, screen: Rect, top: f32, s: &Snapshot) {
-    let (text, fill, colour) = if s.phase == ContactPhase::RolledOver || s.rolled_over {
-        ("ROLLOVER", Color32::from_rgb(200, 20, 20), Color32::WHITE)
-    } else if s.phase == ContactPhase::Tipping {
-        ("WHEEL LIFT", rgb(AMBER), Color32::BLACK)
-    } else {
-        return;
-    };
-    let band = Rect::from_min_size(Pos2::new(screen.left(), top + 14.0), Vec2::new(screen.width(), 80.0));
-    p.rect_filled(band, 0.0, fill.gamma_multiply(0.85));
-    p.text(band.center(), Align2::CENTER_CENTER, text, bold(60.0), colour);
 }
