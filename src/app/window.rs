@@ -546,6 +546,11 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         messages.clone(),
         opts.scripted,
     )?;
+    // The physics, input and force-feedback threads exist now; lower the
+    // priority of this (render) thread before the GPU driver spawns its
+    // workers (they inherit it), so a CPU rasteriser such as lavapipe never
+    // delays a physics step on a small machine.
+    lower_render_priority();
     let mut app = App {
         camera: opts.camera,
         debug: opts.debug_overlay,
@@ -579,4 +584,14 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         println!("{r}");
     }
     Ok(())
+}
+
+/// Raises the nice value of the calling thread (Linux: per thread) by 5.
+fn lower_render_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority on the calling thread (who = 0) has no memory effects.
+    unsafe {
+        let current = libc::getpriority(libc::PRIO_PROCESS, 0);
+        libc::setpriority(libc::PRIO_PROCESS, 0, (current + 5).min(19));
+    }
 }
