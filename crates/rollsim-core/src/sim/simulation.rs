@@ -395,11 +395,7 @@ impl Simulation {
     fn step_inner(&mut self, external: Option<DriverCommand>) {
         let dt = self.config.dt;
         if self.end.is_some() {
-            if self.state.phase == ContactPhase::RolledOver {
-                self.integrate(dt, AxleForceDemand::default(), |_| 0.0);
-                self.t += dt;
-                self.step += 1;
-            }
+            self.step_after_end(dt);
             return;
         }
         let p = self.model.params().clone();
@@ -435,6 +431,7 @@ impl Simulation {
         {
             self.on_phase_event(ev, eval.a_y);
             if self.end.is_some() {
+                self.step_after_end(dt);
                 return;
             }
             eval = self.evaluate_chassis(demand);
@@ -515,6 +512,16 @@ impl Simulation {
         self.t = self.step as f64 * dt;
         self.check_world();
         self.check_end();
+    }
+
+    /// After the end of a run only a rolled-over truck keeps moving: its fall
+    /// onto the side is animated (time advances, nothing is recorded).
+    fn step_after_end(&mut self, dt: f64) {
+        if self.state.phase == ContactPhase::RolledOver {
+            self.integrate(dt, AxleForceDemand::default(), |_| 0.0);
+            self.step += 1;
+            self.t = self.step as f64 * dt;
+        }
     }
 
     fn integrate(&mut self, dt: f64, demand: AxleForceDemand, delta_at: impl Fn(f64) -> f64) {
