@@ -19,6 +19,10 @@ enum Command {
     Run(cli::run::Args),
     /// Replay a recorded drive bit-exactly, with the RAC as recorded, on or off.
     Replay(cli::replay::Args),
+    /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
+    Design(cli::design::Args),
+    /// Plot the paper's Fig. 5 (trajectory) and Fig. 6 (R, steering) from run folders.
+    Plot(cli::plot::Args),
     /// Render PNG frames of a scenario off-screen.
     Render(cli::render::Args),
     /// Read the live axes of a wheel or gamepad and write the calibration file.
@@ -30,6 +34,8 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Design(a) => cli::design::run(a),
+        Command::Plot(a) => cli::plot::run(a),
         Command::Replay(a) => cli::replay::run(a),
         Command::Render(a) => cli::render::run(a),
         Command::Calibrate(a) => cli::calibrate::run(a),

@@ -60,14 +60,28 @@ pub mod params;
 pub use params::*;
 pub mod rac_discrete;
 pub mod rac_predictive;
-pub use rac_discrete::RacDiscrete;
-pub use rac_predictive::RacPredictive;
+pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
+pub use rac_predictive::{Prediction, Predictor, RacPredictive};
+pub mod adversarial;
+pub mod design;
 
-/// ε of Theorem 2, eq. (12), for the nominal `model` and sample period Δt.
-/// Placeholder until the design tool lands.
+/// ε of Theorem 2, eq. (12), for the nominal `model` and sample period Δt:
+/// ε = Ṙ^max (T^d + 2Δt) with T^d measured on the actuator (worst case over the
+/// angle changes the RAC can ask for) and Ṙ^max estimated over the operating
+/// set and a ±10 % parameter box by the design tool ([`design::design`] with
+/// [`design::theorem2_config`]). `Err` with the explanation where ε ≥ 1:
+/// Theorem 2 then certifies nothing.
 pub fn theorem2_epsilon(
-    _model: &crate::vehicle::VehicleModel,
-    _sample_period: f64,
+    model: &crate::vehicle::VehicleModel,
+    sample_period: f64,
 ) -> Result<f64, String> {
-    Err("\"theorem2\" is not available yet: give a number in (0, 1)".into())
+    let report = design::design(model.params(), &design::theorem2_config(sample_period));
+    if report.certifies {
+        Ok(report.epsilon)
+    } else {
+        Err(format!(
+            "\"theorem2\" gives ε ≥ 1, give a number in (0, 1) instead: {}",
+            report.explanation()
+        ))
+    }
 }

@@ -72,6 +72,12 @@ pub struct RacPredictiveParams {
     pub horizon: f64,
     /// Prediction integration step h_p \[s] (default 20 ms).
     pub prediction_step: f64,
+    /// Cap on model (RK4) steps per sample, bounding the work (default 1200).
+    pub max_steps_per_sample: u32,
+    /// Relative uncertainty of m2, c_φ, d_φ the predicted R is made robust
+    /// against (its largest magnitude over that box; default 0.1, the design
+    /// box ℛ; 0 uses the nominal R).
+    pub robust_box: f64,
 }
 
 impl Default for RacPredictiveParams {
@@ -81,6 +87,8 @@ impl Default for RacPredictiveParams {
             sample_period: 0.01,
             horizon: 1.5,
             prediction_step: 0.02,
+            max_steps_per_sample: 1200,
+            robust_box: 0.1,
         }
     }
 }

@@ -1,13 +1,289 @@
-//! The paper's discrete-time RAC (Theorem 2, eqs. 11–16). Placeholder until implemented.
-use super::{Decision, RacDiscreteParams, SampleInput, SteeringController};
-use crate::vehicle::VehicleModel;
+//! The paper's discrete-time RAC (Theorem 2, eqs. 11–16; model.md §4.1).
+//!
+//! Every sample period Δt the **decision unit** (eq. 16) evaluates the rollover
+//! coefficient of the measured state with the nominal model, `R(q_x,k, ξ1,k)`,
+//! at the actuator's current wheel angle. Inside the inner region
+//! `Ĝ = {|R| < 1 − ε}` the driver steers; in the boundary layer
+//! `{1 − ε ≤ |R|}` the **calculation unit** (eq. 13) commands the invariance
+//! angle δ^inv, the road-wheel angle that would put the chassis exactly on the
+//! inner boundary, `R(q_x,k, δ^inv) = sgn(R)(1 − ε)`. The command is held
+//! until the next sample and goes through the same actuator as the driver's.
+//!
+//! Hand-back rules ([`Handback`]):
+//! - `state` (the paper): memoryless, the driver gets the wheel back as soon
+//!   as the measured state is in Ĝ again, `|R(q_x,k, ξ1,k)| < 1 − ε`.
+//! - `driver-angle`: once overriding, the RAC keeps the wheel until the
+//!   driver's own angle would keep the state inside, `|R(q_x,k, δ^drv)| ≤ 1 − ε`;
+//!   while it overrides it commands the angle nearest the driver's on the
+//!   inner boundary (`R(q_x, δ) = sgn(R(q_x, δ^drv))(1 − ε)`). If the driver's
+//!   angle is already safe when the state enters the layer, it is passed.
+//!
+//! δ^inv is a scalar root in δ, found by Brent's method on a bracket that
+//! starts at δ^drv and extends towards the angle that unloads the front tyres
+//! (front slip angle zero), then to the angle limit; where no root exists (the
+//! roll state alone holds |R| above the target) the admissible angle that
+//! minimises |R| is taken (grid plus golden-section refinement).
+//!
+//! The plant may be in the tip phase (the controller failed, or was switched
+//! on late): the RAC then applies eq. (13) with the four-wheel model, towards
+//! the inner boundary on the tipping side.
+
+use super::{
+    ControllerStats, Decision, Handback, RacDiscreteParams, SampleInput, SteeringController,
+};
+use crate::sim::ContactPhase;
+use crate::vehicle::{idx, AxleForceDemand, ChassisState, VehicleModel};
+
+/// Stop the root finder once |R(δ) − target| is at most this.
+pub const ROOT_TOL_R: f64 = 1e-9;
+/// Stop the root finder once the bracket is at most this wide \[rad].
+pub const ROOT_TOL_ANGLE: f64 = 1e-10;
+/// Grid points of the search used where no root is found on the first brackets.
+pub const SEARCH_GRID: usize = 65;
+
+/// Result of the calculation unit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InvarianceAngle {
+    /// The commanded road-wheel angle δ^inv \[rad], within ±ξ1,max.
+    pub angle: f64,
+    /// `true`: `R(q, angle)` equals the target to [`ROOT_TOL_R`] (or the
+    /// bracket shrank below [`ROOT_TOL_ANGLE`]). `false`: no root exists on
+    /// the admissible set and `angle` minimises |R| there.
+    pub root_found: bool,
+    /// `R(q, angle)`.
+    pub r: f64,
+    /// Evaluations of R that it took.
+    pub evaluations: u32,
+}
+
+/// The invariance angle of eq. (13): the road-wheel angle δ with
+/// `R(q, δ) = target_r` for the chassis state `q` and axle force demand
+/// `demand`, searched from `delta_drv` (the driver's angle) towards the
+/// angle that unloads the front tyres and on to the angle limit. Where no
+/// admissible root exists, the admissible angle that minimises |R|.
+pub fn invariance_angle(
+    model: &VehicleModel,
+    q: &ChassisState,
+    demand: AxleForceDemand,
+    target_r: f64,
+    delta_drv: f64,
+) -> InvarianceAngle {
+    let amax = model.actuator().angle_max;
+    let mut evals = 0u32;
+    let mut f = |d: f64| {
+        evals += 1;
+        model.rollover_coefficient_with(q, d, demand) - target_r
+    };
+    let d0 = delta_drv.clamp(-amax, amax);
+    let f0 = f(d0);
+    if f0.abs() <= ROOT_TOL_R {
+        return InvarianceAngle {
+            angle: d0,
+            root_found: true,
+            r: f0 + target_r,
+            evaluations: evals,
+        };
+    }
+    // R grows with the wheel angle (more left steer, more left-turn load):
+    // lower R by steering right, raise it by steering left.
+    let dir = if f0 > 0.0 { -1.0 } else { 1.0 };
+    let vx = q.v * q.beta.cos();
+    let vy = q.v * q.beta.sin();
+    let l_f = model.params().l_f;
+    let unload = (vy + l_f * q.r)
+        .atan2(vx.max(crate::vehicle::chassis::LOW_SPEED_GUARD))
+        .clamp(-amax, amax);
+    let mut ends = [f64::NAN; 2];
+    if (unload - d0) * dir > 1e-12 {
+        ends[0] = unload;
+    }
+    ends[1] = dir * amax;
+    let (mut a, mut fa) = (d0, f0);
+    for &e in ends.iter().filter(|e| e.is_finite()) {
+        if (e - a).abs() < 1e-15 {
+            continue;
+        }
+        let fe = f(e);
+        if fe.abs() <= ROOT_TOL_R {
+            return InvarianceAngle {
+                angle: e,
+                root_found: true,
+                r: fe + target_r,
+                evaluations: evals,
+            };
+        }
+        if fe * fa < 0.0 {
+            let root = brent(&mut f, a, e, fa, fe);
+            return InvarianceAngle {
+                angle: root.0,
+                root_found: true,
+                r: root.1 + target_r,
+                evaluations: evals,
+            };
+        }
+        a = e;
+        fa = fe;
+    }
+    // No sign change in the unloading direction. R is not monotone in every
+    // state (longitudinal slip, saturation): scan the whole admissible set for a
+    // sign change nearest the driver's angle before giving up on a root.
+    let n = SEARCH_GRID;
+    let grid: Vec<f64> = (0..n)
+        .map(|i| -amax + 2.0 * amax * i as f64 / (n - 1) as f64)
+        .collect();
+    let vals: Vec<f64> = grid.iter().map(|&d| f(d)).collect();
+    let mut best_bracket: Option<(usize, f64)> = None;
+    for i in 0..n - 1 {
+        if vals[i] == 0.0 || vals[i] * vals[i + 1] < 0.0 {
+            let mid = 0.5 * (grid[i] + grid[i + 1]);
+            let dist = (mid - d0).abs();
+            if best_bracket.is_none_or(|(_, d)| dist < d) {
+                best_bracket = Some((i, dist));
+            }
+        }
+    }
+    if let Some((i, _)) = best_bracket {
+        if vals[i] == 0.0 {
+            return InvarianceAngle {
+                angle: grid[i],
+                root_found: true,
+                r: target_r,
+                evaluations: evals,
+            };
+        }
+        let root = brent(&mut f, grid[i], grid[i + 1], vals[i], vals[i + 1]);
+        return InvarianceAngle {
+            angle: root.0,
+            root_found: true,
+            r: root.1 + target_r,
+            evaluations: evals,
+        };
+    }
+    // No root: minimise |R| = |f + target| over the admissible set.
+    let abs_r = |v: f64| (v + target_r).abs();
+    let (mut ib, mut best) = (0usize, f64::INFINITY);
+    for (i, &v) in vals.iter().enumerate() {
+        if abs_r(v) < best {
+            best = abs_r(v);
+            ib = i;
+        }
+    }
+    let lo = grid[ib.saturating_sub(1)];
+    let hi = grid[(ib + 1).min(n - 1)];
+    let (mut angle, mut r_best) = (grid[ib], vals[ib] + target_r);
+    let (x, fx) = golden_min(|d| abs_r(f(d)), lo, hi, 1e-10);
+    if fx < r_best.abs() {
+        angle = x;
+        r_best = model.rollover_coefficient_with(q, x, demand);
+    }
+    InvarianceAngle {
+        angle,
+        root_found: false,
+        r: r_best,
+        evaluations: evals + 1,
+    }
+}
+
+/// Brent's method on a bracket `[a, b]` with `f(a) f(b) < 0`. Returns (x, f(x)).
+fn brent(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> (f64, f64) {
+    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if fb * fc > 0.0 {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * ROOT_TOL_ANGLE;
+        let m = 0.5 * (c - b);
+        if fb.abs() <= ROOT_TOL_R || m.abs() <= tol {
+            return (b, fb);
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            // Inverse quadratic interpolation or secant.
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
+    }
+    (b, fb)
+}
+
+/// Golden-section minimisation of `g` on `[lo, hi]`. Returns (x, g(x)).
+fn golden_min(mut g: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64) -> (f64, f64) {
+    let invphi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut c = b - invphi * (b - a);
+    let mut d = a + invphi * (b - a);
+    let (mut gc, mut gd) = (g(c), g(d));
+    while (b - a).abs() > tol {
+        if gc < gd {
+            b = d;
+            d = c;
+            gd = gc;
+            c = b - invphi * (b - a);
+            gc = g(c);
+        } else {
+            a = c;
+            c = d;
+            gc = gd;
+            d = a + invphi * (b - a);
+            gd = g(d);
+        }
+    }
+    if gc < gd {
+        (c, gc)
+    } else {
+        (d, gd)
+    }
+}
 
 /// The paper's discrete-time rollover avoidance controller.
 pub struct RacDiscrete {
     params: RacDiscreteParams,
-    #[allow(dead_code)]
     model: VehicleModel,
     epsilon: f64,
+    overriding: bool,
+    stats: ControllerStats,
+    last: Option<InvarianceAngle>,
 }
 
 impl RacDiscrete {
@@ -17,7 +293,46 @@ impl RacDiscrete {
             params,
             model,
             epsilon,
+            overriding: false,
+            stats: ControllerStats::default(),
+            last: None,
         }
+    }
+
+    /// The nominal model the controller uses.
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+
+    /// The last invariance angle computed (`None` before the first override).
+    pub fn last_invariance_angle(&self) -> Option<InvarianceAngle> {
+        self.last
+    }
+
+    /// The rollover coefficient the decision unit sees for `input`:
+    /// `R(q_x, ξ1)` of the nominal model at the measured state, ±1 while tipping.
+    pub fn measured_r(&self, input: &SampleInput<'_>) -> f64 {
+        let st = input.state;
+        match st.phase {
+            ContactPhase::FourWheel => {
+                self.model
+                    .rollover_coefficient_with(&st.chassis(), st.x[idx::XI1], input.demand)
+            }
+            _ => st.tip_side,
+        }
+    }
+
+    fn override_with(&mut self, input: &SampleInput<'_>, target: f64) -> Decision {
+        let inv = invariance_angle(
+            &self.model,
+            &input.state.chassis(),
+            input.demand,
+            target,
+            input.delta_drv,
+        );
+        self.last = Some(inv);
+        self.overriding = true;
+        Decision::Override(inv.angle)
     }
 }
 
@@ -31,7 +346,49 @@ impl SteeringController for RacDiscrete {
     fn epsilon(&self) -> f64 {
         self.epsilon
     }
-    fn sample(&mut self, _input: &SampleInput<'_>) -> Decision {
-        Decision::Driver
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
+        self.stats.samples += 1;
+        let st = input.state;
+        if st.phase == ContactPhase::RolledOver {
+            self.overriding = false;
+            return Decision::Driver;
+        }
+        let bound = 1.0 - self.epsilon;
+        let r_meas = self.measured_r(input);
+        if st.phase == ContactPhase::Tipping {
+            // Beyond the model's validity (|R| = 1): eq. (13) with the
+            // four-wheel model, towards the inner boundary on the tipping side.
+            return self.override_with(input, st.tip_side * bound);
+        }
+        match self.params.handback {
+            Handback::State => {
+                // Eq. (16): the driver inside Ĝ, δ^inv in the boundary layer.
+                if r_meas.abs() < bound {
+                    self.overriding = false;
+                    Decision::Driver
+                } else {
+                    self.override_with(input, r_meas.signum() * bound)
+                }
+            }
+            Handback::DriverAngle => {
+                if !self.overriding && r_meas.abs() < bound {
+                    return Decision::Driver;
+                }
+                let r_drv = self.model.rollover_coefficient_with(
+                    &st.chassis(),
+                    input.delta_drv,
+                    input.demand,
+                );
+                if r_drv.abs() <= bound {
+                    self.overriding = false;
+                    Decision::Driver
+                } else {
+                    self.override_with(input, r_drv.signum() * bound)
+                }
+            }
+        }
+    }
+    fn stats(&self) -> ControllerStats {
+        self.stats
     }
 }

@@ -1,18 +1,613 @@
-//! rollsim's predictive RAC (model.md §4.3). Placeholder until implemented.
-use super::{Decision, RacPredictiveParams, SampleInput, SteeringController};
-use crate::vehicle::VehicleModel;
+//! rollsim's predictive RAC (model.md §4.3): a safety filter with a backup policy.
+//!
+//! The paper's discrete RAC (§4.1) inverts the *instantaneous* R(q_x, δ). With
+//! a lagging, rate-limited actuator and roll momentum, R keeps rising after an
+//! override starts. This controller instead asks, every sample Δt, what the
+//! nominal model predicts for the peak |R| over the next H seconds if a command
+//! c is held from now on (the backup policy "hold c"):
+//!
+//! - If the driver's command keeps the predicted peak ≤ 1 − ε, it is passed.
+//! - Otherwise the c nearest δ^drv whose predicted peak is ≤ 1 − ε is
+//!   commanded: bisection between δ^drv and a known safe command (last
+//!   sample's command, else the safe point of a coarse grid nearest δ^drv),
+//!   warm-started by galloping from the last sample's answer.
+//! - If no command is safe, the minimiser of the predicted peak (grid search
+//!   with branch-and-bound pruning, then golden-section refinement; ties
+//!   broken towards the command that brings |R| down sooner, see
+//!   [`Prediction::cost`]).
+//!
+//! Prediction ([`Predictor`]): the nominal model, all states, actuator limits
+//! included, from the measured state with the measured actuator state, RK4 with
+//! the coarse step h_p; the axle force demand of the sample is held (cruise or
+//! pedals as they are now). Robustness measures, none of which needs to know
+//! the plant's parameter errors or the computation delay:
+//! - **one sample late**: every prediction first holds the command that is in
+//!   force now (the previous decision, or the live driver angle) for one
+//!   sample period, then switches to the candidate. With no delay this is a
+//!   little conservative; with one sample of delay it is exactly what happens;
+//! - **model-error feedback** (offset-free prediction): the difference between
+//!   the measured change of β, r, φ̇ over the last sample and the nominal
+//!   model's derivative is low-pass filtered into disturbance accelerations,
+//!   added to the prediction (decaying with 1 s) and to R's moment balance. It
+//!   makes the prediction follow the plant's own roll equilibrium (e.g. a load
+//!   higher than the model's) instead of the model's;
+//! - **robust R** ([`RacPredictiveParams::robust_box`], default ρ = 0.1, the
+//!   design box ℛ): the predicted R is the largest |R| over ±ρ on m2, c_φ and
+//!   d_φ in R's moment balance ([`robust_rollover`]). Given the *measured*
+//!   roll state, R still depends on these (the spring moment c_φ φ over the
+//!   weight): a plant 20 % lighter and stiffer than the model sits ~20 %
+//!   closer to lift at the same φ than the model says, and no measurement of
+//!   the kinematic states tells the difference. Without it, ±20 % errors lift
+//!   the wheels in ~2 % of the adversarial drives; with it, none (at the
+//!   price of driver authority: the steady-turn limit drops from R ≈ 0.9 to ≈ 0.78);
+//! - the peak between prediction steps is interpolated (parabola through the
+//!   three samples around a local maximum), so a coarse h_p does not hide it;
+//! - **terminal condition**: a prediction that has not settled by the horizon
+//!   end must not be heading out: `|R_N| + max(0, sgn(R_N) Ṙ_N)·T_ext ≤ 1 − ε`;
+//!   a prediction that has settled into a steady turn (actuator at c, roll and
+//!   yaw accelerations ≈ 0) with margin ends early as safe (this also bounds the work);
+//! - the margin ε itself.
+//!
+//! Work is bounded: model steps are counted in [`ControllerStats`] and capped
+//! per sample ([`RacPredictiveParams::max_steps_per_sample`]); when the cap is
+//! reached the best safe command found so far (else the best peak, else the
+//! last command) is used.
+
+use super::{
+    invariance_angle, ControllerStats, Decision, RacPredictiveParams, SampleInput,
+    SteeringController,
+};
+use crate::sim::ContactPhase;
+use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleState};
+
+/// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
+pub const COMMAND_TOL: f64 = 5e-4;
+/// Look-ahead of the terminal condition \[s].
+pub const TERMINAL_LOOKAHEAD: f64 = 0.3;
+/// A prediction may end early as settled only after this time \[s].
+pub const SETTLE_MIN_TIME: f64 = 0.4;
+/// Margin below 1 − ε required to end a settled prediction early.
+pub const SETTLE_MARGIN: f64 = 0.02;
+
+/// Outcome of one prediction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction {
+    /// Largest |R| predicted (with interpolation between steps) over the part
+    /// that was predicted.
+    pub peak: f64,
+    /// The whole horizon was predicted (or the state settled) with peak ≤ bound
+    /// and the terminal condition held.
+    pub safe: bool,
+    /// The prediction ran to the end of the horizon or settled (no early
+    /// exit, no budget stop): `peak` is then the full peak.
+    pub complete: bool,
+    /// Model steps (RK4 steps) it took.
+    pub steps: u64,
+    /// Mean |R| over the predicted samples.
+    pub mean_abs_r: f64,
+}
+
+impl Prediction {
+    /// Objective of the fallback when no command is safe: the peak, with
+    /// ties broken towards the command that brings |R| down sooner.
+    pub fn cost(&self) -> f64 {
+        if self.complete {
+            self.peak + MINIMISER_MEAN_WEIGHT * self.mean_abs_r
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// Weight of the mean |R| in the fallback objective [`Prediction::cost`].
+pub const MINIMISER_MEAN_WEIGHT: f64 = 0.25;
+
+/// Runs the nominal model forward with a held command (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub struct Predictor<'a> {
+    /// The nominal model.
+    pub model: &'a VehicleModel,
+    /// Held axle force demand.
+    pub demand: AxleForceDemand,
+    /// Prediction step h_p \[s].
+    pub step: f64,
+    /// Number of steps (horizon / h_p, rounded up).
+    pub n_steps: usize,
+    /// The safety bound 1 − ε on |R|.
+    pub bound: f64,
+    /// Estimated model-error accelerations (β̈-, ṙ-, φ̈-channel: \[rad/s², rad/s², rad/s²]
+    /// added to β̇, ṙ, φ̈), decaying with [`Predictor::disturbance_tau`] over the prediction.
+    pub disturbance: [f64; 3],
+    /// Decay time of the disturbance over the prediction \[s] (∞: held).
+    pub disturbance_tau: f64,
+    /// Relative uncertainty ρ of m2, c_φ and d_φ in R's moment balance: the
+    /// predicted R is the one of largest magnitude over that box (0: nominal R).
+    pub robust_box: f64,
+}
+
+/// The rollover coefficient of model.md §1.1 from the accelerations, with the
+/// largest magnitude over relative errors of ±`rho` on m2, c_φ and d_φ (the
+/// parameters that R's moment balance depends on directly, besides the
+/// geometry): R is linear in c_φ and d_φ and linear-fractional in m2, so the
+/// extreme lies on a vertex of the box.
+pub fn robust_rollover(
+    p: &crate::vehicle::VehicleParams,
+    rho: f64,
+    phi: f64,
+    phi_dot: f64,
+    a_y: f64,
+    phi_ddot: f64,
+) -> f64 {
+    let (s, c) = phi.sin_cos();
+    let a_y2 = a_y - p.h * (phi_ddot * c - phi_dot * phi_dot * s);
+    let a_z2 = -p.h * (phi_ddot * s + phi_dot * phi_dot * c);
+    let spring = p.c_phi * phi;
+    let damper = p.d_phi * phi_dot;
+    let g = crate::vehicle::G;
+    let r_of = |m2: f64, spring: f64, damper: f64| {
+        2.0 * (p.m1 * p.z1 * a_y + m2 * p.h_roll * a_y2 + spring + damper)
+            / (p.track * ((p.m1 + m2) * g + m2 * a_z2))
+    };
+    let nominal = r_of(p.m2, spring, damper);
+    if rho <= 0.0 {
+        return nominal;
+    }
+    let sg = if nominal >= 0.0 { 1.0 } else { -1.0 };
+    // Spring and damper moments pushed in the direction of R.
+    let spring_w = spring + rho * sg * spring.abs();
+    let damper_w = damper + rho * sg * damper.abs();
+    let lo = r_of(p.m2 * (1.0 - rho), spring_w, damper_w);
+    let hi = r_of(p.m2 * (1.0 + rho), spring_w, damper_w);
+    if lo.abs() >= hi.abs() {
+        lo
+    } else {
+        hi
+    }
+}
+
+/// The state channels that get a disturbance estimate: β̇, ṙ, φ̈.
+pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
+
+/// The nominal derivative plus the disturbance `dist` (β̇, ṙ, φ̈ channels),
+/// and R corrected for it: the β̇ disturbance is a lateral acceleration v·d_β,
+/// the φ̈ disturbance a roll acceleration, both entering R's moment balance.
+#[inline]
+fn derivative_disturbed(
+    model: &VehicleModel,
+    s: &VehicleState,
+    c: f64,
+    demand: AxleForceDemand,
+    dist: [f64; 3],
+    rho: f64,
+) -> (StateVector, f64) {
+    let (mut d, out) = model.derivative(s, c, demand);
+    let e = out.chassis;
+    if s.phase != ContactPhase::FourWheel || (dist == [0.0; 3] && rho <= 0.0) {
+        return (d, e.rollover_coefficient);
+    }
+    for (i, v) in DISTURBED.iter().zip(dist) {
+        d[*i] += v;
+    }
+    let x = &s.x;
+    let r = robust_rollover(
+        model.params(),
+        rho,
+        x[idx::PHI],
+        x[idx::PHI_DOT],
+        e.a_y + x[idx::V] * dist[0],
+        e.phi_ddot + dist[2],
+    );
+    (d, r)
+}
+
+/// One RK4 step like [`crate::sim::rk4_vehicle`] with a constant command and
+/// the disturbance `dist(t)` (t from the start of the step), returning R and the
+/// derivative at the start of the step.
+#[inline]
+fn rk4_held(
+    model: &VehicleModel,
+    state: &mut VehicleState,
+    h: f64,
+    demand: AxleForceDemand,
+    c: f64,
+    dist: impl Fn(f64) -> [f64; 3],
+    rho: f64,
+) -> (f64, StateVector) {
+    let base = *state;
+    let f = |x: &StateVector, t: f64| {
+        derivative_disturbed(
+            model,
+            &VehicleState { x: *x, ..base },
+            c,
+            demand,
+            dist(t),
+            rho,
+        )
+    };
+    let x0 = base.x;
+    let (k1, r) = f(&x0, 0.0);
+    let k2 = f(&(x0 + k1 * (0.5 * h)), 0.5 * h).0;
+    let k3 = f(&(x0 + k2 * (0.5 * h)), 0.5 * h).0;
+    let k4 = f(&(x0 + k3 * h), h).0;
+    state.x = x0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    model.project(state);
+    (r, k1)
+}
+
+impl Predictor<'_> {
+    /// The disturbance estimate `t` seconds into the prediction.
+    #[inline]
+    pub fn disturbance_at(&self, t: f64) -> [f64; 3] {
+        if self.disturbance == [0.0; 3] {
+            return self.disturbance;
+        }
+        let k = if self.disturbance_tau.is_finite() {
+            (-t / self.disturbance_tau).exp()
+        } else {
+            1.0
+        };
+        self.disturbance.map(|d| d * k)
+    }
+
+    /// Predicts the peak |R| when `c` is held from `start` on. With
+    /// `exit_above = Some(x)` the prediction stops as soon as the peak exceeds
+    /// x. `budget` counts down model steps; at 0 the prediction stops incomplete.
+    pub fn run(
+        &self,
+        start: &VehicleState,
+        c: f64,
+        exit_above: Option<f64>,
+        budget: &mut u64,
+    ) -> Prediction {
+        let model = self.model;
+        let amax = model.actuator().angle_max;
+        let c = c.clamp(-amax, amax);
+        let h = self.step;
+        let mut s = *start;
+        let mut peak = 0.0f64;
+        let mut steps = 0u64;
+        let (mut r1, mut r2) = (f64::NAN, f64::NAN); // R one and two steps back
+        let mut sum_abs = 0.0;
+        let exit = exit_above.unwrap_or(f64::INFINITY);
+        let stop = |peak: f64, steps: u64, complete: bool, safe: bool, sum: f64| Prediction {
+            peak,
+            safe,
+            complete,
+            steps,
+            mean_abs_r: sum / steps.max(1) as f64,
+        };
+        for n in 0..=self.n_steps {
+            if *budget == 0 {
+                return stop(peak, steps, false, false, sum_abs);
+            }
+            let t0 = n as f64 * h;
+            let (r, k1) = if n < self.n_steps {
+                rk4_held(
+                    model,
+                    &mut s,
+                    h,
+                    self.demand,
+                    c,
+                    |t| self.disturbance_at(t0 + t),
+                    self.robust_box,
+                )
+            } else {
+                // The last state: one evaluation for R (counted as a step).
+                let (d, r) = derivative_disturbed(
+                    model,
+                    &s,
+                    c,
+                    self.demand,
+                    self.disturbance_at(t0),
+                    self.robust_box,
+                );
+                (r, d)
+            };
+            sum_abs += r.abs();
+            *budget -= 1;
+            steps += 1;
+            peak = peak.max(r.abs());
+            // Interpolated peak between samples: parabola through r2, r1, r.
+            if r1.is_finite() && r2.is_finite() {
+                let sg = r1.signum();
+                let (y0, y1, y2) = (sg * r2, sg * r1, sg * r);
+                if y1 >= y0 && y1 >= y2 {
+                    let den = y0 - 2.0 * y1 + y2;
+                    if den < 0.0 {
+                        let p = 0.5 * (y0 - y2) / den;
+                        peak = peak.max(y1 - 0.25 * (y0 - y2) * p);
+                    }
+                }
+            }
+            if peak > exit || peak >= 1.0 {
+                return stop(peak, steps, false, false, sum_abs);
+            }
+            let t = n as f64 * h;
+            if n < self.n_steps && t >= SETTLE_MIN_TIME && r.abs() <= self.bound - SETTLE_MARGIN {
+                let x = &s.x;
+                let settled = (x[idx::XI1] - c).abs() < 1e-3
+                    && x[idx::XI2].abs() < 2e-3
+                    && x[idx::PHI_DOT].abs() < 2e-3
+                    && k1[idx::PHI_DOT].abs() < 5e-3
+                    && k1[idx::R].abs() < 2e-3
+                    && k1[idx::BETA].abs() < 2e-3
+                    && r1.is_finite()
+                    && (r - r1).abs() < 2e-3 * h / 0.02;
+                if settled {
+                    return stop(peak, steps, true, peak <= self.bound, sum_abs);
+                }
+            }
+            if n == self.n_steps && r1.is_finite() {
+                let r_dot = (r - r1) / h;
+                let heading = r.abs() + (r.signum() * r_dot).max(0.0) * TERMINAL_LOOKAHEAD;
+                let safe = peak <= self.bound && heading <= self.bound;
+                return stop(peak, steps, true, safe, sum_abs);
+            }
+            r2 = r1;
+            r1 = r;
+        }
+        stop(peak, steps, true, peak <= self.bound, sum_abs)
+    }
+}
 
 /// Predictive safety filter with a backup policy.
 pub struct RacPredictive {
     params: RacPredictiveParams,
-    #[allow(dead_code)]
     model: VehicleModel,
+    stats: ControllerStats,
+    /// The decision in force since the last sample.
+    prev: Decision,
+    /// The last commanded override angle and how much it moved at the last sample.
+    prev_override: Option<f64>,
+    gallop: f64,
+    /// Disturbance estimate (β̇, ṙ, φ̈ channels) and the last measurement for it.
+    dist: [f64; 3],
+    prev_meas: Option<(f64, StateVector, StateVector)>,
 }
+
+/// Time constant of the disturbance estimate's low-pass filter \[s].
+pub const DISTURBANCE_FILTER_TAU: f64 = 0.03;
+/// Decay time of the disturbance over a prediction \[s].
+pub const DISTURBANCE_DECAY_TAU: f64 = 1.0;
 
 impl RacPredictive {
     /// Builds the controller with the nominal model.
     pub fn new(params: RacPredictiveParams, model: VehicleModel) -> Self {
-        Self { params, model }
+        Self {
+            params,
+            model,
+            stats: ControllerStats::default(),
+            prev: Decision::Driver,
+            prev_override: None,
+            gallop: 4.0 * COMMAND_TOL,
+            dist: [0.0; 3],
+            prev_meas: None,
+        }
+    }
+
+    /// The nominal model the controller uses.
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RacPredictiveParams {
+        &self.params
+    }
+
+    /// The predictor for a sample with axle force demand `demand`.
+    pub fn predictor(&self, demand: AxleForceDemand) -> Predictor<'_> {
+        let p = &self.params;
+        Predictor {
+            model: &self.model,
+            demand,
+            step: p.prediction_step,
+            n_steps: (p.horizon / p.prediction_step).ceil().max(1.0) as usize,
+            bound: 1.0 - p.epsilon,
+            disturbance: self.dist,
+            disturbance_tau: DISTURBANCE_DECAY_TAU,
+            robust_box: p.robust_box,
+        }
+    }
+
+    /// The current disturbance estimate (β̇, ṙ, φ̈ channels).
+    pub fn disturbance(&self) -> [f64; 3] {
+        self.dist
+    }
+
+    /// Updates the disturbance estimate from the measured state: the
+    /// difference between the measured change of β, r, φ̇ over the last sample
+    /// and what the nominal model says (trapezoidal average of its derivative
+    /// at both ends), low-pass filtered.
+    fn estimate_disturbance(&mut self, input: &SampleInput<'_>) {
+        let st = input.state;
+        if st.phase != ContactPhase::FourWheel {
+            self.dist = [0.0; 3];
+            self.prev_meas = None;
+            return;
+        }
+        let (f_now, _) = self.model.derivative(st, input.delta_drv, input.demand);
+        let dt = self.params.sample_period;
+        if let Some((t_prev, x_prev, f_prev)) = self.prev_meas {
+            if (input.t - t_prev - dt).abs() < 1e-6 {
+                let alpha = dt / (dt + DISTURBANCE_FILTER_TAU);
+                for (d, &i) in self.dist.iter_mut().zip(DISTURBED.iter()) {
+                    let raw = (st.x[i] - x_prev[i]) / dt - 0.5 * (f_now[i] + f_prev[i]);
+                    *d += alpha * (raw - *d);
+                }
+            } else {
+                self.dist = [0.0; 3];
+            }
+        }
+        self.prev_meas = Some((input.t, st.x, f_now));
+    }
+
+    fn decide(&mut self, input: &SampleInput<'_>, budget: &mut u64) -> Decision {
+        let st = input.state;
+        let amax = self.model.actuator().angle_max;
+        let bound = 1.0 - self.params.epsilon;
+        let drv = input.delta_drv.clamp(-amax, amax);
+        match st.phase {
+            ContactPhase::RolledOver => return Decision::Driver,
+            ContactPhase::Tipping => {
+                // Beyond the model's validity (|R| = 1): the discrete RAC's
+                // eq. (13) with the four-wheel model, towards the inner boundary.
+                let target = st.tip_side * bound;
+                let inv = invariance_angle(&self.model, &st.chassis(), input.demand, target, drv);
+                return Decision::Override(inv.angle);
+            }
+            ContactPhase::FourWheel => {}
+        }
+        let pred = self.predictor(input.demand);
+        // One sample late: the command in force now is held for one Δt first.
+        let in_force = match self.prev {
+            Decision::Driver => drv,
+            Decision::Override(a) => a,
+        };
+        let mut start = *st;
+        start.x[idx::THETA] = 0.0;
+        start.x[idx::THETA_DOT] = 0.0;
+        let (r_now, _) = rk4_held(
+            &self.model,
+            &mut start,
+            self.params.sample_period,
+            input.demand,
+            in_force,
+            |t| pred.disturbance_at(t),
+            pred.robust_box,
+        );
+        *budget = budget.saturating_sub(1);
+        let _ = r_now;
+        let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;
+
+        // 1. The driver's command.
+        if safe(drv, budget) {
+            return Decision::Driver;
+        }
+        // 2. A known safe command: the last override, else the nearest safe grid point.
+        let mut known: Option<f64> = None;
+        if let Some(c) = self.prev_override {
+            if (c - drv).abs() > COMMAND_TOL && safe(c, budget) {
+                known = Some(c);
+            }
+        }
+        if known.is_none() {
+            for c in self.grid(input, drv) {
+                if *budget == 0 {
+                    break;
+                }
+                if safe(c, budget) {
+                    known = Some(c);
+                    break;
+                }
+            }
+        }
+        match known {
+            Some(s0) => {
+                // 3. Gallop from the safe point towards the driver, then bisect.
+                let (mut u, mut s) = (drv, s0);
+                let dir = (u - s).signum();
+                let mut step = self.gallop.max(4.0 * COMMAND_TOL);
+                while *budget > 0 {
+                    let m = s + dir * step;
+                    if (m - u) * dir >= 0.0 {
+                        break;
+                    }
+                    if safe(m, budget) {
+                        s = m;
+                        step *= 2.0;
+                    } else {
+                        u = m;
+                        break;
+                    }
+                }
+                while (u - s).abs() > COMMAND_TOL && *budget > 0 {
+                    let m = 0.5 * (u + s);
+                    if safe(m, budget) {
+                        s = m;
+                    } else {
+                        u = m;
+                    }
+                }
+                if let Some(p) = self.prev_override {
+                    self.gallop = (2.0 * (s - p).abs()).clamp(4.0 * COMMAND_TOL, 0.05);
+                }
+                Decision::Override(s)
+            }
+            None => {
+                // 4. Nothing is safe: the minimiser of the predicted peak.
+                let cands = self.grid(input, drv);
+                let mut best: Option<(f64, f64)> = None;
+                for &c in &cands {
+                    if *budget == 0 {
+                        break;
+                    }
+                    let lim = best.map(|b| b.1);
+                    let p = pred.run(&start, c, lim, budget);
+                    if p.complete && best.is_none_or(|b| p.cost() < b.1) {
+                        best = Some((c, p.cost()));
+                    }
+                }
+                let Some((mut cb, mut pb)) = best else {
+                    return match self.prev {
+                        Decision::Override(a) => Decision::Override(a),
+                        Decision::Driver => Decision::Override(
+                            invariance_angle(&self.model, &st.chassis(), input.demand, 0.0, drv)
+                                .angle,
+                        ),
+                    };
+                };
+                // Golden-section refinement around the best grid point.
+                let mut sorted = cands.clone();
+                sorted.sort_by(f64::total_cmp);
+                let i = sorted.iter().position(|&c| c == cb).unwrap_or(0);
+                let lo = sorted[i.saturating_sub(1)];
+                let hi = sorted[(i + 1).min(sorted.len() - 1)];
+                let invphi = 0.5 * (5f64.sqrt() - 1.0);
+                let (mut a, mut b) = (lo, hi);
+                while (b - a) > COMMAND_TOL && *budget > 0 {
+                    let c1 = b - invphi * (b - a);
+                    let c2 = a + invphi * (b - a);
+                    let p1 = pred.run(&start, c1, Some(pb), budget);
+                    let p2 = pred.run(&start, c2, Some(pb), budget);
+                    let (v1, v2) = (p1.cost(), p2.cost());
+                    if v1 < pb {
+                        (cb, pb) = (c1, v1);
+                    }
+                    if v2 < pb {
+                        (cb, pb) = (c2, v2);
+                    }
+                    if v1 <= v2 {
+                        b = c2;
+                    } else {
+                        a = c1;
+                    }
+                }
+                Decision::Override(cb)
+            }
+        }
+    }
+
+    /// Coarse grid of candidate commands, nearest δ^drv first: offsets of
+    /// growing size around the angle that unloads the front tyres, plus straight
+    /// ahead and the current wheel angle.
+    fn grid(&self, input: &SampleInput<'_>, drv: f64) -> Vec<f64> {
+        let amax = self.model.actuator().angle_max;
+        let q = input.state.chassis();
+        let (vx, vy) = (q.v * q.beta.cos(), q.v * q.beta.sin());
+        let unload = (vy + self.model.params().l_f * q.r)
+            .atan2(vx.max(crate::vehicle::chassis::LOW_SPEED_GUARD))
+            .clamp(-amax, amax);
+        let mut v = vec![unload, 0.0, input.state.x[idx::XI1].clamp(-amax, amax)];
+        for off in [0.005, 0.01, 0.02, 0.04, 0.08, 0.16, 0.32] {
+            v.push((unload + off).clamp(-amax, amax));
+            v.push((unload - off).clamp(-amax, amax));
+        }
+        v.push(amax);
+        v.push(-amax);
+        v.sort_by(|a, b| (a - drv).abs().total_cmp(&(b - drv).abs()));
+        v.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        v
     }
 }
 
@@ -26,7 +621,23 @@ impl SteeringController for RacPredictive {
     fn epsilon(&self) -> f64 {
         self.params.epsilon
     }
-    fn sample(&mut self, _input: &SampleInput<'_>) -> Decision {
-        Decision::Driver
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
+        let cap = self.params.max_steps_per_sample.max(1) as u64;
+        let mut budget = cap;
+        self.estimate_disturbance(input);
+        let d = self.decide(input, &mut budget);
+        let used = cap - budget;
+        self.stats.samples += 1;
+        self.stats.prediction_steps += used;
+        self.stats.worst_prediction_steps = self.stats.worst_prediction_steps.max(used);
+        self.prev = d;
+        self.prev_override = match d {
+            Decision::Override(a) => Some(a),
+            Decision::Driver => None,
+        };
+        d
+    }
+    fn stats(&self) -> ControllerStats {
+        self.stats
     }
 }

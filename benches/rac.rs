@@ -1,0 +1,305 @@
+//! Benchmarks of the rollover avoidance controllers.
+//!
+//! First a timing report (printed once): every controller sample of whole
+//! drives timed individually (mean, median, worst), the prediction work per
+//! sample and the real-time factor of headless drives. Then criterion
+//! benchmarks: one rac-discrete sample on boundary-layer and inner states, one
+//! rac-predictive sample on states of the pylon course, and whole drives.
+//!
+//! Targets (issue 3): rac-discrete sample ≤ 10 µs median; rac-predictive
+//! ≤ 0.5 ms mean and ≤ 5 ms worst; a drive with rac-predictive ≥ 20× real time.
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use criterion::{BatchSize, Criterion};
+use rollsim::core::control::adversarial::{
+    build_case, generate_case, ControllerChoice, SuiteConfig,
+};
+use rollsim::core::control::{
+    ControllerStats, Decision, Handback, RacDiscrete, RacDiscreteParams, RacPredictive,
+    RacPredictiveParams, SampleInput, SteeringController,
+};
+use rollsim::core::scenario::{ControllerSection, Scenario};
+use rollsim::core::sim::{Simulation, SteeringMode};
+use rollsim::core::vehicle::{AxleForceDemand, VehicleModel, VehicleState};
+use std::sync::{Arc, Mutex};
+
+fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name);
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Wraps a controller and times each sample.
+struct Timed {
+    inner: Box<dyn SteeringController>,
+    times: Arc<Mutex<Vec<Duration>>>,
+}
+
+impl SteeringController for Timed {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn sample_period(&self) -> f64 {
+        self.inner.sample_period()
+    }
+    fn epsilon(&self) -> f64 {
+        self.inner.epsilon()
+    }
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
+        let t = Instant::now();
+        let d = self.inner.sample(input);
+        self.times.lock().unwrap().push(t.elapsed());
+        d
+    }
+    fn stats(&self) -> ControllerStats {
+        self.inner.stats()
+    }
+}
+
+/// A scenario's simulation with the controller wrapped in [`Timed`].
+fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
+    let params = sc.vehicle_params().unwrap();
+    let model = VehicleModel::new(params).unwrap();
+    let times = Arc::new(Mutex::new(Vec::new()));
+    let controller = sc.controller(&model).unwrap().map(|inner| {
+        Box::new(Timed {
+            inner,
+            times: times.clone(),
+        }) as Box<dyn SteeringController>
+    });
+    let (x, y) = sc.start_position();
+    let mut sim = Simulation::new(
+        sc.name(),
+        model.clone(),
+        VehicleState::new(x, y, sc.initial_speed()),
+        sc.course().unwrap(),
+        sc.driver(&model).unwrap(),
+        controller,
+        sc.sim_config(),
+    );
+    sim.set_recording(false);
+    (sim, times)
+}
+
+fn report(label: &str, mut times: Vec<Duration>, sim: &Simulation, wall: f64) {
+    times.sort();
+    let n = times.len().max(1);
+    let mean = times.iter().sum::<Duration>().as_secs_f64() / n as f64;
+    let median = times.get(n / 2).copied().unwrap_or_default().as_secs_f64();
+    let worst = times.last().copied().unwrap_or_default().as_secs_f64();
+    let s = sim.summary();
+    println!(
+        "{label:<44} samples {:6}  mean {:8.1} µs  median {:8.1} µs  worst {:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {:6.1}× real time{}",
+        times.len(),
+        mean * 1e6,
+        median * 1e6,
+        worst * 1e6,
+        s.mean_prediction_steps,
+        s.worst_prediction_steps,
+        100.0 * s.override_fraction,
+        s.sim_time_s / wall,
+        if s.wheel_lift { "  (LIFT)" } else { "" }
+    );
+}
+
+fn timing_report() {
+    println!("rac timing report (each controller sample timed; whole drives headless)");
+    let base = scenario("pylon_course.toml");
+    for (label, section) in [
+        ("pylon course, none", ControllerSection::None),
+        (
+            "pylon course, rac-discrete ε=0.1",
+            ControllerSection::RacDiscrete(RacDiscreteParams::default()),
+        ),
+        (
+            "pylon course, rac-predictive ε=0.1",
+            ControllerSection::RacPredictive(RacPredictiveParams::default()),
+        ),
+    ] {
+        let mut sc = base.clone();
+        sc.file.controller = section;
+        let (mut sim, times) = timed_scenario(&sc);
+        let t = Instant::now();
+        sim.run_to_end();
+        let wall = t.elapsed().as_secs_f64();
+        let times = times.lock().unwrap().clone();
+        report(label, times, &sim, wall);
+    }
+    // Hard drives: the first 16 adversarial cases, 1 ms steps.
+    let cfg = SuiteConfig {
+        dt: 1e-3,
+        ..SuiteConfig::default()
+    };
+    for choice in [
+        ControllerChoice::Discrete {
+            epsilon: 0.1,
+            handback: Handback::State,
+        },
+        ControllerChoice::Predictive { epsilon: 0.1 },
+    ] {
+        let mut all = Vec::new();
+        let (mut sim_time, mut wall, mut steps, mut samples, mut worst_steps, mut ovr) =
+            (0.0, 0.0, 0u64, 0u64, 0u64, 0.0);
+        for i in 0..16 {
+            let case = generate_case(&cfg, i);
+            let nominal = VehicleModel::new(case.nominal_params()).unwrap();
+            let times = Arc::new(Mutex::new(Vec::new()));
+            let mut sim = build_case(&case, &ControllerChoice::None, &cfg);
+            // Same drive, with the timed controller.
+            let inner = choice.build(&nominal).unwrap();
+            let plant = sim.model().clone();
+            sim = Simulation::new(
+                "adversarial",
+                plant,
+                VehicleState::new(0.0, 0.0, case.speed_kmh / 3.6),
+                rollsim::core::control::adversarial::open_road(),
+                Box::new(rollsim::core::driver::ProfileDriver {
+                    profile: case.profile.clone(),
+                }),
+                Some(Box::new(Timed {
+                    inner,
+                    times: times.clone(),
+                })),
+                rollsim::core::sim::SimConfig {
+                    dt: cfg.dt,
+                    t_max: case.duration,
+                    ..Default::default()
+                },
+            );
+            sim.set_recording(false);
+            let t = Instant::now();
+            sim.run_to_end();
+            wall += t.elapsed().as_secs_f64();
+            let s = sim.summary();
+            sim_time += s.sim_time_s;
+            steps += s.controller_stats.prediction_steps;
+            samples += s.controller_stats.samples;
+            worst_steps = worst_steps.max(s.worst_prediction_steps);
+            ovr += s.override_fraction / 16.0;
+            all.extend(times.lock().unwrap().iter().copied());
+        }
+        all.sort();
+        let n = all.len().max(1);
+        println!(
+            "{:<44} samples {:6}  mean {:8.1} µs  median {:8.1} µs  worst {:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {:6.1}× real time",
+            format!("16 adversarial drives, {}", choice.label()),
+            all.len(),
+            all.iter().sum::<Duration>().as_secs_f64() / n as f64 * 1e6,
+            all[n / 2].as_secs_f64() * 1e6,
+            all[n - 1].as_secs_f64() * 1e6,
+            steps as f64 / samples.max(1) as f64,
+            worst_steps,
+            100.0 * ovr,
+            sim_time / wall
+        );
+    }
+}
+
+/// States of the pylon course drive (every 10 ms from 12 s to 22 s), with the
+/// driver's command and demand at that instant.
+fn course_states() -> Vec<(VehicleState, f64, AxleForceDemand, f64)> {
+    let sc = scenario("pylon_course.toml");
+    let mut sim = sc.build().unwrap();
+    sim.set_recording(false);
+    let mut out = Vec::new();
+    while !sim.is_finished() && sim.time() < 22.0 {
+        sim.step();
+        if sim.time() >= 12.0
+            && sim.steps() % 10 == 0
+            && sim.snapshot().mode == SteeringMode::Driver
+        {
+            let snap = sim.snapshot();
+            let st = *sim.state();
+            if st.phase == rollsim::core::sim::ContactPhase::FourWheel {
+                out.push((st, snap.delta_drv, AxleForceDemand::default(), snap.t));
+            }
+        }
+    }
+    out
+}
+
+fn benches(c: &mut Criterion) {
+    let states = course_states();
+    let model = VehicleModel::new(scenario("pylon_course.toml").vehicle_params().unwrap()).unwrap();
+    let layer: Vec<_> = states
+        .iter()
+        .filter(|s| model.rollover_coefficient(&s.0.chassis(), s.0.x[8]).abs() >= 0.9)
+        .cloned()
+        .collect();
+    println!(
+        "{} course states, {} of them in the boundary layer |R| ≥ 0.9",
+        states.len(),
+        layer.len()
+    );
+    let mut g = c.benchmark_group("rac_discrete");
+    for (name, set) in [
+        ("sample_course_states", &states),
+        ("sample_boundary_layer", &layer),
+    ] {
+        if set.is_empty() {
+            continue;
+        }
+        let mut ctl = RacDiscrete::new(RacDiscreteParams::default(), model.clone(), 0.1);
+        let mut i = 0usize;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let (st, drv, demand, t) = &set[i % set.len()];
+                i += 1;
+                std::hint::black_box(ctl.sample(&SampleInput {
+                    t: *t,
+                    state: st,
+                    delta_drv: *drv,
+                    demand: *demand,
+                }))
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("rac_predictive");
+    g.sample_size(30);
+    {
+        let mut ctl = RacPredictive::new(RacPredictiveParams::default(), model.clone());
+        let mut i = 0usize;
+        g.bench_function("sample_course_states", |b| {
+            b.iter(|| {
+                let (st, drv, demand, t) = &states[i % states.len()];
+                i += 1;
+                std::hint::black_box(ctl.sample(&SampleInput {
+                    t: *t,
+                    state: st,
+                    delta_drv: *drv,
+                    demand: *demand,
+                }))
+            })
+        });
+    }
+    g.measurement_time(Duration::from_secs(20));
+    g.sample_size(10);
+    g.bench_function("drive_pylon_course_headless", |b| {
+        b.iter_batched(
+            || {
+                let mut sc = scenario("pylon_course.toml");
+                sc.file.controller =
+                    ControllerSection::RacPredictive(RacPredictiveParams::default());
+                let mut s = sc.build().unwrap();
+                s.set_recording(false);
+                s
+            },
+            |mut s| {
+                s.run_to_end();
+                s.summary().sim_time_s
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    g.finish();
+}
+
+fn main() {
+    timing_report();
+    let mut c = Criterion::default().configure_from_args();
+    benches(&mut c);
+    c.final_summary();
+}

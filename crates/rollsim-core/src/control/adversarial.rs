@@ -1,0 +1,435 @@
+//! The seeded adversarial suite: drives built to lift the truck's wheels, with
+//! random parameter errors applied to the *plant* while controllers keep the
+//! nominal model. Shared by the tests and `rollsim design --adversarial`.
+//!
+//! Every case is generated from `(seed, index)` alone (ChaCha8, one stream per
+//! index), so a suite is reproducible and independent of how runs are spread
+//! over threads. Drives (steering-wheel angles, open loop, cruise control on):
+//! - [`DriveKind::RandomSteering`]: random ramps and holds up to the actuator's
+//!   angle limit, at rates up to its rate limit;
+//! - [`DriveKind::BangBang`]: full-rate switches between ±A at random times;
+//! - [`DriveKind::Fishhook`]: steer to A (up to 270°) at 720 °/s, reverse after a
+//!   random time, dwell, return;
+//! - [`DriveKind::SineSweep`]: a chirp of amplitude up to 270° from ~0.2–0.5 Hz to ~0.8–1.5 Hz.
+//!
+//! Speeds 50–90 km/h, presets `truck` and `truck-high-cg`, relative errors
+//! uniform in ±`error_box` on m2, h, J_x, c_φ, d_φ, C_α,f, C_α,r and μ0.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::{
+    EpsilonSpec, Handback, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
+    SteeringController,
+};
+use crate::driver::{ProfileDriver, SteeringProfile};
+use crate::sim::{SimConfig, Simulation, Summary};
+use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState};
+use crate::world::{Course, Road};
+
+/// The parameters that get random errors (the box ℛ), by scenario name.
+pub const ERROR_PARAMS: [&str; 8] = [
+    "m2",
+    "h",
+    "j_x",
+    "c_phi",
+    "d_phi",
+    "c_alpha_f",
+    "c_alpha_r",
+    "mu0",
+];
+
+/// Largest fishhook / sweep amplitude at the steering wheel \[deg].
+pub const MAX_MANOEUVRE_DEG: f64 = 270.0;
+/// Fishhook steering rate \[deg/s].
+pub const FISHHOOK_RATE_DEG_S: f64 = 720.0;
+
+/// The kind of an adversarial drive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveKind {
+    /// Random ramps and holds up to the actuator's limits.
+    RandomSteering,
+    /// Full-rate switching between ±A.
+    BangBang,
+    /// Fishhook with random timing and amplitude.
+    Fishhook,
+    /// Sine sweep (chirp).
+    SineSweep,
+}
+
+impl DriveKind {
+    /// All kinds, in generation order.
+    pub const ALL: [DriveKind; 4] = [
+        DriveKind::RandomSteering,
+        DriveKind::BangBang,
+        DriveKind::Fishhook,
+        DriveKind::SineSweep,
+    ];
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DriveKind::RandomSteering => "random",
+            DriveKind::BangBang => "bang-bang",
+            DriveKind::Fishhook => "fishhook",
+            DriveKind::SineSweep => "sine-sweep",
+        }
+    }
+}
+
+/// How a suite is generated and run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SuiteConfig {
+    /// Master seed.
+    pub seed: u64,
+    /// Relative parameter error bound of the plant (0.1 = ±10 %).
+    pub error_box: f64,
+    /// Length of each run \[s].
+    pub duration: f64,
+    /// Physics step \[s].
+    pub dt: f64,
+    /// Controller decisions delayed by this many samples (the controller is not told).
+    pub delay_samples: u32,
+    /// Lowest and highest speed \[km/h].
+    pub speed_kmh: (f64, f64),
+}
+
+impl Default for SuiteConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            error_box: 0.1,
+            duration: 5.0,
+            dt: 2e-3,
+            delay_samples: 0,
+            speed_kmh: (50.0, 90.0),
+        }
+    }
+}
+
+/// One adversarial drive.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdversarialCase {
+    /// Index within the suite.
+    pub index: usize,
+    /// Vehicle preset (nominal model).
+    pub preset: Preset,
+    /// Initial and cruise speed \[km/h].
+    pub speed_kmh: f64,
+    /// Drive kind.
+    pub kind: DriveKind,
+    /// Steering-wheel angle over time \[rad].
+    pub profile: SteeringProfile,
+    /// Relative errors of the plant, in [`ERROR_PARAMS`] order.
+    pub errors: [f64; ERROR_PARAMS.len()],
+    /// Run length \[s].
+    pub duration: f64,
+}
+
+impl AdversarialCase {
+    /// The nominal parameters (what controllers and the design know).
+    pub fn nominal_params(&self) -> VehicleParams {
+        self.preset.params()
+    }
+    /// The plant's parameters: nominal with the relative errors applied.
+    pub fn plant_params(&self) -> VehicleParams {
+        let mut p = self.nominal_params();
+        for (name, e) in ERROR_PARAMS.iter().zip(self.errors) {
+            if let Some(v) = p.field_mut(name) {
+                *v *= 1.0 + e;
+            }
+        }
+        p
+    }
+}
+
+/// Generates case `index` of the suite `cfg` (depends only on `cfg.seed`,
+/// `cfg.error_box`, `cfg.duration`, `cfg.speed_kmh` and `index`).
+pub fn generate_case(cfg: &SuiteConfig, index: usize) -> AdversarialCase {
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    rng.set_stream(index as u64);
+    let kind = DriveKind::ALL[index % DriveKind::ALL.len()];
+    let preset = if rng.random_bool(0.5) {
+        Preset::Truck
+    } else {
+        Preset::TruckHighCg
+    };
+    let (v0, v1) = cfg.speed_kmh;
+    let speed_kmh = rng.random_range(v0..=v1);
+    let mut errors = [0.0; ERROR_PARAMS.len()];
+    for e in errors.iter_mut() {
+        *e = if cfg.error_box > 0.0 {
+            rng.random_range(-cfg.error_box..=cfg.error_box)
+        } else {
+            0.0
+        };
+    }
+    let p = preset.params();
+    let i_s = p.steering_ratio;
+    let amax = p.xi_max * i_s; // steering-wheel angle at the actuator's angle limit
+    let rate_max = p.xi_rate_max * i_s; // steering-wheel rate at its rate limit
+    let t_end = cfg.duration;
+    let t0 = rng.random_range(0.2..0.8);
+    let mut pts: Vec<(f64, f64)> = vec![(0.0, 0.0), (t0, 0.0)];
+    let deg = f64::to_radians;
+    // Amplitudes log-uniform between a moderate and the largest angle.
+    let log_uniform = |rng: &mut ChaCha8Rng, lo: f64, hi: f64| -> f64 {
+        (rng.random_range(lo.ln()..=hi.ln())).exp()
+    };
+    let sign = |rng: &mut ChaCha8Rng| if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    match kind {
+        DriveKind::RandomSteering => {
+            let a_lim = log_uniform(&mut rng, deg(60.0), amax);
+            let (mut t, mut a) = (t0, 0.0);
+            while t < t_end {
+                let target: f64 = rng.random_range(-a_lim..=a_lim);
+                let rate = rng.random_range(0.2..=1.0) * rate_max;
+                t += ((target - a).abs() / rate).max(1e-3);
+                a = target;
+                pts.push((t, a));
+                t += rng.random_range(0.05..0.8);
+                pts.push((t, a));
+            }
+        }
+        DriveKind::BangBang => {
+            let amp = log_uniform(&mut rng, deg(60.0), amax);
+            let mut a = 0.0;
+            let mut t = t0;
+            let mut s = sign(&mut rng);
+            while t < t_end {
+                let target = s * amp;
+                t += (target - a).abs() / rate_max;
+                a = target;
+                pts.push((t, a));
+                t += rng.random_range(0.3..2.0);
+                pts.push((t, a));
+                s = -s;
+            }
+        }
+        DriveKind::Fishhook => {
+            let amp = rng.random_range(deg(90.0)..=deg(MAX_MANOEUVRE_DEG)) * sign(&mut rng);
+            let rate = deg(FISHHOOK_RATE_DEG_S);
+            let ramp = amp.abs() / rate;
+            let t1 = t0 + ramp;
+            let t_rev = t1 + rng.random_range(0.3..1.5);
+            let t2 = t_rev + 2.0 * ramp;
+            let t3 = t2 + rng.random_range(0.5..3.0);
+            let t4 = t3 + ramp;
+            pts.extend([(t1, amp), (t_rev, amp), (t2, -amp), (t3, -amp), (t4, 0.0)]);
+        }
+        DriveKind::SineSweep => {
+            let amp = rng.random_range(deg(60.0)..=deg(MAX_MANOEUVRE_DEG)) * sign(&mut rng);
+            let f0 = rng.random_range(0.2..0.5);
+            let f1 = rng.random_range(0.8..1.5);
+            let len = (t_end - t0).max(0.1);
+            let n = (len / 0.01).ceil() as usize;
+            for k in 1..=n {
+                let tau = k as f64 * len / n as f64;
+                // Linear chirp: phase = 2π (f0 τ + (f1 − f0) τ² / (2 len)).
+                let phase =
+                    2.0 * std::f64::consts::PI * (f0 * tau + 0.5 * (f1 - f0) * tau * tau / len);
+                pts.push((t0 + tau, amp * phase.sin()));
+            }
+        }
+    }
+    pts.dedup_by(|b, a| b.0 <= a.0);
+    let profile = SteeringProfile::new(pts).expect("generated profile is valid");
+    AdversarialCase {
+        index,
+        preset,
+        speed_kmh,
+        kind,
+        profile,
+        errors,
+        duration: cfg.duration,
+    }
+}
+
+/// Generates cases `0..n`.
+pub fn generate_suite(cfg: &SuiteConfig, n: usize) -> Vec<AdversarialCase> {
+    (0..n).map(|i| generate_case(cfg, i)).collect()
+}
+
+/// A controller to run a case with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControllerChoice {
+    /// No controller.
+    None,
+    /// The paper's discrete RAC.
+    Discrete {
+        /// ε.
+        epsilon: f64,
+        /// Hand-back rule.
+        handback: Handback,
+    },
+    /// The predictive RAC with default parameters but ε.
+    Predictive {
+        /// ε.
+        epsilon: f64,
+    },
+    /// The predictive RAC with all parameters given.
+    PredictiveWith(RacPredictiveParams),
+}
+
+impl ControllerChoice {
+    /// A label such as `rac-discrete ε=0.10`.
+    pub fn label(&self) -> String {
+        match self {
+            ControllerChoice::None => "none".into(),
+            ControllerChoice::Discrete { epsilon, handback } => format!(
+                "rac-discrete{} ε={epsilon:.2}",
+                if *handback == Handback::DriverAngle {
+                    " (driver-angle)"
+                } else {
+                    ""
+                }
+            ),
+            ControllerChoice::Predictive { epsilon } => format!("rac-predictive ε={epsilon:.2}"),
+            ControllerChoice::PredictiveWith(p) => format!(
+                "rac-predictive ε={:.2} H={:.2} h_p={:.3} ρ={:.2}",
+                p.epsilon, p.horizon, p.prediction_step, p.robust_box
+            ),
+        }
+    }
+    /// Builds the controller with the nominal model.
+    pub fn build(&self, nominal: &VehicleModel) -> Option<Box<dyn SteeringController>> {
+        match self {
+            ControllerChoice::None => None,
+            &ControllerChoice::Discrete { epsilon, handback } => Some(Box::new(RacDiscrete::new(
+                RacDiscreteParams {
+                    epsilon: EpsilonSpec::Value(epsilon),
+                    handback,
+                    ..RacDiscreteParams::default()
+                },
+                nominal.clone(),
+                epsilon,
+            ))),
+            &ControllerChoice::Predictive { epsilon } => Some(Box::new(RacPredictive::new(
+                RacPredictiveParams {
+                    epsilon,
+                    ..RacPredictiveParams::default()
+                },
+                nominal.clone(),
+            ))),
+            ControllerChoice::PredictiveWith(p) => {
+                Some(Box::new(RacPredictive::new(p.clone(), nominal.clone())))
+            }
+        }
+    }
+}
+
+/// The open road the drives run on (no pylons; wide enough never to leave it).
+pub fn open_road() -> Course {
+    Course {
+        road: Road {
+            length: 1e5,
+            lanes: 1,
+            lane_width: 4e3,
+        },
+        pylons: Vec::new(),
+        path: Vec::new(),
+    }
+}
+
+/// Builds the simulation of one case (telemetry off).
+pub fn build_case(
+    case: &AdversarialCase,
+    choice: &ControllerChoice,
+    cfg: &SuiteConfig,
+) -> Simulation {
+    let nominal = VehicleModel::new(case.nominal_params()).expect("preset is valid");
+    let plant =
+        VehicleModel::new(case.plant_params()).expect("errors within the box keep the plant valid");
+    let controller = choice.build(&nominal);
+    let mut sim = Simulation::new(
+        format!("adversarial-{}-{}", case.index, case.kind.name()),
+        plant,
+        VehicleState::new(0.0, 0.0, case.speed_kmh / 3.6),
+        open_road(),
+        Box::new(ProfileDriver {
+            profile: case.profile.clone(),
+        }),
+        controller,
+        SimConfig {
+            dt: cfg.dt,
+            t_max: case.duration,
+            controller_delay_samples: cfg.delay_samples,
+            ..SimConfig::default()
+        },
+    );
+    sim.set_recording(false);
+    sim
+}
+
+/// Runs one case with `choice` and returns its summary.
+pub fn run_case(case: &AdversarialCase, choice: &ControllerChoice, cfg: &SuiteConfig) -> Summary {
+    let mut sim = build_case(case, choice, cfg);
+    sim.run_to_end();
+    sim.summary()
+}
+
+/// Aggregate figures of a controller over a suite.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SuiteStats {
+    /// Controller label.
+    pub controller: String,
+    /// Runs.
+    pub runs: usize,
+    /// Runs with at least one wheel lift.
+    pub lifts: usize,
+    /// Runs that rolled over.
+    pub rollovers: usize,
+    /// Mean override fraction.
+    pub mean_override_fraction: f64,
+    /// Mean of the runs' RMS override at the steering wheel \[deg].
+    pub mean_rms_override_deg: f64,
+    /// Largest |R| over all runs.
+    pub max_abs_r: f64,
+    /// Mean prediction steps per sample (predictive).
+    pub mean_prediction_steps: f64,
+    /// Worst prediction steps in a sample.
+    pub worst_prediction_steps: u64,
+    /// Indices of the runs that lifted.
+    pub lifted: Vec<usize>,
+}
+
+impl SuiteStats {
+    /// Aggregates `(case index, summary)` pairs (in any order; sorted by index).
+    pub fn from_runs(controller: String, runs: &[(usize, Summary)]) -> Self {
+        let mut runs: Vec<&(usize, Summary)> = runs.iter().collect();
+        runs.sort_by_key(|r| r.0);
+        let n = runs.len();
+        let nf = n.max(1) as f64;
+        let lifted: Vec<usize> = runs
+            .iter()
+            .filter(|r| r.1.wheel_lift)
+            .map(|r| r.0)
+            .collect();
+        let samples: u64 = runs.iter().map(|r| r.1.controller_stats.samples).sum();
+        let steps: u64 = runs
+            .iter()
+            .map(|r| r.1.controller_stats.prediction_steps)
+            .sum();
+        Self {
+            controller,
+            runs: n,
+            lifts: lifted.len(),
+            rollovers: runs.iter().filter(|r| r.1.rolled_over).count(),
+            mean_override_fraction: runs.iter().map(|r| r.1.override_fraction).sum::<f64>() / nf,
+            mean_rms_override_deg: runs.iter().map(|r| r.1.rms_override_deg).sum::<f64>() / nf,
+            max_abs_r: runs.iter().map(|r| r.1.max_abs_r).fold(0.0, f64::max),
+            mean_prediction_steps: if samples > 0 {
+                steps as f64 / samples as f64
+            } else {
+                0.0
+            },
+            worst_prediction_steps: runs
+                .iter()
+                .map(|r| r.1.worst_prediction_steps)
+                .max()
+                .unwrap_or(0),
+            lifted,
+        }
+    }
+}

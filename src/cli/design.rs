@@ -1,0 +1,249 @@
+//! `rollsim design [SCENARIO | --preset NAME]`: the design tool of the
+//! discrete-time RAC (Theorem 2): T^d of the actuator, Ṙ^max over the
+//! operating set and the parameter box ℛ, ε of eq. (12) and what it means.
+//!
+//! `rollsim design --adversarial N [--seed S]`: the seeded adversarial suite
+//! (N drives) for no controller, rac-discrete over a grid of ε and
+//! rac-predictive: lifts, override fraction and RMS override. Reproducible:
+//! every case depends only on the seed and its index, and the results do not
+//! depend on how rayon spreads the runs over threads.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use rollsim_core::control::adversarial::{
+    generate_suite, run_case, ControllerChoice, SuiteConfig, SuiteStats,
+};
+use rollsim_core::control::design::{design, DesignConfig};
+use rollsim_core::control::Handback;
+use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::sim::Summary;
+use rollsim_core::vehicle::{Preset, VehicleParams};
+
+/// Arguments of `rollsim design`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario whose vehicle (and controller sample period) to design for.
+    pub scenario: Option<PathBuf>,
+    /// Vehicle preset instead of a scenario: truck or truck-high-cg.
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Sample period Δt in seconds (default: the scenario's controller, else 0.01).
+    #[arg(long)]
+    pub sample_period: Option<f64>,
+    /// Relative parameter error bound of the box ℛ (on m2, h, J_x, c_φ, d_φ, C_α,f, C_α,r, μ0).
+    #[arg(long, default_value_t = 0.1)]
+    pub error_box: f64,
+    /// Random samples of the Ṙ^max search.
+    #[arg(long, default_value_t = 20_000)]
+    pub samples: usize,
+    /// Run the adversarial suite with N drives instead of the design.
+    #[arg(long, value_name = "N")]
+    pub adversarial: Option<usize>,
+    /// Seed of the sampling and of the adversarial suite.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// ε values of rac-discrete in the suite, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.05,0.1,0.2,0.3,0.5")]
+    pub epsilons: Vec<f64>,
+    /// ε of rac-predictive in the suite.
+    #[arg(long, default_value_t = 0.1)]
+    pub predictive_epsilon: f64,
+    /// Controller decisions delayed by this many samples in the suite.
+    #[arg(long, default_value_t = 0)]
+    pub delay: u32,
+    /// Length of each suite drive in seconds.
+    #[arg(long, default_value_t = 5.0)]
+    pub duration: f64,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
+    if let Some(path) = &args.scenario {
+        let sc = Scenario::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let p = sc.vehicle_params().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let dt = match &sc.file.controller {
+            ControllerSection::RacDiscrete(c) => Some(c.sample_period),
+            ControllerSection::RacPredictive(c) => Some(c.sample_period),
+            ControllerSection::None => None,
+        };
+        return Ok((sc.name(), p, dt));
+    }
+    let name = args.preset.as_deref().unwrap_or("truck-high-cg");
+    let preset = Preset::from_name(name).with_context(|| {
+        let names: Vec<&str> = Preset::ALL.iter().map(|p| p.0).collect();
+        format!("unknown preset `{name}`: allowed are {}", names.join(", "))
+    })?;
+    Ok((name.to_string(), preset.params(), None))
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.error_box >= 0.0 && args.error_box < 0.5) {
+        anyhow::bail!("--error-box {}: must be in [0, 0.5)", args.error_box);
+    }
+    if let Some(n) = args.adversarial {
+        return adversarial(&args, n);
+    }
+    let (name, params, scenario_dt) = vehicle(&args)?;
+    let dt = args.sample_period.or(scenario_dt).unwrap_or(0.01);
+    if !(dt > 0.0 && dt <= 0.1) {
+        anyhow::bail!("sample period {dt}: must be in (0, 0.1] s");
+    }
+    let cfg = DesignConfig {
+        sample_period: dt,
+        samples: args.samples.max(1),
+        seed: args.seed,
+        error_box: DesignConfig::default()
+            .error_box
+            .into_iter()
+            .map(|(n, _)| (n, args.error_box))
+            .collect(),
+        ..DesignConfig::default()
+    };
+    let start = Instant::now();
+    let rep = design(&params, &cfg);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rep)?);
+        return Ok(());
+    }
+    let a = &rep.actuator;
+    let p = &rep.rdot.point;
+    println!(
+        "rollsim design: {name} (h = {} m), Δt = {dt} s, ℛ = ±{:.0} %",
+        params.h,
+        100.0 * args.error_box
+    );
+    println!(
+        "  T^d (Assumption 2, within {} rad): {:.3} s for a 0.1 rad step; worst {:.3} s for {:+.2} → {:+.2} rad (rate limit alone {:.3} s)",
+        a.tolerance, a.step_0_1, a.worst, a.worst_from, a.worst_to, a.worst_rate_limited
+    );
+    println!(
+        "  Ṙ^max (eq. 11): {:.2} 1/s ({} points, best random sample {:.2} 1/s), at v = {:.1} km/h, β = {:.3}, r = {:.3} rad/s, φ = {:.3} rad, φ̇ = {:.3} rad/s, ξ1 = {:.3} rad, ξ̇1 = {:.2} rad/s, R = {:.3}",
+        rep.rdot.max,
+        rep.rdot.evaluations,
+        rep.rdot.best_sample,
+        p.v * 3.6,
+        p.beta,
+        p.r,
+        p.phi,
+        p.phi_dot,
+        p.xi1,
+        p.xi1_rate,
+        p.rollover_coefficient
+    );
+    let errs: Vec<String> = cfg
+        .error_box
+        .iter()
+        .zip(&p.errors)
+        .map(|((n, _), e)| format!("{n} {:+.0} %", 100.0 * e))
+        .collect();
+    println!("    parameter errors there: {}", errs.join(", "));
+    println!(
+        "  eq. (12): ε = Ṙ^max (T^d + 2Δt) = {:.2} with the worst-case T^d, {:.2} with the 0.1 rad step",
+        rep.epsilon, rep.epsilon_step_0_1
+    );
+    println!("  {}", rep.explanation());
+    println!("  ({:.2} s)", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
+    if n == 0 {
+        anyhow::bail!("--adversarial needs at least one drive");
+    }
+    if !(args.duration > 0.0 && args.duration <= 60.0) {
+        anyhow::bail!("--duration {}: must be in (0, 60] s", args.duration);
+    }
+    let cfg = SuiteConfig {
+        seed: args.seed,
+        error_box: args.error_box,
+        delay_samples: args.delay,
+        duration: args.duration,
+        ..SuiteConfig::default()
+    };
+    let cases = generate_suite(&cfg, n);
+    let mut choices = vec![ControllerChoice::None];
+    for &e in &args.epsilons {
+        if !(e > 0.0 && e < 1.0) {
+            anyhow::bail!("--epsilons: {e} is not in (0, 1)");
+        }
+        choices.push(ControllerChoice::Discrete {
+            epsilon: e,
+            handback: Handback::State,
+        });
+    }
+    choices.push(ControllerChoice::Predictive {
+        epsilon: args.predictive_epsilon,
+    });
+    let total = (cases.len() * choices.len()) as u64;
+    let pb = ProgressBar::new(total);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})")
+            .expect("valid template"),
+    );
+    let start = Instant::now();
+    let mut table = Vec::new();
+    for choice in &choices {
+        let runs: Vec<(usize, Summary)> = cases
+            .par_iter()
+            .map(|c| {
+                let s = run_case(c, choice, &cfg);
+                pb.inc(1);
+                (c.index, s)
+            })
+            .collect();
+        table.push(SuiteStats::from_runs(choice.label(), &runs));
+    }
+    pb.finish_and_clear();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&table)?);
+        return Ok(());
+    }
+    println!(
+        "adversarial suite: {n} drives (seed {}), {} s each at dt {} ms, plant errors ±{:.0} %, controller delay {} sample(s); {:.1} s",
+        cfg.seed,
+        cfg.duration,
+        cfg.dt * 1e3,
+        100.0 * cfg.error_box,
+        cfg.delay_samples,
+        start.elapsed().as_secs_f64()
+    );
+    println!(
+        "{:<28} {:>6} {:>7} {:>10} {:>11} {:>16} {:>8} {:>14}",
+        "controller",
+        "runs",
+        "lifts",
+        "rollovers",
+        "override %",
+        "RMS override °",
+        "max|R|",
+        "steps/sample"
+    );
+    for st in &table {
+        println!(
+            "{:<28} {:>6} {:>7} {:>10} {:>11.1} {:>16.1} {:>8.3} {:>14}",
+            st.controller,
+            st.runs,
+            st.lifts,
+            st.rollovers,
+            100.0 * st.mean_override_fraction,
+            st.mean_rms_override_deg,
+            st.max_abs_r,
+            if st.mean_prediction_steps > 0.0 {
+                format!(
+                    "{:.0} (≤{})",
+                    st.mean_prediction_steps, st.worst_prediction_steps
+                )
+            } else {
+                "-".into()
+            }
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,472 @@
+//! `rollsim plot DIR [DIR2 ...] [--out DIR]`: figures like the paper's Fig. 5
+//! and Fig. 6 from the output folders of `rollsim run`.
+//!
+//! Each DIR must hold `telemetry.csv` (with its header row) and may hold
+//! `summary.json` (controller name and ε) and `scene.json` (the course: road
+//! and pylons, as `rollsim_core::world::Course`). Several folders overlay,
+//! e.g. the same course with no controller, rac-discrete and rac-predictive.
+//!
+//! - `fig5_trajectory.png`: the path y over x with road edges, lane line and pylons.
+//! - `fig6_rollover.png`: above, R over time with the ±(1 − ε) lines; below,
+//!   the steering-wheel angles in degrees, δ^drv solid and δ^cmd dashed.
+//!
+//! Text is drawn by plotters' default `ttf` feature with the system's
+//! "sans-serif" font (fontconfig; DejaVu Sans on Debian).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use plotters::prelude::*;
+use rollsim_core::world::Course;
+
+/// Arguments of `rollsim plot`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Output folders of `rollsim run` (telemetry.csv, summary.json, scene.json).
+    #[arg(required = true, num_args = 1..)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the figures (default: the first DIR).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1400x700", value_parser = parse_size)]
+    pub size: (u32, u32),
+}
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1400x700"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (200..=8000).contains(&n))
+            .ok_or_else(|| format!("`{s}`: sizes must be integers in 200..=8000"))
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+/// One run's data for the figures.
+#[derive(Clone, Debug, Default)]
+pub struct RunData {
+    /// Legend label (controller and ε).
+    pub label: String,
+    /// Controller name from summary.json (`none` if unknown).
+    pub controller: String,
+    /// ε from summary.json.
+    pub epsilon: Option<f64>,
+    /// Steering ratio (steering-wheel / road-wheel angle), from the telemetry.
+    pub steering_ratio: f64,
+    /// Columns: t, x, y, R, δ^drv, δ^cmd.
+    pub t: Vec<f64>,
+    /// x \[m].
+    pub x: Vec<f64>,
+    /// y \[m].
+    pub y: Vec<f64>,
+    /// Rollover coefficient.
+    pub r: Vec<f64>,
+    /// Driver's road-wheel angle \[rad].
+    pub delta_drv: Vec<f64>,
+    /// Commanded road-wheel angle \[rad].
+    pub delta_cmd: Vec<f64>,
+    /// The course, if scene.json was there.
+    pub course: Option<Course>,
+}
+
+/// Parses telemetry CSV text (header row with the column names).
+pub fn parse_telemetry(text: &str) -> anyhow::Result<RunData> {
+    let mut lines = text.lines();
+    let header = lines.next().context("telemetry.csv is empty")?;
+    let cols: HashMap<&str, usize> = header
+        .split(',')
+        .enumerate()
+        .map(|(i, c)| (c.trim(), i))
+        .collect();
+    let col = |name: &str| {
+        cols.get(name)
+            .copied()
+            .with_context(|| format!("telemetry.csv has no column `{name}`"))
+    };
+    let (ct, cx, cy, cr, cd, cc, cs) = (
+        col("t")?,
+        col("x")?,
+        col("y")?,
+        col("rollover_coefficient")?,
+        col("delta_drv")?,
+        col("delta_cmd")?,
+        col("steer_drv")?,
+    );
+    let mut d = RunData::default();
+    let mut ratio = Vec::new();
+    for (i, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let v: Vec<&str> = line.split(',').collect();
+        let get = |c: usize| -> anyhow::Result<f64> {
+            v.get(c)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .with_context(|| format!("telemetry.csv line {}: bad number in column {c}", i + 2))
+        };
+        d.t.push(get(ct)?);
+        d.x.push(get(cx)?);
+        d.y.push(get(cy)?);
+        d.r.push(get(cr)?);
+        let drv = get(cd)?;
+        d.delta_drv.push(drv);
+        d.delta_cmd.push(get(cc)?);
+        let sw = get(cs)?;
+        if drv.abs() > 1e-4 {
+            ratio.push(sw / drv);
+        }
+    }
+    if d.t.is_empty() {
+        bail!("telemetry.csv has no rows");
+    }
+    d.steering_ratio = if ratio.is_empty() {
+        20.0
+    } else {
+        ratio.sort_by(f64::total_cmp);
+        ratio[ratio.len() / 2]
+    };
+    Ok(d)
+}
+
+/// Loads one output folder.
+pub fn load_run(dir: &Path) -> anyhow::Result<RunData> {
+    let csv = dir.join("telemetry.csv");
+    let text =
+        std::fs::read_to_string(&csv).with_context(|| format!("cannot read {}", csv.display()))?;
+    let mut d = parse_telemetry(&text).with_context(|| format!("{}", csv.display()))?;
+    d.controller = "none".into();
+    let summary = dir.join("summary.json");
+    if let Ok(s) = std::fs::read_to_string(&summary) {
+        let v: serde_json::Value = serde_json::from_str(&s)
+            .with_context(|| format!("{} is not JSON", summary.display()))?;
+        if let Some(c) = v.get("controller").and_then(|c| c.as_str()) {
+            d.controller = c.to_string();
+        }
+        d.epsilon = v.get("epsilon").and_then(|e| e.as_f64());
+    }
+    let scene = dir.join("scene.json");
+    if let Ok(s) = std::fs::read_to_string(&scene) {
+        d.course = Some(
+            serde_json::from_str(&s)
+                .with_context(|| format!("{} is not a course", scene.display()))?,
+        );
+    }
+    d.label = match d.epsilon {
+        Some(e) => format!("{} (ε = {e})", d.controller),
+        None => d.controller.clone(),
+    };
+    Ok(d)
+}
+
+/// Colours of further runs (after none / rac-discrete / rac-predictive).
+const PALETTE: [RGBColor; 5] = [
+    RGBColor(0, 150, 80),
+    RGBColor(150, 60, 180),
+    RGBColor(230, 150, 0),
+    RGBColor(0, 160, 170),
+    RGBColor(120, 80, 40),
+];
+
+fn color_for(controller: &str, i: usize) -> RGBColor {
+    match controller {
+        "none" => RGBColor(60, 60, 60),
+        "rac-discrete" => RGBColor(200, 40, 40),
+        "rac-predictive" => RGBColor(30, 90, 200),
+        _ => PALETTE[i % PALETTE.len()],
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-9 {
+        return (lo - 1.0, hi + 1.0);
+    }
+    let p = pad * (hi - lo);
+    (lo - p, hi + p)
+}
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("plotting failed: {e}")
+}
+
+/// Draws Fig. 5 (trajectories with road and pylons) into `path`.
+pub fn draw_trajectory(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow::Result<()> {
+    let course = runs.iter().find_map(|r| r.course.as_ref());
+    let (x0, x1) = range(runs.iter().flat_map(|r| r.x.iter().copied()), 0.0);
+    let mut ys: Vec<f64> = runs.iter().flat_map(|r| r.y.iter().copied()).collect();
+    if let Some(c) = course {
+        ys.push(c.road.left_edge());
+        ys.push(c.road.right_edge());
+    }
+    let (y0, y1) = range(ys.into_iter(), 0.08);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Driven trajectory through the pylon course",
+            ("sans-serif", 26),
+        )
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x position [m]")
+        .y_desc("y position [m]")
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    if let Some(c) = course {
+        let edge = ShapeStyle::from(&BLACK).stroke_width(2);
+        for y in [c.road.left_edge(), c.road.right_edge()] {
+            chart
+                .draw_series(LineSeries::new([(x0, y), (x1, y)], edge))
+                .map_err(err)?;
+        }
+        for lane in 1..c.road.lanes {
+            let y = c.road.right_edge() + lane as f64 * c.road.lane_width;
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x0, y), (x1, y)],
+                    12,
+                    10,
+                    ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
+        let orange = RGBColor(240, 120, 0);
+        chart
+            .draw_series(
+                c.pylons
+                    .iter()
+                    .filter(|p| p.x >= x0 && p.x <= x1)
+                    .map(|p| TriangleMarker::new((p.x, p.y), 7, orange.filled())),
+            )
+            .map_err(err)?
+            .label("pylon")
+            .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, orange.filled()));
+    }
+    for (i, run) in runs.iter().enumerate() {
+        let color = color_for(&run.controller, i);
+        let style = ShapeStyle::from(&color).stroke_width(2);
+        chart
+            .draw_series(LineSeries::new(
+                run.x.iter().copied().zip(run.y.iter().copied()),
+                style,
+            ))
+            .map_err(err)?
+            .label(run.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Draws Fig. 6 (R over time with the ±(1 − ε) lines; steering-wheel angles) into `path`.
+pub fn draw_rollover(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow::Result<()> {
+    let (t0, t1) = range(runs.iter().flat_map(|r| r.t.iter().copied()), 0.0);
+    let root = BitMapBackend::new(path, (size.0, size.1.max(400) * 5 / 4)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let areas = root.split_evenly((2, 1));
+    // Upper: R.
+    let mut top = ChartBuilder::on(&areas[0])
+        .caption(
+            "Rollover coefficient and steering angles",
+            ("sans-serif", 26),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, -1.1f64..1.1f64)
+        .map_err(err)?;
+    top.configure_mesh()
+        .x_desc("time t [s]")
+        .y_desc("rollover coefficient R [-]")
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    let mut eps: Vec<f64> = runs.iter().filter_map(|r| r.epsilon).collect();
+    eps.sort_by(f64::total_cmp);
+    eps.dedup();
+    for e in &eps {
+        for s in [1.0, -1.0] {
+            let y = s * (1.0 - e);
+            top.draw_series(DashedLineSeries::new(
+                [(t0, y), (t1, y)],
+                6,
+                6,
+                ShapeStyle::from(&BLACK).stroke_width(1),
+            ))
+            .map_err(err)?;
+        }
+    }
+    if let Some(e) = eps.first() {
+        let style = ShapeStyle::from(&BLACK).stroke_width(1);
+        top.draw_series(std::iter::once(PathElement::new(
+            vec![(t0, 1.0 - e), (t0, 1.0 - e)],
+            style,
+        )))
+        .map_err(err)?
+        .label(format!("±(1 − ε), ε = {e}"))
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 8, y), (x + 14, y), (x + 22, y)], style)
+        });
+    }
+    for s in [1.0, -1.0] {
+        top.draw_series(LineSeries::new(
+            [(t0, s), (t1, s)],
+            ShapeStyle::from(&RGBColor(200, 200, 200)).stroke_width(1),
+        ))
+        .map_err(err)?;
+    }
+    for (i, run) in runs.iter().enumerate() {
+        let color = color_for(&run.controller, i);
+        let style = ShapeStyle::from(&color).stroke_width(2);
+        top.draw_series(LineSeries::new(
+            run.t.iter().copied().zip(run.r.iter().copied()),
+            style,
+        ))
+        .map_err(err)?
+        .label(run.label.clone())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+    }
+    top.configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err)?;
+    // Lower: steering-wheel angles in degrees.
+    let deg = |run: &RunData, v: f64| (v * run.steering_ratio).to_degrees();
+    let (a0, a1) = range(
+        runs.iter().flat_map(|r| {
+            r.delta_drv
+                .iter()
+                .chain(r.delta_cmd.iter())
+                .map(move |&v| deg(r, v))
+        }),
+        0.08,
+    );
+    let mut bottom = ChartBuilder::on(&areas[1])
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, a0..a1)
+        .map_err(err)?;
+    bottom
+        .configure_mesh()
+        .x_desc("time t [s]")
+        .y_desc("steering-wheel angle [deg]")
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    for (i, run) in runs.iter().enumerate() {
+        let color = color_for(&run.controller, i);
+        let solid = ShapeStyle::from(&color).stroke_width(2);
+        bottom
+            .draw_series(LineSeries::new(
+                run.t
+                    .iter()
+                    .copied()
+                    .zip(run.delta_drv.iter().map(|&v| deg(run, v))),
+                solid,
+            ))
+            .map_err(err)?
+            .label(format!("δ^drv, {}", run.label))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], solid));
+        if run.controller != "none" {
+            let dashed = ShapeStyle::from(&color.mix(0.9)).stroke_width(2);
+            bottom
+                .draw_series(DashedLineSeries::new(
+                    run.t
+                        .iter()
+                        .copied()
+                        .zip(run.delta_cmd.iter().map(|&v| deg(run, v))),
+                    8,
+                    6,
+                    dashed,
+                ))
+                .map_err(err)?
+                .label(format!("δ^cmd, {}", run.label))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], dashed));
+        }
+    }
+    bottom
+        .configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Loads the folders and writes both figures into `out`; returns their paths.
+pub fn plot(dirs: &[PathBuf], out: &Path, size: (u32, u32)) -> anyhow::Result<[PathBuf; 2]> {
+    let runs = dirs
+        .iter()
+        .map(|d| load_run(d))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let f5 = out.join("fig5_trajectory.png");
+    let f6 = out.join("fig6_rollover.png");
+    draw_trajectory(&runs, &f5, size)?;
+    draw_rollover(&runs, &f6, size)?;
+    Ok([f5, f6])
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
+    let [f5, f6] = plot(&args.dirs, &out, args.size)?;
+    println!("wrote {} and {}", f5.display(), f6.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_telemetry_by_column_name() {
+        let text = "t,x,y,psi,v,beta,r,phi,phi_dot,a_y,a_x,delta_drv,delta_cmd,delta_wheel,steer_drv,rollover_coefficient,tip_angle,throttle,brake,mode\n\
+                    0.000000,0e0,1e0,0,20,0,0,0,0,0,0,1e-2,5e-3,0,2e-1,5e-1,0,0,0,1\n";
+        let d = parse_telemetry(text).unwrap();
+        assert_eq!(d.t, vec![0.0]);
+        assert_eq!(d.y, vec![1.0]);
+        assert_eq!(d.r, vec![0.5]);
+        assert_eq!(d.delta_cmd, vec![5e-3]);
+        assert!((d.steering_ratio - 20.0).abs() < 1e-12);
+        assert!(parse_telemetry("t,x\n0,1\n").is_err());
+    }
+}
