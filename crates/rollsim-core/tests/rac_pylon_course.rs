@@ -108,15 +108,17 @@ fn rac_discrete_takes_over_only_in_the_boundary_layer() {
 }
 
 /// The paper's claim for its experiment: with ε = 0.1 the RAC keeps |R| < 1
-/// and the run completes. On rollsim's truck and actuator (0.6 rad/s rate
-/// limit, 3 Hz) it does not: R rises at about 2 1/s when the RAC takes over,
-/// the actuator needs ~0.1–0.2 s to reach δ^inv, the wheels lift, and the
-/// instantaneous inversion then commands large counter-steer (the damper
-/// moment d_φ φ̇ is in R) that swings the truck onto the other side: it rolls
-/// over. Theorem 2 needs ε = Ṙ^max (T^d + 2Δt) ≫ 1 here (see `rac_design`).
-/// Kept with the full assertion, ignored until the lead decides (course or claim).
+/// and the run completes, where the same driver without a controller lifts
+/// the wheels (here it even rolls the truck over).
+///
+/// This holds on the shipped course (80 km/h, a path follower with 1.2 s
+/// preview and 35 m lane changes) but it is fragile, and Theorem 2 certifies
+/// nothing (ε from eq. 12 is ≫ 1, see `rac_design`): with a sharper driver
+/// (0.9 s preview, 40 m lane changes, 75 km/h) R rises at about 2 1/s when
+/// the RAC takes over, the rate-limited actuator needs 0.1–0.2 s to reach
+/// δ^inv, the wheels lift and the instantaneous inversion's counter-steer
+/// swings the truck over. The adversarial suite measures that gap.
 #[test]
-#[ignore = "the paper's RAC with ε = 0.1 rolls the truck over on this course (see the doc comment)"]
 fn rac_discrete_keeps_r_below_one_on_the_pylon_course() {
     let (s, _) = run(&scenario("pylon_course_rac_discrete.toml"));
     println!("{}", describe(&s));
