@@ -59,8 +59,10 @@ fn physics_step(c: &mut Criterion) {
     });
 }
 
+/// The whole pylon course with the paper's RAC (it completes: 27.2 s of
+/// driving; without a controller the truck rolls over at 20.7 s).
 fn pylon_course(c: &mut Criterion) {
-    let sc = scenario("pylon_course.toml");
+    let sc = scenario("pylon_course_rac_discrete.toml");
     let mut g = c.benchmark_group("pylon_course");
     g.sample_size(10);
     g.bench_function("whole_course_with_telemetry_csv", |b| {
