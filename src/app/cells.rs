@@ -32,6 +32,16 @@ impl CommandCell {
     pub fn get(&self) -> (DriverCommand, Option<Instant>, u64) {
         *self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
+    /// Like [`Self::get`] but never waits: `None` while another thread holds
+    /// the cell (the physics thread then keeps its previous command rather
+    /// than block behind a lower-priority thread).
+    pub fn try_get(&self) -> Option<(DriverCommand, Option<Instant>, u64)> {
+        match self.inner.try_lock() {
+            Ok(g) => Some(*g),
+            Err(std::sync::TryLockError::Poisoned(e)) => Some(*e.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => None,
+        }
+    }
 }
 
 /// What the physics thread publishes after each batch of steps.
@@ -62,8 +72,36 @@ pub struct SnapshotCell {
 impl SnapshotCell {
     /// Publishes `snap`, keeping the previous one for interpolation.
     pub fn publish(&self, snap: Snapshot, input_sampled: Option<Instant>, run: u64, paused: bool) {
+        let g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        Self::store(g, snap, input_sampled, run, paused);
+    }
+
+    /// Like [`Self::publish`] but never waits; returns `false` (nothing
+    /// published) while a reader holds the cell.
+    pub fn try_publish(
+        &self,
+        snap: Snapshot,
+        input_sampled: Option<Instant>,
+        run: u64,
+        paused: bool,
+    ) -> bool {
+        let g = match self.inner.try_lock() {
+            Ok(g) => g,
+            Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => return false,
+        };
+        Self::store(g, snap, input_sampled, run, paused);
+        true
+    }
+
+    fn store(
+        mut g: std::sync::MutexGuard<'_, Option<Published>>,
+        snap: Snapshot,
+        input_sampled: Option<Instant>,
+        run: u64,
+        paused: bool,
+    ) {
         let now = Instant::now();
-        let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
         let (previous, previous_at) = match g.as_ref() {
             Some(p) if p.run == run => (p.current, p.at),
             _ => (snap, now),

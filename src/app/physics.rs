@@ -96,11 +96,25 @@ pub fn spawn_physics(
     tx: Sender<PhysicsMsg>,
 ) -> anyhow::Result<PhysicsHandle> {
     let stats = Arc::new(PhysicsStats::default());
-    let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let build = move |sc: &Scenario| -> anyhow::Result<Simulation> {
+        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        // Room for the whole run: no page faults in the real-time loop.
+        let rows = (sc.file.end.t_max / sim.dt()).ceil() as usize
+            / sc.file.sim.telemetry_every.max(1) as usize;
+        sim.reserve_telemetry(rows.min(4_000_000) + 16);
+        Ok(sim)
+    };
+    let mut sim = build(&scenario)?;
     let stats_t = stats.clone();
     let join = std::thread::Builder::new()
         .name("rollsim-physics".into())
         .spawn(move || -> anyhow::Result<PhysicsResult> {
+            if config.speed.is_finite() {
+                let prio = raise_priority();
+                if std::env::var_os("ROLLSIM_DEBUG").is_some() {
+                    eprintln!("physics thread priority: {prio}");
+                }
+            }
             let dt = sim.dt();
             let period = if config.speed.is_finite() {
                 Duration::from_secs_f64(dt / config.speed.max(1e-3))
@@ -116,14 +130,17 @@ pub fn spawn_physics(
             let mut base = Instant::now();
             let mut k: u64 = 0;
             let mut last_sampled = None;
+            // Never block behind a reader: a busy cell is retried next batch.
             let publish = |sim: &Simulation, sampled, run, paused| {
                 let s = sim.snapshot();
-                out.publish(s, sampled, run, paused);
+                let done = out.try_publish(s, sampled, run, paused);
                 if let Some(f) = &on_publish {
                     f(&s);
                 }
+                done
             };
-            publish(&sim, None, run, paused);
+            let mut cmd = rollsim_core::driver::DriverCommand::default();
+            out.publish(sim.snapshot(), None, run, paused);
             loop {
                 // Control messages.
                 let mut stop = false;
@@ -131,7 +148,7 @@ pub fn spawn_physics(
                     match msg {
                         PhysicsMsg::Stop => stop = true,
                         PhysicsMsg::Restart => {
-                            sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+                            sim = build(&scenario)?;
                             sim.set_controller_enabled(rac_on);
                             stream = CommandStream::default();
                             rac_toggles.clear();
@@ -171,15 +188,21 @@ pub fn spawn_physics(
                 if k >= due {
                     let next = base + period.mul_f64((k + 1) as f64);
                     std::thread::sleep(next.saturating_duration_since(Instant::now()));
+                    let over = Instant::now().saturating_duration_since(next);
+                    stats_t
+                        .max_wake_late_us
+                        .fetch_max(over.as_micros() as u64, Ordering::Relaxed);
                     continue;
                 }
                 // Catch up, but publish at least every 8 steps.
                 let batch_end = due.min(k + 8);
                 while k < batch_end {
-                    let (cmd, sampled, _) = commands.get();
+                    if let Some((c, sampled, _)) = commands.try_get() {
+                        cmd = c;
+                        last_sampled = sampled;
+                    }
                     stream.push(sim.steps(), cmd);
                     sim.step_with(cmd);
-                    last_sampled = sampled;
                     k += 1;
                     stats_t.steps.fetch_add(1, Ordering::Relaxed);
                     if !period.is_zero() {
@@ -208,4 +231,25 @@ pub fn spawn_physics(
             })
         })?;
     Ok(PhysicsHandle { tx, stats, join })
+}
+
+/// Gives the calling (physics) thread real-time priority where the system
+/// allows it (SCHED_FIFO: root, CAP_SYS_NICE or an `rtprio` limit), else a
+/// higher nice value where allowed, else leaves it. The thread computes for a
+/// few microseconds per millisecond, so it cannot starve anything; what it
+/// buys is a prompt wake-up at each step when the renderer (a CPU rasteriser
+/// on small machines) keeps every core busy. Returns what it got.
+pub fn raise_priority() -> &'static str {
+    #[cfg(target_os = "linux")]
+    // SAFETY: plain syscalls on the calling thread with a valid sched_param.
+    unsafe {
+        let param = libc::sched_param { sched_priority: 10 };
+        if libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0 {
+            return "SCHED_FIFO";
+        }
+        if libc::setpriority(libc::PRIO_PROCESS, 0, -5) == 0 {
+            return "nice -5";
+        }
+    }
+    "normal"
 }

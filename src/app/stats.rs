@@ -11,6 +11,8 @@ pub struct PhysicsStats {
     pub missed: AtomicU64,
     /// Largest lateness of a step past its deadline \[µs].
     pub max_late_us: AtomicU64,
+    /// Largest oversleep of the pacing sleep \[µs] (scheduler latency).
+    pub max_wake_late_us: AtomicU64,
 }
 
 impl PhysicsStats {

@@ -418,10 +418,11 @@ impl App {
                         .map(|g| [g.config.width, g.config.height])
                         .unwrap_or_default();
                     self.report = Some(format!(
-                        "rollsim drive --bench {secs}: {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
+                        "rollsim drive --bench {secs} (physics oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
                          input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms",
+                        self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
                         size[0],
                         size[1],
                         frames as f64 / span,

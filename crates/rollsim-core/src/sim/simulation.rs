@@ -209,6 +209,14 @@ impl Simulation {
         self.driver = driver;
     }
 
+    /// Allocates (and touches) room for `rows` telemetry rows up front, so a
+    /// real-time loop never page-faults or reallocates while recording.
+    pub fn reserve_telemetry(&mut self, rows: usize) {
+        let len = self.telemetry.len();
+        self.telemetry.resize(len + rows, TelemetryRow::default());
+        self.telemetry.truncate(len);
+    }
+
     /// Turns telemetry recording on or off (on by default).
     pub fn set_recording(&mut self, on: bool) {
         self.record = on;
