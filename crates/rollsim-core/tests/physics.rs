@@ -271,14 +271,26 @@ fn tip_phase_lift_then_rollover() {
     let s = sim.summary();
     assert!(s.rolled_over, "the J-turn must roll the truck over");
     use rollsim_core::sim::Event;
-    let lift = s.events.iter().position(|e| matches!(e, Event::WheelLift { .. })).unwrap();
-    let roll = s.events.iter().position(|e| matches!(e, Event::Rollover { .. })).unwrap();
+    let lift = s
+        .events
+        .iter()
+        .position(|e| matches!(e, Event::WheelLift { .. }))
+        .unwrap();
+    let roll = s
+        .events
+        .iter()
+        .position(|e| matches!(e, Event::Rollover { .. }))
+        .unwrap();
     assert!(lift < roll);
     // The fall keeps animating after the run ended, onto the side.
     for _ in 0..4000 {
         sim.step();
     }
     let snap = sim.snapshot();
-    assert!((snap.tip_angle.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "{}", snap.tip_angle);
+    assert!(
+        (snap.tip_angle.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+        "{}",
+        snap.tip_angle
+    );
     assert!(snap.rolled_over && snap.finished);
 }

@@ -115,11 +115,17 @@ impl Chassis {
     /// wheels are lifted: gravity acts on the load's absolute lean).
     /// Returns (J_x + m2 h², m2 h cos φ, τ).
     #[inline]
-    pub fn roll_equation_terms(&self, phi: f64, phi_dot: f64, chassis_tilt: f64) -> (f64, f64, f64) {
+    pub fn roll_equation_terms(
+        &self,
+        phi: f64,
+        phi_dot: f64,
+        chassis_tilt: f64,
+    ) -> (f64, f64, f64) {
         let p = &self.p;
         let inertia = p.j_x + p.m2 * p.h * p.h;
         let coupling = p.m2 * p.h * phi.cos();
-        let torque = p.m2 * G * p.h * (phi + chassis_tilt).sin() - p.c_phi * phi - p.d_phi * phi_dot;
+        let torque =
+            p.m2 * G * p.h * (phi + chassis_tilt).sin() - p.c_phi * phi - p.d_phi * phi_dot;
         (inertia, coupling, torque)
     }
 

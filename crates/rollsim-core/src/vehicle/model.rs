@@ -213,7 +213,8 @@ impl VehicleModel {
         d[idx::PSI] = q.r;
         match state.phase {
             ContactPhase::FourWheel | ContactPhase::Tipping => {
-                let tip = (state.phase == ContactPhase::Tipping).then_some((state.tip_side, x[idx::THETA]));
+                let tip = (state.phase == ContactPhase::Tipping)
+                    .then_some((state.tip_side, x[idx::THETA]));
                 let e = self.chassis.evaluate(&q, xi[0], demand, tip);
                 d[idx::V] = e.v_dot;
                 d[idx::BETA] = e.beta_dot;
