@@ -88,6 +88,10 @@ fn out_of_range_values_are_rejected() {
         &err("[controller]\nkind = \"rac-discrete\"\nepsilon = 1.5\n"),
         &["controller.epsilon", "(0, 1)"],
     );
+    contains_all(
+        &err("[controller]\nkind = \"rac-predictive\"\nrobust_box = 0.7\n"),
+        &["bad.toml:3:", "controller.robust_box", "[0, 0.5)"],
+    );
 }
 
 #[test]

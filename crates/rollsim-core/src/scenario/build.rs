@@ -161,6 +161,23 @@ impl Scenario {
                 if !(p.horizon > 0.0 && p.horizon <= 5.0) {
                     return Err(self.error("controller", "horizon", "must be in (0, 5] s"));
                 }
+                if !(p.max_steps_per_sample >= 10 && p.max_steps_per_sample <= 100_000) {
+                    return Err(self.error(
+                        "controller",
+                        "max_steps_per_sample",
+                        format!(
+                            "{} is not allowed: must be in [10, 100000]",
+                            p.max_steps_per_sample
+                        ),
+                    ));
+                }
+                if !(0.0..0.5).contains(&p.robust_box) {
+                    return Err(self.error(
+                        "controller",
+                        "robust_box",
+                        format!("{} is not allowed: must be in [0, 0.5)", p.robust_box),
+                    ));
+                }
                 if !(p.prediction_step > 0.0 && p.prediction_step <= p.horizon) {
                     return Err(self.error(
                         "controller",
