@@ -8,47 +8,11 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rollsim_core::sim::{SceneInfo, Snapshot, SteeringMode, VehicleDims};
-use rollsim_core::world::{Course, Pylon, Road};
+use rollsim_core::sim::{SceneInfo, Snapshot, SteeringMode};
 use rollsim_render::{CameraKind, OffscreenRenderer, RendererOptions};
 
 fn scene() -> SceneInfo {
-    let road = Road {
-        length: 600.0,
-        lanes: 2,
-        lane_width: 3.75,
-    };
-    let mut pylons = Vec::new();
-    for (k, x) in [300.0, 360.0, 420.0].into_iter().enumerate() {
-        let c = road.lane_center(k as u32 % 2);
-        for dy in [-1.25, 0.0, 1.25] {
-            pylons.push(Pylon {
-                x,
-                y: c + dy,
-                radius: 0.2,
-                height: 0.75,
-            });
-        }
-    }
-    SceneInfo {
-        name: "bench".into(),
-        course: Course {
-            road,
-            pylons,
-            path: vec![],
-        },
-        vehicle: VehicleDims {
-            track: 2.0,
-            l_f: 1.95,
-            l_r: 1.54,
-            h_roll: 0.6,
-            h_load: 1.8,
-            width: 2.5,
-            length: 8.0,
-            wheel_radius: 0.5,
-            steering_ratio: 20.0,
-        },
-    }
+    rollsim_render::fixtures::paper_scene()
 }
 
 fn snapshot() -> Snapshot {

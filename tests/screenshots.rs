@@ -24,8 +24,7 @@
 
 use std::path::PathBuf;
 
-use rollsim_core::sim::{ContactPhase, SceneInfo, Snapshot, SteeringMode, VehicleDims};
-use rollsim_core::world::{Course, PathPoint, Pylon, Road};
+use rollsim_core::sim::{ContactPhase, SceneInfo, Snapshot, SteeringMode};
 use rollsim_render::{
     egui, wgpu, Camera, CameraKind, Frame, HudOptions, OffscreenRenderer, RendererOptions,
 };
@@ -39,63 +38,8 @@ const MAX_BAD_FRACTION: f32 = 0.0005;
 /// Frame size of the goldens.
 const SIZE: [u32; 2] = [640, 360];
 
-/// 2 lanes × 3.75 m, 600 m; pylon groups at x = 300, 360, 420 blocking the
-/// right, left, right lane with 3 cones across it.
 fn scene() -> SceneInfo {
-    let road = Road {
-        length: 600.0,
-        lanes: 2,
-        lane_width: 3.75,
-    };
-    let mut pylons = Vec::new();
-    for (k, x) in [300.0, 360.0, 420.0].into_iter().enumerate() {
-        let centre = road.lane_center(k as u32 % 2);
-        for dy in [-1.25, 0.0, 1.25] {
-            pylons.push(Pylon {
-                x,
-                y: centre + dy,
-                radius: 0.2,
-                height: 0.75,
-            });
-        }
-    }
-    let path = vec![
-        PathPoint {
-            x: 0.0,
-            y: road.lane_center(0),
-        },
-        PathPoint {
-            x: 250.0,
-            y: road.lane_center(0),
-        },
-        PathPoint {
-            x: 300.0,
-            y: road.lane_center(1),
-        },
-        PathPoint {
-            x: 360.0,
-            y: road.lane_center(0),
-        },
-        PathPoint {
-            x: 420.0,
-            y: road.lane_center(1),
-        },
-    ];
-    SceneInfo {
-        name: "screenshot course".into(),
-        course: Course { road, pylons, path },
-        vehicle: VehicleDims {
-            track: 2.0,
-            l_f: 1.95,
-            l_r: 1.54,
-            h_roll: 0.6,
-            h_load: 1.8,
-            width: 2.5,
-            length: 8.0,
-            wheel_radius: 0.5,
-            steering_ratio: 20.0,
-        },
-    }
+    rollsim_render::fixtures::paper_scene()
 }
 
 fn deg(d: f64) -> f64 {

@@ -28,6 +28,7 @@
 
 pub mod camera;
 pub mod error;
+pub mod fixtures;
 pub mod fonts;
 pub mod gpu;
 pub mod hud;
