@@ -13,4 +13,5 @@ if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
 fi
 echo "rollsim: no display: running $scenario headless (use 'rollsim drive' on a desktop)"
 target/release/rollsim run "$scenario" --out out/main
-target/release/rollsim render "$scenario" --at 14,16,18 --camera chase --out out/main/frames || true
+target/release/rollsim render "$scenario" --at 12,19.3,22 --camera chase --out out/main/frames
+echo "rollsim: telemetry, summary and frames are in out/main/ (rollsim plot out/main draws the paper's Fig. 5 and 6)"
