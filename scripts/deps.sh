@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Checks (and, as root with apt, installs) the Debian packages rollsim needs.
-# Usage: scripts/deps.sh [--window]   (--window adds Xvfb and the X client libraries)
+# Usage: eval "$(scripts/deps.sh [--window])"   (--window adds Xvfb and the X client libraries)
+# Messages go to stderr; stdout carries only `export` lines for the caller to eval.
 set -euo pipefail
 pkgs=(pkg-config libudev-dev mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libgles2)
 if [[ "${1:-}" == "--window" ]]; then
@@ -12,10 +13,10 @@ for p in "${pkgs[@]}"; do
 done
 if ((${#missing[@]})); then
   if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
-    echo "rollsim: installing missing Debian packages: ${missing[*]}"
+    echo "rollsim: installing missing Debian packages: ${missing[*]}" >&2
     export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+    apt-get update -qq >&2
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
   else
     echo "rollsim: missing Debian packages: ${missing[*]}" >&2
     echo "install them with: sudo apt-get install ${missing[*]}" >&2

@@ -4,7 +4,8 @@
 # headless and renders frames, and says so.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-eval "$(scripts/deps.sh --window)"
+deps_env=$(scripts/deps.sh --window)  # fails here when packages are missing
+eval "$deps_env"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"; chmod 700 "$XDG_RUNTIME_DIR"
 cargo build --release --locked --bin rollsim
 scenario="${1:-scenarios/pylon_course.toml}"

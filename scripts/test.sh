@@ -3,7 +3,8 @@
 # virtual X server for the windowed smoke test, then runs the whole suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-eval "$(scripts/deps.sh --window)"
+deps_env=$(scripts/deps.sh --window)  # fails here when packages are missing
+eval "$deps_env"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"; chmod 700 "$XDG_RUNTIME_DIR"
 xvfb_pid=""
 if [[ -z "${DISPLAY:-}" ]]; then
