@@ -85,6 +85,43 @@ fn gate(out: &mut Vec<Pylon>, x: f64, y: f64, width: f64, radius: f64, height: f
     }
 }
 
+/// One section of a lane-change course: gate positions (relative to the
+/// entry x) and the gate width, in the entry lane or the side lane.
+struct Section<'a> {
+    gates: &'a [f64],
+    width: f64,
+    side: bool,
+}
+
+/// An entry lane / side lane / exit lane course: cones at every gate, and a
+/// reference path that leaves each lane at its last gate and enters the next
+/// at its first.
+fn lane_change_course(
+    x0: f64,
+    y0: f64,
+    y_side: f64,
+    sections: [Section<'_>; 3],
+    radius: f64,
+    height: f64,
+) -> (Vec<Pylon>, Vec<PathPoint>) {
+    let mut p = Vec::new();
+    let mut path = vec![PathPoint { x: 0.0, y: y0 }];
+    for s in &sections {
+        let y = if s.side { y_side } else { y0 };
+        for &dx in s.gates {
+            gate(&mut p, x0 + dx, y, s.width, radius, height);
+        }
+        let (first, last) = (s.gates[0], s.gates[s.gates.len() - 1]);
+        path.push(PathPoint { x: x0 + first, y });
+        path.push(PathPoint { x: x0 + last, y });
+    }
+    // The exit lane is held from its first gate on.
+    path.pop();
+    // The entry lane starts at x = 0, not at its first gate.
+    path.remove(1);
+    (p, path)
+}
+
 /// ISO 3888-1 double lane change starting at `x0` in a lane centred on `y0`
 /// (sections 15 m entry, 30 m offset, 25 m side lane, 25 m offset, 15 + 15 m
 /// exit; lateral offset 3.5 m; gate widths 1.1b + 0.25, 1.2b + 0.25, 1.3b + 0.25).
@@ -95,38 +132,24 @@ pub fn iso3888_1(
     radius: f64,
     height: f64,
 ) -> (Vec<Pylon>, Vec<PathPoint>) {
-    let mut p = Vec::new();
-    let (w1, w2, w3) = (1.1 * b + 0.25, 1.2 * b + 0.25, 1.3 * b + 0.25);
-    let y_side = y0 + 3.5;
-    for dx in [0.0, 7.5, 15.0] {
-        gate(&mut p, x0 + dx, y0, w1, radius, height);
-    }
-    for dx in [45.0, 57.5, 70.0] {
-        gate(&mut p, x0 + dx, y_side, w2, radius, height);
-    }
-    for dx in [95.0, 102.5, 110.0, 125.0] {
-        gate(&mut p, x0 + dx, y0, w3, radius, height);
-    }
-    let path = vec![
-        PathPoint { x: 0.0, y: y0 },
-        PathPoint {
-            x: x0 + 15.0,
-            y: y0,
+    let sections = [
+        Section {
+            gates: &[0.0, 7.5, 15.0],
+            width: 1.1 * b + 0.25,
+            side: false,
         },
-        PathPoint {
-            x: x0 + 45.0,
-            y: y_side,
+        Section {
+            gates: &[45.0, 57.5, 70.0],
+            width: 1.2 * b + 0.25,
+            side: true,
         },
-        PathPoint {
-            x: x0 + 70.0,
-            y: y_side,
-        },
-        PathPoint {
-            x: x0 + 95.0,
-            y: y0,
+        Section {
+            gates: &[95.0, 102.5, 110.0, 125.0],
+            width: 1.3 * b + 0.25,
+            side: false,
         },
     ];
-    (p, path)
+    lane_change_course(x0, y0, y0 + 3.5, sections, radius, height)
 }
 
 /// ISO 3888-2 obstacle avoidance (61 m: sections 12, 13.5, 11, 12.5, 12 m).
@@ -139,43 +162,63 @@ pub fn iso3888_2(
     radius: f64,
     height: f64,
 ) -> (Vec<Pylon>, Vec<PathPoint>) {
-    let mut p = Vec::new();
     let w1 = 1.1 * b + 0.25;
     let w3 = b + 1.0;
-    let w5 = (1.3 * b + 0.25).max(3.0);
-    let y_side = y0 + 0.5 * w1 + 1.0 + 0.5 * w3;
-    for dx in [0.0, 6.0, 12.0] {
-        gate(&mut p, x0 + dx, y0, w1, radius, height);
-    }
-    for dx in [25.5, 31.0, 36.5] {
-        gate(&mut p, x0 + dx, y_side, w3, radius, height);
-    }
-    for dx in [49.0, 55.0, 61.0] {
-        gate(&mut p, x0 + dx, y0, w5, radius, height);
-    }
-    let path = vec![
-        PathPoint { x: 0.0, y: y0 },
-        PathPoint {
-            x: x0 + 12.0,
-            y: y0,
+    let sections = [
+        Section {
+            gates: &[0.0, 6.0, 12.0],
+            width: w1,
+            side: false,
         },
-        PathPoint {
-            x: x0 + 25.5,
-            y: y_side,
+        Section {
+            gates: &[25.5, 31.0, 36.5],
+            width: w3,
+            side: true,
         },
-        PathPoint {
-            x: x0 + 36.5,
-            y: y_side,
-        },
-        PathPoint {
-            x: x0 + 49.0,
-            y: y0,
+        Section {
+            gates: &[49.0, 55.0, 61.0],
+            width: (1.3 * b + 0.25).max(3.0),
+            side: false,
         },
     ];
-    (p, path)
+    lane_change_course(
+        x0,
+        y0,
+        y0 + 0.5 * w1 + 1.0 + 0.5 * w3,
+        sections,
+        radius,
+        height,
+    )
 }
 
 /// Assembles a [`Course`].
 pub fn course(road: Road, pylons: Vec<Pylon>, path: Vec<PathPoint>) -> Course {
     Course { road, pylons, path }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso3888_2_gates_and_path() {
+        let (b, y0) = (2.5, -1.875);
+        let (p, path) = iso3888_2(100.0, y0, b, 0.15, 0.75);
+        assert_eq!(p.len(), 18);
+        let w1 = 1.1 * b + 0.25;
+        let y_side = y0 + 0.5 * w1 + 1.0 + 0.5 * (b + 1.0);
+        let xs: Vec<(f64, f64)> = path.iter().map(|q| (q.x, q.y)).collect();
+        assert_eq!(
+            xs,
+            vec![
+                (0.0, y0),
+                (112.0, y0),
+                (125.5, y_side),
+                (136.5, y_side),
+                (149.0, y0)
+            ]
+        );
+        // Entry gate cones sit just outside the lane width.
+        assert!((p[1].y - p[0].y - (w1 + 2.0 * 0.15)).abs() < 1e-12);
+    }
 }
