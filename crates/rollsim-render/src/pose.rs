@@ -177,18 +177,9 @@ pub fn about_x_axis(pivot: Vec3, angle: f32) -> Affine3A {
 pub(crate) mod tests {
     use super::*;
 
+    /// The truck of the paper's fixture scene.
     pub(crate) fn dims() -> VehicleDims {
-        VehicleDims {
-            track: 2.0,
-            l_f: 1.95,
-            l_r: 1.54,
-            h_roll: 0.6,
-            h_load: 1.8,
-            width: 2.5,
-            length: 8.0,
-            wheel_radius: 0.5,
-            steering_ratio: 20.0,
-        }
+        crate::fixtures::paper_scene().vehicle
     }
 
     #[test]
