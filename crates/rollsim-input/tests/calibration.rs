@@ -70,7 +70,10 @@ fn missing_file_gives_defaults() {
 }
 
 fn parse_err(text: &str) -> (String, CalibrationError) {
-    let dir = temp("bad");
+    // One folder per call: the tests run in parallel and `temp` clears its folder.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = temp(&format!("bad-{n}"));
     std::fs::create_dir_all(&dir).expect("mkdir");
     let path = dir.join("my-calibration.toml");
     std::fs::write(&path, text).expect("write");
