@@ -144,10 +144,13 @@ fn parse_xwd(data: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
 }
 
 /// Opens `rollsim drive` with scripted input under Xvfb (started by the
-/// README's test command), takes a screenshot, checks it is not blank and
-/// that the process exits 0.
-#[test]
-fn windowed_smoke_test_under_xvfb() {
+/// README's test command) on the present path `present`, takes a screenshot,
+/// checks that it is not blank, that its colours are the scene's (blue sky,
+/// green grass: a swapped red/blue channel fails) and that the process exits 0.
+fn windowed_smoke_test(present: &str) {
+    // One window at a time: both would sit at the same place on the screen.
+    static SCREEN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _screen = SCREEN.lock().unwrap_or_else(|e| e.into_inner());
     let display = std::env::var("DISPLAY").unwrap_or_default();
     assert!(
         !display.is_empty(),
@@ -163,6 +166,8 @@ fn windowed_smoke_test_under_xvfb() {
             "--no-record",
             "--size",
             "640x360",
+            "--present",
+            present,
         ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .spawn()
@@ -173,26 +178,55 @@ fn windowed_smoke_test_under_xvfb() {
         .output()
         .expect("cannot run xwd (package x11-apps)");
     let status = child.wait().unwrap();
-    assert!(status.success(), "rollsim drive exited with {status}");
+    assert!(
+        status.success(),
+        "rollsim drive --present {present} exited with {status}"
+    );
     assert!(shot.status.success(), "xwd failed");
     let (w, h, px) = parse_xwd(&shot.stdout);
     assert!(w >= 640 && h >= 360);
+    // The window sits at the root's top-left corner (Xvfb has no window manager).
+    let window: Vec<[u8; 3]> = (0..360)
+        .flat_map(|y| (0..640).map(move |x| (y, x)))
+        .map(|(y, x)| px[y * w as usize + x])
+        .collect();
     let mut colours = std::collections::HashSet::new();
-    let mut bright = 0usize;
-    for p in &px {
+    let (mut bright, mut sky, mut grass) = (0usize, 0usize, 0usize);
+    for p in &window {
+        let [r, g, b] = p.map(|c| c as i32);
         colours.insert([p[0] >> 3, p[1] >> 3, p[2] >> 3]);
-        if p.iter().map(|&c| c as u32).sum::<u32>() > 150 {
+        if r + g + b > 150 {
             bright += 1;
         }
+        if b > r + 40 && b > g {
+            sky += 1;
+        }
+        if g > r + 20 && g > b + 20 {
+            grass += 1;
+        }
     }
+    let n = window.len();
     assert!(
         colours.len() > 50,
-        "the screenshot looks blank: {} colours",
+        "--present {present}: the window looks blank: {} colours",
         colours.len()
     );
     assert!(
-        bright > px.len() / 20,
-        "the screenshot is mostly black: {bright} bright pixels of {}",
-        px.len()
+        bright > n / 20,
+        "--present {present}: the window is mostly black: {bright} bright pixels of {n}"
     );
+    assert!(
+        sky > n / 20 && grass > n / 20,
+        "--present {present}: the colours are not the scene's ({sky} sky-blue and {grass} grass-green pixels of {n}; red and blue swapped?)"
+    );
+}
+
+#[test]
+fn windowed_smoke_test_under_xvfb_shared_memory_present() {
+    windowed_smoke_test("shm");
+}
+
+#[test]
+fn windowed_smoke_test_under_xvfb_swapchain_present() {
+    windowed_smoke_test("swapchain");
 }

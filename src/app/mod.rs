@@ -5,6 +5,7 @@
 pub mod cells;
 pub mod input_thread;
 pub mod physics;
+pub mod present;
 pub mod recording;
 pub mod stats;
 pub mod window;

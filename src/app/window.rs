@@ -20,6 +20,7 @@ use winit::window::{Window, WindowId};
 use super::cells::{interpolate, CommandCell, SnapshotCell};
 use super::input_thread::{spawn_input, InputThread, Messages, ScriptedSteering, UiAction};
 use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
+use super::present::{PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
 use super::stats::LatencyStats;
 
 /// Options of `rollsim drive`.
@@ -44,6 +45,8 @@ pub struct DriveOptions {
     /// Save the last run's recording (scenario, commands, RAC switches) and
     /// telemetry here when the window closes.
     pub record_dir: Option<std::path::PathBuf>,
+    /// How frames reach the window.
+    pub present: PresentPath,
 }
 
 /// Errors a user can act on before any window opens.
@@ -80,11 +83,11 @@ fn map_key(code: KeyCode) -> Option<Key> {
 
 struct Gpu {
     window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
     device: wgpu::Device,
     queue: wgpu::Queue,
-    config: wgpu::SurfaceConfiguration,
+    presenter: Presenter,
     renderer: Renderer,
+    adapter: String,
 }
 
 struct App {
@@ -126,20 +129,39 @@ impl App {
         );
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let surface = instance
-            .create_surface(window.clone())
-            .context("cannot create a wgpu surface for the window")?;
-        let adapter =
-            pollster::block_on(
-                instance.request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::from_env()
-                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
-                    force_fallback_adapter: false,
-                    compatible_surface: Some(&surface),
-                    apply_limit_buckets: false,
-                }),
-            )
-            .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+        let power_preference =
+            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
+        // Which adapter would serve us? Its kind decides the present path
+        // (see `present`): a CPU rasteriser presents through shared memory.
+        let probe = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+        let path = self.opts.present.resolve(probe.get_info().device_type);
+        let size = window.inner_size();
+        let size = [size.width.max(1), size.height.max(1)];
+        let (adapter, surface) = match path {
+            PresentPath::Shm => (probe, None),
+            _ => {
+                drop(probe);
+                let surface = instance
+                    .create_surface(window.clone())
+                    .context("cannot create a wgpu surface for the window")?;
+                let adapter =
+                    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                        power_preference,
+                        force_fallback_adapter: false,
+                        compatible_surface: Some(&surface),
+                        apply_limit_buckets: false,
+                    }))
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+                (adapter, Some(surface))
+            }
+        };
+        let info = adapter.get_info();
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rollsim window"),
@@ -147,31 +169,30 @@ impl App {
             ..Default::default()
         }))
         .context("cannot open the GPU device")?;
-        let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-            .context("the surface is not supported by the adapter")?;
-        let caps = surface.get_capabilities(&adapter);
-        if let Some(f) = caps.formats.iter().copied().find(|f| f.is_srgb()) {
-            config.format = f;
-        }
-        config.present_mode = wgpu::PresentMode::AutoVsync;
-        config.desired_maximum_frame_latency = 1;
-        surface.configure(&device, &config);
-        let renderer = Renderer::new(
-            &device,
-            &queue,
-            config.format,
-            [config.width, config.height],
+        let presenter = match surface {
+            Some(surface) => {
+                Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)
+            }
+            None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
+        };
+        let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
+        let adapter = format!(
+            "{} ({:?}, {:?}), present: {}",
+            info.name,
+            info.device_type,
+            info.backend,
+            presenter.path().name()
         );
-        let queue = queue.clone();
+        if std::env::var_os("ROLLSIM_DEBUG").is_some() {
+            eprintln!("rollsim drive: adapter {adapter}");
+        }
         self.gpu = Some(Gpu {
             window,
-            surface,
             device,
             queue,
-            config,
+            presenter,
             renderer,
+            adapter,
         });
         Ok(())
     }
@@ -337,19 +358,9 @@ impl App {
                 });
         };
         let Some(gpu) = self.gpu.as_mut() else { return };
-        let frame = match gpu.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                gpu.surface.configure(&gpu.device, &gpu.config);
-                return;
-            }
-            _ => return,
+        let Some(target) = gpu.presenter.acquire(&gpu.device) else {
+            return;
         };
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(gpu.config.format),
-            ..Default::default()
-        });
         let camera = Camera::for_kind(self.camera, &self.scene, &snap);
         gpu.renderer.render(
             &self.scene,
@@ -363,10 +374,16 @@ impl App {
                 },
                 egui_input: None,
             },
-            &view,
+            &target.view,
         );
-        gpu.window.pre_present_notify();
-        gpu.queue.present(frame);
+        if let Err(e) = gpu
+            .presenter
+            .present(&gpu.window, &gpu.device, &gpu.queue, target)
+        {
+            self.error = Some(e);
+            event_loop.exit();
+            return;
+        }
         let now = Instant::now();
         if let Some(sampled) = published.input_sampled {
             self.latency.push(now.duration_since(sampled).as_secs_f64());
@@ -415,13 +432,14 @@ impl App {
                     let size = self
                         .gpu
                         .as_ref()
-                        .map(|g| [g.config.width, g.config.height])
+                        .map(|g| g.presenter.size())
                         .unwrap_or_default();
                     self.report = Some(format!(
-                        "rollsim drive --bench {secs} (physics oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
+                        "rollsim drive --bench {secs} ({}; physics oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
                          input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms",
+                        self.gpu.as_ref().map(|g| g.adapter.as_str()).unwrap_or("no adapter"),
                         self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
                         size[0],
                         size[1],
@@ -460,10 +478,13 @@ impl ApplicationHandler for App {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
                 if let Some(gpu) = self.gpu.as_mut() {
-                    gpu.config.width = size.width.max(1);
-                    gpu.config.height = size.height.max(1);
-                    gpu.surface.configure(&gpu.device, &gpu.config);
-                    gpu.renderer.resize([gpu.config.width, gpu.config.height]);
+                    let size = [size.width.max(1), size.height.max(1)];
+                    if let Err(e) = gpu.presenter.resize(&gpu.device, size) {
+                        self.error = Some(e);
+                        event_loop.exit();
+                        return;
+                    }
+                    gpu.renderer.resize(gpu.presenter.size());
                 }
             }
             WindowEvent::KeyboardInput { event, .. } => {

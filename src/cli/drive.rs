@@ -40,6 +40,10 @@ pub struct Args {
     /// Do not save a recording.
     #[arg(long)]
     pub no_record: bool,
+    /// How frames reach the window: auto (shared memory on a CPU rasteriser
+    /// such as lavapipe, the swapchain on a GPU), swapchain or shm.
+    #[arg(long, default_value = "auto")]
+    pub present: String,
 }
 
 /// Parses `WIDTHxHEIGHT`.
@@ -74,7 +78,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             anyhow::bail!("--bench {b}: must be a positive number of seconds");
         }
     }
+    let present = args
+        .present
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--present: {e}"))?;
     drive(DriveOptions {
+        present,
         scenario,
         size: parse_size(&args.size)?,
         camera,
