@@ -43,6 +43,7 @@ fn physics_is_independent_of_the_renderer() {
         PhysicsConfig {
             speed: 4.0,
             max_steps: Some(steps),
+            realtime: false,
         },
         rx,
         tx.clone(),
@@ -105,6 +106,7 @@ fn physics_is_independent_of_the_renderer() {
         rac_initially: result.rac_initially,
         rac_toggles: result.rac_toggles.clone(),
         stream: result.stream,
+        controller: None,
     };
     let dir = std::env::temp_dir().join(format!("rollsim-rec-{}", std::process::id()));
     rec.save(&dir).unwrap();

@@ -3,15 +3,19 @@
 //! force-feedback thread. Data flows one way: input → [`CommandCell`] →
 //! physics → [`SnapshotCell`] → render and force feedback.
 pub mod cells;
+pub mod controller_choice;
 pub mod input_thread;
 pub mod physics;
 pub mod present;
+pub mod realtime;
 pub mod recording;
 pub mod stats;
 pub mod window;
 
 pub use cells::{CommandCell, Published, SnapshotCell};
+pub use controller_choice::choose_controller;
 pub use physics::{spawn_physics, PhysicsConfig, PhysicsHandle, PhysicsMsg, PhysicsResult};
+pub use present::{FrameLimit, PresentPath};
 pub use recording::{RacReplay, Recording};
 pub use stats::{LatencyStats, PhysicsStats};
 pub use window::{drive, DriveOptions};

@@ -13,6 +13,7 @@ use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::{Simulation, Snapshot, TelemetryRow};
 
 use super::cells::{CommandCell, SnapshotCell};
+use super::realtime;
 use super::stats::PhysicsStats;
 
 /// Called with every published snapshot (e.g. to feed force feedback).
@@ -38,6 +39,9 @@ pub struct PhysicsConfig {
     pub speed: f64,
     /// Stop after this many steps (tests); `None` runs until told to stop.
     pub max_steps: Option<u64>,
+    /// Ask for real-time scheduling and a CPU wake-up latency of 0 µs
+    /// where permitted (see [`super::realtime`]).
+    pub realtime: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -45,6 +49,7 @@ impl Default for PhysicsConfig {
         Self {
             speed: 1.0,
             max_steps: None,
+            realtime: true,
         }
     }
 }
@@ -109,12 +114,20 @@ pub fn spawn_physics(
     let join = std::thread::Builder::new()
         .name("rollsim-physics".into())
         .spawn(move || -> anyhow::Result<PhysicsResult> {
-            if config.speed.is_finite() {
-                let prio = raise_priority();
+            // Held for the thread's life: dropped (withdrawn) when it ends.
+            let _latency_request = if config.speed.is_finite() && config.realtime {
+                let prio = realtime::raise_priority();
+                let request = realtime::CpuLatencyRequest::new(0);
+                let what = realtime::describe(prio, &request);
                 if std::env::var_os("ROLLSIM_DEBUG").is_some() {
-                    eprintln!("physics thread priority: {prio}");
+                    eprintln!("physics thread: {what}");
                 }
-            }
+                let _ = stats_t.realtime.set(what);
+                request.ok()
+            } else {
+                let _ = stats_t.realtime.set("real-time measures off".to_owned());
+                None
+            };
             let dt = sim.dt();
             let period = if config.speed.is_finite() {
                 Duration::from_secs_f64(dt / config.speed.max(1e-3))
@@ -231,25 +244,4 @@ pub fn spawn_physics(
             })
         })?;
     Ok(PhysicsHandle { tx, stats, join })
-}
-
-/// Gives the calling (physics) thread real-time priority where the system
-/// allows it (SCHED_FIFO: root, CAP_SYS_NICE or an `rtprio` limit), else a
-/// higher nice value where allowed, else leaves it. The thread computes for a
-/// few microseconds per millisecond, so it cannot starve anything; what it
-/// buys is a prompt wake-up at each step when the renderer (a CPU rasteriser
-/// on small machines) keeps every core busy. Returns what it got.
-pub fn raise_priority() -> &'static str {
-    #[cfg(target_os = "linux")]
-    // SAFETY: plain syscalls on the calling thread with a valid sched_param.
-    unsafe {
-        let param = libc::sched_param { sched_priority: 10 };
-        if libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0 {
-            return "SCHED_FIFO";
-        }
-        if libc::setpriority(libc::PRIO_PROCESS, 0, -5) == 0 {
-            return "nice -5";
-        }
-    }
-    "normal"
 }

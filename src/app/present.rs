@@ -18,6 +18,7 @@
 
 use std::num::NonZeroU32;
 use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::Context as _;
 use winit::window::Window;
@@ -64,6 +65,55 @@ impl PresentPath {
             PresentPath::Auto => "auto",
             PresentPath::Swapchain => "swapchain",
             PresentPath::Shm => "shm",
+        }
+    }
+}
+
+/// The frame-rate limit of `rollsim drive` (`--max-fps`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum FrameLimit {
+    /// The display's refresh rate: the swapchain's vsync, or on the
+    /// shared-memory path (no vsync) frames paced to the monitor's refresh
+    /// rate (60 Hz where the display reports none, as Xvfb).
+    #[default]
+    Display,
+    /// As fast as the renderer goes (shared-memory path; the swapchain keeps vsync).
+    Unlimited,
+    /// At most this many frames per second, on either path.
+    Hz(f64),
+}
+
+impl std::str::FromStr for FrameLimit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "display" => Ok(Self::Display),
+            "unlimited" => Ok(Self::Unlimited),
+            n => match n.parse::<f64>() {
+                Ok(hz) if hz.is_finite() && (1.0..=1000.0).contains(&hz) => Ok(Self::Hz(hz)),
+                _ => Err(format!(
+                    "'{n}': allowed are display, unlimited or a rate in frames per second from 1 to 1000"
+                )),
+            },
+        }
+    }
+}
+
+impl FrameLimit {
+    /// The pacing period for `path` on a display refreshing at
+    /// `refresh_millihertz` (0: unknown); `None`: no pacing by us.
+    pub fn period(self, path: PresentPath, refresh_millihertz: u32) -> Option<Duration> {
+        match (self, path) {
+            (FrameLimit::Hz(hz), _) => Some(Duration::from_secs_f64(1.0 / hz)),
+            (FrameLimit::Display, PresentPath::Shm) => {
+                let hz = if refresh_millihertz > 0 {
+                    refresh_millihertz as f64 / 1000.0
+                } else {
+                    60.0
+                };
+                Some(Duration::from_secs_f64(1.0 / hz))
+            }
+            _ => None,
         }
     }
 }
@@ -400,6 +450,31 @@ mod tests {
             PresentPath::Shm.resolve(wgpu::DeviceType::IntegratedGpu),
             PresentPath::Shm
         );
+    }
+
+    #[test]
+    fn frame_limits_parse_and_pace() {
+        assert_eq!("display".parse::<FrameLimit>(), Ok(FrameLimit::Display));
+        assert_eq!("unlimited".parse::<FrameLimit>(), Ok(FrameLimit::Unlimited));
+        assert_eq!("75".parse::<FrameLimit>(), Ok(FrameLimit::Hz(75.0)));
+        for bad in ["0", "-5", "NaN", "inf", "2000", "fast"] {
+            let e = bad.parse::<FrameLimit>().unwrap_err();
+            assert!(e.contains(bad) && e.contains("allowed"), "{e}");
+        }
+        let ms = |d: Option<Duration>| d.map(|d| d.as_secs_f64() * 1e3);
+        // The swapchain paces itself (vsync) unless a rate is asked for.
+        assert_eq!(
+            FrameLimit::Display.period(PresentPath::Swapchain, 60_000),
+            None
+        );
+        assert_eq!(FrameLimit::Unlimited.period(PresentPath::Shm, 60_000), None);
+        let p = ms(FrameLimit::Display.period(PresentPath::Shm, 144_000)).unwrap();
+        assert!((p - 1000.0 / 144.0).abs() < 1e-6);
+        // Unknown refresh rate (Xvfb): 60 Hz.
+        let p = ms(FrameLimit::Display.period(PresentPath::Shm, 0)).unwrap();
+        assert!((p - 1000.0 / 60.0).abs() < 1e-6);
+        let p = ms(FrameLimit::Hz(30.0).period(PresentPath::Swapchain, 60_000)).unwrap();
+        assert!((p - 1000.0 / 30.0).abs() < 1e-6);
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use rollsim_core::driver::{CommandStream, ReplayDriver};
-use rollsim_core::scenario::Scenario;
+use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::Simulation;
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +28,10 @@ pub struct Recording {
     pub rac_toggles: Vec<(u64, bool)>,
     /// The driver's commands.
     pub stream: CommandStream,
+    /// The controller the run used when it differs from the scenario text's
+    /// (`rollsim drive --rac`); `None`: the scenario's own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerSection>,
 }
 
 /// How a replay treats the controller.
@@ -64,10 +68,14 @@ impl Recording {
             .with_context(|| format!("{}: not a rollsim recording", file.display()))
     }
 
-    /// Builds the scenario of the recording.
+    /// Builds the scenario of the recording (with the controller it ran).
     pub fn scenario(&self) -> anyhow::Result<Scenario> {
-        Scenario::from_str(&self.scenario_text, &self.scenario_path)
-            .map_err(|e| anyhow::anyhow!("{e}"))
+        let mut sc = Scenario::from_str(&self.scenario_text, &self.scenario_path)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        if let Some(c) = &self.controller {
+            sc.file.controller = c.clone();
+        }
+        Ok(sc)
     }
 
     /// Replays the recording to its recorded length; returns the simulation.
@@ -97,5 +105,61 @@ impl Recording {
             sim.step();
         }
         Ok(sim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rollsim_core::driver::DriverCommand;
+
+    fn recording(controller: Option<ControllerSection>) -> Recording {
+        let mut stream = CommandStream::default();
+        for k in 0..50 {
+            stream.push(
+                k,
+                DriverCommand {
+                    steering_wheel_angle: 0.01 * k as f64,
+                    ..DriverCommand::default()
+                },
+            );
+        }
+        Recording {
+            scenario_path: PathBuf::from("scenarios/pylon_course.toml"),
+            scenario_text: "[controller]\nkind = \"none\"\n".to_owned(),
+            steps: 50,
+            rac_initially: true,
+            rac_toggles: vec![],
+            stream,
+            controller,
+        }
+    }
+
+    #[test]
+    fn a_drive_controller_override_is_saved_and_replayed() {
+        let rac = ControllerSection::RacDiscrete(Default::default());
+        let rec = recording(Some(rac.clone()));
+        assert_eq!(rec.scenario().unwrap().file.controller, rac);
+        let json = serde_json::to_string(&rec).unwrap();
+        let back: Recording = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, rec);
+        let sim = back.replay(RacReplay::AsRecorded).unwrap();
+        assert!(sim.snapshot().controller_active);
+    }
+
+    #[test]
+    fn without_override_the_scenario_text_decides() {
+        let rec = recording(None);
+        let json = serde_json::to_string(&rec).unwrap();
+        assert!(
+            !json.contains("\"controller\""),
+            "older readers see the old format"
+        );
+        assert_eq!(
+            rec.scenario().unwrap().file.controller,
+            ControllerSection::None
+        );
+        let sim = rec.replay(RacReplay::AsRecorded).unwrap();
+        assert!(!sim.snapshot().controller_active);
     }
 }

@@ -13,6 +13,8 @@ pub struct PhysicsStats {
     pub max_late_us: AtomicU64,
     /// Largest oversleep of the pacing sleep \[µs] (scheduler latency).
     pub max_wake_late_us: AtomicU64,
+    /// The real-time measures the thread obtained, in words.
+    pub realtime: std::sync::OnceLock<String>,
 }
 
 impl PhysicsStats {

@@ -20,7 +20,7 @@ use winit::window::{Window, WindowId};
 use super::cells::{interpolate, CommandCell, SnapshotCell};
 use super::input_thread::{spawn_input, InputThread, Messages, ScriptedSteering, UiAction};
 use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
-use super::present::{PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
+use super::present::{FrameLimit, PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
 use super::stats::LatencyStats;
 
 /// Options of `rollsim drive`.
@@ -47,6 +47,12 @@ pub struct DriveOptions {
     pub record_dir: Option<std::path::PathBuf>,
     /// How frames reach the window.
     pub present: PresentPath,
+    /// Frame-rate limit.
+    pub max_fps: FrameLimit,
+    /// Which controller runs and why, printed at start.
+    pub controller_note: String,
+    /// Real-time scheduling and CPU latency request for the physics thread.
+    pub realtime: bool,
 }
 
 /// Errors a user can act on before any window opens.
@@ -88,6 +94,9 @@ struct Gpu {
     presenter: Presenter,
     renderer: Renderer,
     adapter: String,
+    /// Frames are paced to this period (see [`FrameLimit`]).
+    frame_period: Option<Duration>,
+    next_frame: Instant,
 }
 
 struct App {
@@ -104,13 +113,15 @@ struct App {
     camera: CameraKind,
     debug: bool,
     paused: bool,
-    rac_on: bool,
+    /// Space was pressed (RAC on/off) at least once.
+    rac_pressed: bool,
     started: Instant,
     last_frame: Option<Instant>,
     frame_times: LatencyStats,
     latency: LatencyStats,
     frames: u64,
     bench_start: Option<(Instant, u64, u64)>,
+    steal_at_start: Option<f64>,
     report: Option<String>,
 }
 
@@ -176,12 +187,22 @@ impl App {
             None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
         };
         let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
+        let refresh = window
+            .current_monitor()
+            .and_then(|m| m.refresh_rate_millihertz())
+            .unwrap_or(0);
+        let frame_period = self.opts.max_fps.period(presenter.path(), refresh);
         let adapter = format!(
-            "{} ({:?}, {:?}), present: {}",
+            "{} ({:?}, {:?}), present: {}, {}",
             info.name,
             info.device_type,
             info.backend,
-            presenter.path().name()
+            presenter.path().name(),
+            match frame_period {
+                Some(p) => format!("paced to {:.1} Hz", 1.0 / p.as_secs_f64()),
+                None if presenter.path() == PresentPath::Swapchain => "vsync".to_owned(),
+                None => "unpaced".to_owned(),
+            }
         );
         if std::env::var_os("ROLLSIM_DEBUG").is_some() {
             eprintln!("rollsim drive: adapter {adapter}");
@@ -193,6 +214,8 @@ impl App {
             presenter,
             renderer,
             adapter,
+            frame_period,
+            next_frame: Instant::now(),
         });
         Ok(())
     }
@@ -239,6 +262,7 @@ impl App {
             rac_initially: result.rac_initially,
             rac_toggles: result.rac_toggles,
             stream: result.stream,
+            controller: self.controller_override(),
         };
         let path = rec.save(dir)?;
         let csv = dir.join("telemetry.csv");
@@ -250,6 +274,13 @@ impl App {
             dir.display()
         );
         Ok(())
+    }
+
+    /// The controller of this drive when it is not the scenario text's own.
+    fn controller_override(&self) -> Option<rollsim_core::scenario::ControllerSection> {
+        let sc = &self.opts.scenario;
+        let own = Scenario::from_str(&sc.text, &sc.path).ok()?.file.controller;
+        (own != sc.file.controller).then(|| sc.file.controller.clone())
     }
 
     fn debug_lines(&self) -> Vec<String> {
@@ -297,7 +328,7 @@ impl App {
                         f.set_paused(self.paused);
                     }
                 }
-                UiAction::ToggleRac => self.rac_on = !self.rac_on,
+                UiAction::ToggleRac => self.rac_pressed = true,
                 UiAction::Quit => {
                     event_loop.exit();
                     return;
@@ -328,8 +359,14 @@ impl App {
         if published.paused {
             messages.push("PAUSED (P to resume)".into());
         }
-        if !self.rac_on {
+        let has_rac = !matches!(
+            self.opts.scenario.file.controller,
+            rollsim_core::scenario::ControllerSection::None
+        );
+        if has_rac && !published.current.controller_active {
             messages.push("RAC OFF (Space to switch on)".into());
+        } else if !has_rac && self.rac_pressed {
+            messages.push("no RAC in this drive (rollsim drive --controller)".into());
         }
         let debug_lines = if self.debug {
             self.debug_lines()
@@ -408,6 +445,7 @@ impl App {
                     .map(|p| p.stats.read())
                     .unwrap_or_default();
                 self.bench_start = Some((now, self.frames, steps - missed.min(steps)));
+                self.steal_at_start = super::realtime::steal_seconds();
                 self.frame_times = LatencyStats::default();
                 self.latency = LatencyStats::default();
                 if let Some(p) = &self.physics {
@@ -435,11 +473,12 @@ impl App {
                         .map(|g| g.presenter.size())
                         .unwrap_or_default();
                     self.report = Some(format!(
-                        "rollsim drive --bench {secs} ({}; physics oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
+                        "rollsim drive --bench {secs} ({}; physics thread: {}, oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
-                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms",
+                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}",
                         self.gpu.as_ref().map(|g| g.adapter.as_str()).unwrap_or("no adapter"),
+                        self.physics.as_ref().and_then(|p| p.stats.realtime.get().cloned()).unwrap_or_default(),
                         self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
                         size[0],
                         size[1],
@@ -452,6 +491,10 @@ impl App {
                         self.latency.mean() * 1e3,
                         self.latency.quantile(0.95) * 1e3,
                         self.latency.quantile(1.0) * 1e3,
+                        match (self.steal_at_start, super::realtime::steal_seconds()) {
+                            (Some(a), Some(b)) => format!("hypervisor steal {:.2} s of CPU time", b - a),
+                            _ => "hypervisor steal unknown".to_owned(),
+                        },
                     ));
                     event_loop.exit();
                 }
@@ -502,10 +545,24 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
-        if let Some(g) = &self.gpu {
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(g) = self.gpu.as_mut() else { return };
+        let Some(period) = g.frame_period else {
+            g.window.request_redraw();
+            return;
+        };
+        // Deadline pacing: frame k at t0 + k·period, so the mean rate is the
+        // target whenever the renderer keeps up; more than a period behind,
+        // it starts afresh instead of bursting.
+        let now = Instant::now();
+        if now >= g.next_frame {
+            g.next_frame += period;
+            if g.next_frame + period < now {
+                g.next_frame = now + period;
+            }
             g.window.request_redraw();
         }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(g.next_frame));
     }
 }
 
@@ -519,7 +576,11 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
             format!("calibration: defaults ({e})"),
         ),
     };
-    println!("rollsim drive: {} — {cal_note}", opts.scenario.name());
+    println!(
+        "rollsim drive: {} — {}; {cal_note}",
+        opts.scenario.name(),
+        opts.controller_note
+    );
     println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, Esc quit");
     let event_loop = EventLoop::new().map_err(|e| {
         anyhow::anyhow!("cannot connect to the display: {e}. Use `rollsim run` or `rollsim render` without a display.")
@@ -555,7 +616,10 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         Some(Box::new(move |s: &Snapshot| {
             cell_for_physics.publish_snapshot(s)
         })),
-        PhysicsConfig::default(),
+        PhysicsConfig {
+            realtime: opts.realtime,
+            ..PhysicsConfig::default()
+        },
         prx,
         ptx.clone(),
     )?;
@@ -587,13 +651,14 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         ui_rx: urx,
         messages,
         paused: false,
-        rac_on: true,
+        rac_pressed: false,
         started: Instant::now(),
         last_frame: None,
         frame_times: LatencyStats::default(),
         latency: LatencyStats::default(),
         frames: 0,
         bench_start: None,
+        steal_at_start: None,
         report: None,
     };
     let run = event_loop.run_app(&mut app);

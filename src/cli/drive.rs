@@ -44,6 +44,19 @@ pub struct Args {
     /// such as lavapipe, the swapchain on a GPU), swapchain or shm.
     #[arg(long, default_value = "auto")]
     pub present: String,
+    /// Frame-rate limit: display (the refresh rate: vsync, or paced on the
+    /// shared-memory path), unlimited, or frames per second.
+    #[arg(long, default_value = "display")]
+    pub max_fps: String,
+    /// The rollover avoidance controller: auto (the scenario's, or the
+    /// paper's rac-discrete with ε = 0.1, T = 10 ms where the scenario has
+    /// none), rac-discrete, rac-predictive (default parameters) or none.
+    #[arg(long, default_value = "auto")]
+    pub controller: String,
+    /// Do not ask for real-time scheduling (SCHED_FIFO) of the physics
+    /// thread nor for a 0 µs CPU wake-up latency (/dev/cpu_dma_latency).
+    #[arg(long)]
+    pub no_realtime: bool,
 }
 
 /// Parses `WIDTHxHEIGHT`.
@@ -67,7 +80,8 @@ pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = super::run::load_scenario(&args.scenario, None)?;
+    let mut scenario = super::run::load_scenario(&args.scenario, None)?;
+    let controller_note = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
     let name = scenario.name();
     let camera: CameraKind = args
         .camera
@@ -82,7 +96,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .present
         .parse()
         .map_err(|e: String| anyhow::anyhow!("--present: {e}"))?;
+    let max_fps = args
+        .max_fps
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--max-fps {e}"))?;
     drive(DriveOptions {
+        controller_note,
+        realtime: !args.no_realtime,
+        max_fps,
         present,
         scenario,
         size: parse_size(&args.size)?,

@@ -1,0 +1,90 @@
+//! Which rollover avoidance controller an interactive drive runs
+//! (`rollsim drive --controller`).
+//!
+//! The interactive drive exists to let a person feel the RAC take over, so a
+//! scenario without a controller (the paper's `pylon_course.toml` keeps none,
+//! for the RAC-off runs) is driven with the paper's discrete RAC unless the
+//! user asks for `none`.
+
+use rollsim_core::scenario::{ControllerSection as C, Scenario};
+
+/// The choices `--controller` accepts.
+pub const CONTROLLER_CHOICES: &str = "auto, rac-discrete, rac-predictive, none";
+
+/// Applies `--controller` to the scenario; returns what the drive runs, in words.
+pub fn choose_controller(sc: &mut Scenario, choice: &str) -> anyhow::Result<String> {
+    let own = sc.file.controller.name();
+    sc.file.controller = match choice {
+        "auto" if matches!(sc.file.controller, C::None) => C::RacDiscrete(Default::default()),
+        "auto" => sc.file.controller.clone(),
+        "rac-discrete" => match &sc.file.controller {
+            c @ C::RacDiscrete(_) => c.clone(),
+            _ => C::RacDiscrete(Default::default()),
+        },
+        "rac-predictive" => match &sc.file.controller {
+            c @ C::RacPredictive(_) => c.clone(),
+            _ => C::RacPredictive(Default::default()),
+        },
+        "none" => C::None,
+        other => anyhow::bail!("--controller {other}: allowed are {CONTROLLER_CHOICES}"),
+    };
+    let now = sc.file.controller.name();
+    Ok(if now == own {
+        format!("controller: {now} (the scenario's)")
+    } else {
+        format!("controller: {now} (default parameters; the scenario has {own})")
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scenario(controller: &str) -> Scenario {
+        let text = format!("[controller]\n{controller}\n");
+        Scenario::from_str(&text, Path::new("t.toml")).unwrap()
+    }
+
+    #[test]
+    fn auto_adds_the_papers_rac_only_where_the_scenario_has_none() {
+        let mut sc = scenario("kind = \"none\"");
+        let note = choose_controller(&mut sc, "auto").unwrap();
+        assert_eq!(sc.file.controller, C::RacDiscrete(Default::default()));
+        assert!(
+            note.contains("rac-discrete") && note.contains("has none"),
+            "{note}"
+        );
+
+        let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
+        let before = sc.file.controller.clone();
+        let note = choose_controller(&mut sc, "auto").unwrap();
+        assert_eq!(
+            sc.file.controller, before,
+            "the scenario's own parameters stay"
+        );
+        assert!(note.contains("the scenario's"), "{note}");
+    }
+
+    #[test]
+    fn explicit_choices_replace_or_keep() {
+        let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
+        choose_controller(&mut sc, "none").unwrap();
+        assert_eq!(sc.file.controller, C::None);
+
+        let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
+        choose_controller(&mut sc, "rac-predictive").unwrap();
+        assert_eq!(sc.file.controller, C::RacPredictive(Default::default()));
+
+        let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
+        let before = sc.file.controller.clone();
+        choose_controller(&mut sc, "rac-discrete").unwrap();
+        assert_eq!(sc.file.controller, before);
+
+        let e = choose_controller(&mut sc, "pid").unwrap_err().to_string();
+        assert!(
+            e.contains("--controller pid") && e.contains(CONTROLLER_CHOICES),
+            "{e}"
+        );
+    }
+}
