@@ -193,7 +193,7 @@ impl App {
             .unwrap_or(0);
         let frame_period = self.opts.max_fps.period(presenter.path(), refresh);
         let adapter = format!(
-            "{} ({:?}, {:?}), present: {}, {}",
+            "{} ({:?}, {:?})\npresent: {}, {}",
             info.name,
             info.device_type,
             info.backend,
@@ -309,6 +309,17 @@ impl App {
                 "input→photon {:.1} ms (mean of last 60)",
                 self.latency.recent_mean(60) * 1e3
             ),
+            self.gpu
+                .as_ref()
+                .map(|g| g.adapter.clone())
+                .unwrap_or_default(),
+            format!(
+                "physics thread: {}",
+                self.physics
+                    .as_ref()
+                    .and_then(|p| p.stats.realtime.get().cloned())
+                    .unwrap_or_default()
+            ),
         ]
     }
 
@@ -378,7 +389,7 @@ impl App {
                 return;
             }
             egui::Area::new(egui::Id::unique("debug-overlay"))
-                .fixed_pos(egui::pos2(12.0, 12.0))
+                .fixed_pos(egui::pos2(16.0, 150.0))
                 .show(ctx, |ui| {
                     egui::Frame::new()
                         .fill(egui::Color32::from_black_alpha(180))
@@ -477,7 +488,7 @@ impl App {
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
                          input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}",
-                        self.gpu.as_ref().map(|g| g.adapter.as_str()).unwrap_or("no adapter"),
+                        self.gpu.as_ref().map(|g| g.adapter.replace('\n', ", ")).unwrap_or_else(|| "no adapter".to_owned()),
                         self.physics.as_ref().and_then(|p| p.stats.realtime.get().cloned()).unwrap_or_default(),
                         self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
                         size[0],

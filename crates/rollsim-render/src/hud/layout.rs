@@ -156,6 +156,21 @@ pub struct HudLayout {
 }
 
 impl HudLayout {
+    /// Top of a caller message `width` points wide, right-aligned to the
+    /// time panel, that would start at `y`: lower where it would reach over
+    /// the R panel or the banner under it.
+    pub fn message_top(&self, width: f32, y: f32) -> f32 {
+        let left = self.time.right() - width;
+        let mut y = y;
+        if left < self.r_panel.right() + 8.0 {
+            y = y.max(self.r_panel.bottom() + 8.0);
+        }
+        if left < self.banner.right() + 8.0 {
+            y = y.max(self.banner.bottom() + 8.0);
+        }
+        y
+    }
+
     /// The layout for a screen of `size` = \[width, height] points.
     pub fn new(size: [f32; 2]) -> Self {
         use egui::{pos2, vec2, Rect};
@@ -204,6 +219,27 @@ impl HudLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_messages_drop_below_the_r_panel_and_banner() {
+        for size in [[1280.0, 720.0], [640.0, 360.0], [1920.0, 1080.0]] {
+            let l = HudLayout::new(size);
+            let y0 = l.time.bottom() + 10.0;
+            // A short line stays under the time panel where that is clear of the R panel.
+            if l.time.left() > l.r_panel.right() + 8.0 {
+                assert_eq!(l.message_top(60.0, y0), y0, "{size:?}");
+            }
+            // A line reaching left past the R panel goes below it and the banner.
+            let wide = l.time.right() - l.r_panel.left();
+            let y = l.message_top(wide, y0);
+            let line = egui::Rect::from_min_max(
+                egui::pos2(l.time.right() - wide, y),
+                egui::pos2(l.time.right(), y + 20.0),
+            );
+            assert!(!line.intersects(l.r_panel), "{size:?}");
+            assert!(!line.intersects(l.banner), "{size:?}");
+        }
+    }
 
     #[test]
     fn bar_fill_clamps_and_handles_nan() {

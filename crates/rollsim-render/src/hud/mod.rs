@@ -211,9 +211,13 @@ fn time_and_pylons(p: &Painter, l: &HudLayout, scene: &SceneInfo, s: &Snapshot) 
     );
 }
 
+/// Caller messages, right-aligned under the time panel; a line too wide to
+/// fit beside the R panel (and the banner under it) drops below them.
 fn messages(p: &Painter, l: &HudLayout, lines: &[String]) {
     let mut y = l.time.bottom() + 10.0;
     for line in lines {
+        let width = p.layout_no_wrap(line.clone(), font(18.0), TEXT).size().x;
+        y = l.message_top(width, y);
         y = shadowed(
             p,
             Pos2::new(l.time.right(), y),
