@@ -21,6 +21,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context as _;
+use rollsim_render::readback::{read_texture, ReadbackTarget};
 use winit::window::Window;
 
 /// Which presentation path `rollsim drive` uses (`--present`).
@@ -258,63 +259,34 @@ impl ShmPresenter {
     /// Copies the rendered texture to the display server.
     fn present(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> anyhow::Result<()> {
         let [width, height] = self.size;
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("rollsim shm readback"),
-        });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
+        let stride = self.stride as usize;
+        let surface = &mut self.context_surface;
+        read_texture(
+            device,
+            queue,
+            ReadbackTarget {
                 texture: &self.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
                 buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.stride),
-                    rows_per_image: Some(height),
-                },
+                stride: self.stride,
+                size: self.size,
             },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
+            |data| -> anyhow::Result<()> {
+                let mut buffer = surface
+                    .buffer_mut()
+                    .map_err(|e| anyhow::anyhow!("cannot get the shared-memory buffer: {e}"))?;
+                bgra_rows_to_xrgb(
+                    data,
+                    stride,
+                    width as usize,
+                    height as usize,
+                    &mut buffer[..],
+                );
+                buffer
+                    .present()
+                    .map_err(|e| anyhow::anyhow!("cannot present the frame: {e}"))
             },
-        );
-        queue.submit(std::iter::once(encoder.finish()));
-        let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| anyhow::anyhow!("waiting for the frame failed: {e}"))?;
-        rx.recv()
-            .context("the frame read-back was dropped")?
-            .map_err(|e| anyhow::anyhow!("cannot map the frame read-back: {e}"))?;
-        let result = (|| -> anyhow::Result<()> {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| anyhow::anyhow!("cannot read the frame: {e}"))?;
-            let mut buffer = self
-                .context_surface
-                .buffer_mut()
-                .map_err(|e| anyhow::anyhow!("cannot get the shared-memory buffer: {e}"))?;
-            bgra_rows_to_xrgb(
-                &data,
-                self.stride as usize,
-                width as usize,
-                height as usize,
-                &mut buffer[..],
-            );
-            buffer
-                .present()
-                .map_err(|e| anyhow::anyhow!("cannot present the frame: {e}"))
-        })();
-        self.readback.unmap();
-        result
+        )
+        .map_err(|e| anyhow::anyhow!("cannot read the frame back: {e}"))?
     }
 }
 

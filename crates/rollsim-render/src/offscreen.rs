@@ -5,7 +5,7 @@ use rollsim_core::sim::{SceneInfo, Snapshot};
 
 use crate::camera::{Camera, CameraKind};
 use crate::error::RenderError;
-use crate::readback::{padded_bytes_per_row, unpad_rows};
+use crate::readback::{padded_bytes_per_row, read_texture, unpad_rows, ReadbackTarget};
 use crate::renderer::{Frame, Renderer, RendererOptions};
 
 /// Colour format of the off-screen target. Not `*Srgb`: the shaders write
@@ -172,55 +172,27 @@ impl OffscreenRenderer {
 
     fn read_back(&mut self) -> Result<image::RgbaImage, RenderError> {
         let [width, height] = self.size;
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("rollsim readback"),
-            });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
+        let stride = self.stride;
+        let scratch = &mut self.scratch;
+        read_texture(
+            &self.device,
+            &self.queue,
+            ReadbackTarget {
                 texture: &self.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
                 buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.stride),
-                    rows_per_image: Some(height),
-                },
+                stride,
+                size: self.size,
             },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
+            |data| {
+                unpad_rows(
+                    data,
+                    width as usize * 4,
+                    stride as usize,
+                    height as usize,
+                    scratch,
+                )
             },
-        );
-        self.queue.submit(std::iter::once(encoder.finish()));
-        let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let copied = slice.get_mapped_range().map(|data| {
-            unpad_rows(
-                &data,
-                width as usize * 4,
-                self.stride as usize,
-                height as usize,
-                &mut self.scratch,
-            );
-        });
-        self.readback.unmap();
-        copied.map_err(|e| RenderError::Readback(e.to_string()))?;
+        )?;
         let pixels = std::mem::take(&mut self.scratch);
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| RenderError::Readback("image buffer has the wrong size".to_owned()))

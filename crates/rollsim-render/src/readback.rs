@@ -1,4 +1,69 @@
-//! Row padding of texture → buffer copies (`COPY_BYTES_PER_ROW_ALIGNMENT`).
+//! Reading a rendered texture back to the CPU, and the row padding of
+//! texture → buffer copies (`COPY_BYTES_PER_ROW_ALIGNMENT`).
+
+use crate::RenderError;
+
+/// A 2-D colour texture (4 bytes per pixel) and a `MAP_READ | COPY_DST`
+/// buffer of `stride × height` bytes to read it back through.
+pub struct ReadbackTarget<'a> {
+    /// The texture (usage `COPY_SRC`).
+    pub texture: &'a wgpu::Texture,
+    /// The buffer the pixels are copied into.
+    pub buffer: &'a wgpu::Buffer,
+    /// Bytes per row in `buffer` ([`padded_bytes_per_row`]).
+    pub stride: u32,
+    /// \[width, height] in pixels.
+    pub size: [u32; 2],
+}
+
+/// Copies the texture into the buffer, waits for the GPU, and calls `read`
+/// with the mapped bytes (rows `stride` apart); unmaps before returning.
+pub fn read_texture<R>(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    target: ReadbackTarget<'_>,
+    read: impl FnOnce(&[u8]) -> R,
+) -> Result<R, RenderError> {
+    let [width, height] = target.size;
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("rollsim readback"),
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: target.texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: target.buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(target.stride),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit(std::iter::once(encoder.finish()));
+    let slice = target.buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    let err = |e: &dyn std::fmt::Display| RenderError::Readback(e.to_string());
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| err(&e))?;
+    rx.recv().map_err(|e| err(&e))?.map_err(|e| err(&e))?;
+    let result = slice.get_mapped_range().map(|data| read(&data));
+    target.buffer.unmap();
+    result.map_err(|e| err(&e))
+}
 
 /// Bytes per row of a copy of `width` pixels of `bytes_per_pixel`, rounded up
 /// to [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`] (256).
