@@ -68,8 +68,9 @@ impl Axis {
         matches!(self, Axis::LeftTrigger2 | Axis::RightTrigger2)
     }
 
-    fn name(self) -> Option<&'static str> {
-        Some(match self {
+    /// The name, or `Err(code)` for [`Axis::Code`].
+    fn name(self) -> Result<&'static str, u32> {
+        Ok(match self {
             Axis::LeftStickX => "LeftStickX",
             Axis::LeftStickY => "LeftStickY",
             Axis::LeftZ => "LeftZ",
@@ -80,38 +81,8 @@ impl Axis {
             Axis::DPadY => "DPadY",
             Axis::LeftTrigger2 => "LeftTrigger2",
             Axis::RightTrigger2 => "RightTrigger2",
-            Axis::Code(_) => return None,
+            Axis::Code(c) => return Err(c),
         })
-    }
-}
-
-impl fmt::Display for Axis {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (self.name(), self) {
-            (Some(n), _) => f.write_str(n),
-            (None, Axis::Code(c)) => write!(f, "code:{c}"),
-            (None, _) => f.write_str("?"),
-        }
-    }
-}
-
-impl FromStr for Axis {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let s = s.trim();
-        if let Some(code) = parse_code(s)? {
-            return Ok(Axis::Code(code));
-        }
-        Axis::NAMED
-            .iter()
-            .copied()
-            .find(|a| a.name().is_some_and(|n| n.eq_ignore_ascii_case(s)))
-            .ok_or_else(|| {
-                format!(
-                    "unknown axis `{s}`; expected one of {}, or code:N",
-                    Axis::NAMED.map(|a| a.to_string()).join(", ")
-                )
-            })
     }
 }
 
@@ -184,8 +155,9 @@ impl Button {
         Button::DPadRight,
     ];
 
-    fn name(self) -> Option<&'static str> {
-        Some(match self {
+    /// The name, or `Err(code)` for [`Button::Code`].
+    fn name(self) -> Result<&'static str, u32> {
+        Ok(match self {
             Button::South => "South",
             Button::East => "East",
             Button::North => "North",
@@ -205,38 +177,8 @@ impl Button {
             Button::DPadDown => "DPadDown",
             Button::DPadLeft => "DPadLeft",
             Button::DPadRight => "DPadRight",
-            Button::Code(_) => return None,
+            Button::Code(c) => return Err(c),
         })
-    }
-}
-
-impl fmt::Display for Button {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (self.name(), self) {
-            (Some(n), _) => f.write_str(n),
-            (None, Button::Code(c)) => write!(f, "code:{c}"),
-            (None, _) => f.write_str("?"),
-        }
-    }
-}
-
-impl FromStr for Button {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let s = s.trim();
-        if let Some(code) = parse_code(s)? {
-            return Ok(Button::Code(code));
-        }
-        Button::NAMED
-            .iter()
-            .copied()
-            .find(|b| b.name().is_some_and(|n| n.eq_ignore_ascii_case(s)))
-            .ok_or_else(|| {
-                format!(
-                    "unknown button `{s}`; expected one of {}, or code:N",
-                    Button::NAMED.map(|b| b.to_string()).join(", ")
-                )
-            })
     }
 }
 
@@ -251,8 +193,40 @@ fn parse_code(s: &str) -> Result<Option<u32>, String> {
     }
 }
 
-macro_rules! string_serde {
-    ($t:ty, $what:literal) => {
+/// Display, FromStr and string serde for a control type with a `name()`, `NAMED` and a
+/// `Code(u32)` variant; `$word` is "axis" or "button" in the error text.
+macro_rules! named_control {
+    ($t:ident, $word:literal, $what:literal) => {
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                match self.name() {
+                    Ok(n) => f.write_str(n),
+                    Err(c) => write!(f, "code:{c}"),
+                }
+            }
+        }
+
+        impl FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                let s = s.trim();
+                if let Some(code) = parse_code(s)? {
+                    return Ok($t::Code(code));
+                }
+                $t::NAMED
+                    .iter()
+                    .copied()
+                    .find(|x| x.name().is_ok_and(|n| n.eq_ignore_ascii_case(s)))
+                    .ok_or_else(|| {
+                        format!(
+                            "unknown {} `{s}`; expected one of {}, or code:N",
+                            $word,
+                            $t::NAMED.map(|x| x.to_string()).join(", ")
+                        )
+                    })
+            }
+        }
+
         impl serde::Serialize for $t {
             fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
                 s.collect_str(self)
@@ -275,8 +249,16 @@ macro_rules! string_serde {
         }
     };
 }
-string_serde!(Axis, "an axis name such as \"LeftStickX\" or \"code:N\"");
-string_serde!(Button, "a button name such as \"South\" or \"code:N\"");
+named_control!(
+    Axis,
+    "axis",
+    "an axis name such as \"LeftStickX\" or \"code:N\""
+);
+named_control!(
+    Button,
+    "button",
+    "a button name such as \"South\" or \"code:N\""
+);
 
 #[cfg(test)]
 mod tests {

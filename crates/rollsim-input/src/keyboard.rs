@@ -10,7 +10,8 @@
 use rollsim_core::driver::DriverCommand;
 use serde::{Deserialize, Serialize};
 
-use crate::mapping::{half_lock_rad, InputAction};
+use crate::mapping::{half_lock_rad, pedal_command, InputAction};
+use crate::util::toward;
 
 /// The keys rollsim listens to, independent of the window system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -202,25 +203,11 @@ impl KeyboardDriver {
 
     /// The command for the current state without advancing time.
     pub fn command(&self) -> DriverCommand {
-        DriverCommand {
-            steering_wheel_angle: self.angle,
-            throttle: self.throttle,
-            brake: self.brake,
-            pedals: self.throttle > 0.0 || self.brake > 0.0,
-        }
+        pedal_command(self.angle, self.throttle, self.brake)
     }
 
     /// Takes the actions triggered since the last call, oldest first.
     pub fn drain_actions(&mut self) -> Vec<InputAction> {
         std::mem::take(&mut self.actions)
-    }
-}
-
-/// Moves `x` towards `target` by at most `step` (≥ 0), without overshoot.
-fn toward(x: f64, target: f64, step: f64) -> f64 {
-    if (target - x).abs() <= step {
-        target
-    } else {
-        x + step.copysign(target - x)
     }
 }

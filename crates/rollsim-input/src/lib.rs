@@ -33,6 +33,7 @@ pub mod device;
 pub mod ffb;
 pub mod keyboard;
 pub mod mapping;
+mod util;
 
 pub use calibration::{calibration_path, Calibration, CalibrationError};
 pub use controls::{Axis, Button};

@@ -88,13 +88,26 @@ pub fn half_lock_rad(lock_to_lock_deg: f64) -> f64 {
     (0.5 * lock_to_lock_deg).to_radians()
 }
 
-fn apply_deadzone_symmetric(x: f64, deadzone: f64) -> f64 {
+/// Deadzone on a magnitude `m` ≥ 0: 0 up to the deadzone (clamped to 0..0.95), then
+/// rescaled so that it reaches 1 at `m` = 1.
+fn apply_deadzone(m: f64, deadzone: f64) -> f64 {
     let dz = deadzone.clamp(0.0, 0.95);
-    let m = x.abs();
     if m <= dz {
         0.0
     } else {
-        x.signum() * ((m - dz) / (1.0 - dz)).min(1.0)
+        ((m - dz) / (1.0 - dz)).min(1.0)
+    }
+}
+
+/// [`apply_deadzone`] on |x|, with the sign of `x` outside the deadzone (+0 inside it).
+fn apply_deadzone_symmetric(x: f64, deadzone: f64) -> f64 {
+    // Outside the deadzone the ramp is never 0 (m > dz ⇒ m − dz > 0), so the test only
+    // picks the deadzone, where the result stays +0 rather than `signum` · 0.
+    let r = apply_deadzone(x.abs(), deadzone);
+    if r == 0.0 {
+        0.0
+    } else {
+        x.signum() * r
     }
 }
 
@@ -112,7 +125,7 @@ pub struct PedalAxis {
     pub deadzone: f64,
 }
 
-fn default_pedal_deadzone() -> f64 {
+pub(crate) fn default_pedal_deadzone() -> f64 {
     0.05
 }
 
@@ -138,12 +151,7 @@ impl PedalAxis {
         if self.invert {
             p = 1.0 - p;
         }
-        let dz = self.deadzone.clamp(0.0, 0.95);
-        if p <= dz {
-            0.0
-        } else {
-            ((p - dz) / (1.0 - dz)).min(1.0)
-        }
+        apply_deadzone(p, self.deadzone)
     }
 }
 
@@ -297,20 +305,27 @@ pub struct MappedAxes {
     pub brake: f64,
 }
 
+/// The [`DriverCommand`] for these values: `pedals` (the driver, not cruise control,
+/// sets the speed) only while the throttle or the brake is above 0. The one place of
+/// that rule, for the keyboard, each device and their combination.
+pub(crate) fn pedal_command(steering_wheel_angle: f64, throttle: f64, brake: f64) -> DriverCommand {
+    DriverCommand {
+        steering_wheel_angle,
+        throttle,
+        brake,
+        pedals: throttle > 0.0 || brake > 0.0,
+    }
+}
+
 impl MappedAxes {
     /// `true` while either pedal is pressed beyond its deadzone.
     pub fn pedals_pressed(&self) -> bool {
-        self.throttle > 0.0 || self.brake > 0.0
+        self.command().pedals
     }
 
     /// The [`DriverCommand`] these values ask for (`pedals` only while a pedal is pressed).
     pub fn command(&self) -> DriverCommand {
-        DriverCommand {
-            steering_wheel_angle: self.steering_wheel_angle,
-            throttle: self.throttle,
-            brake: self.brake,
-            pedals: self.pedals_pressed(),
-        }
+        pedal_command(self.steering_wheel_angle, self.throttle, self.brake)
     }
 }
 

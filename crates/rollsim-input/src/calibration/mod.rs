@@ -203,11 +203,7 @@ impl Calibration {
                 message: e.message().trim().to_owned(),
             }
         })?;
-        cal.validate().map_err(|f| CalibrationError::Invalid {
-            path: path.to_owned(),
-            field: f.field,
-            message: f.message,
-        })?;
+        cal.validate_in(path)?;
         Ok(cal)
     }
 
@@ -219,11 +215,7 @@ impl Calibration {
     /// Writes the file (creating its folder), replacing any old one atomically.
     /// Refuses values out of range.
     pub fn save(&self, path: &Path) -> Result<(), CalibrationError> {
-        self.validate().map_err(|f| CalibrationError::Invalid {
-            path: path.to_owned(),
-            field: f.field,
-            message: f.message,
-        })?;
+        self.validate_in(path)?;
         let body = self.to_toml_string()?;
         let text = format!(
             "# rollsim calibration (written by `rollsim calibrate`; edit freely).\n\
@@ -243,6 +235,15 @@ impl Calibration {
         f.sync_all().map_err(write_err)?;
         drop(f);
         std::fs::rename(&tmp, path).map_err(write_err)
+    }
+
+    /// [`Calibration::validate`], naming the file `path` in the error.
+    fn validate_in(&self, path: &Path) -> Result<(), CalibrationError> {
+        self.validate().map_err(|f| CalibrationError::Invalid {
+            path: path.to_owned(),
+            field: f.field,
+            message: f.message,
+        })
     }
 
     /// Checks every value against its allowed range.

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use super::Calibration;
 use crate::controls::{Axis, Button};
 use crate::device::DeviceId;
-use crate::mapping::{InputAction, PedalAxis};
+use crate::mapping::{default_pedal_deadzone, InputAction, PedalAxis};
 
 /// Extent of one axis' travel during the recording.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,20 +161,20 @@ impl CalibrationRecorder {
             .filter_map(|((_, a), t)| t.moved_at.map(|m| (m, *a, *t)))
             .collect();
         pedals.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut it = pedals.into_iter().map(|(_, axis, t)| {
-            let invert = !axis.is_trigger() && t.first > 0.0;
-            let dz = |old: &Option<PedalAxis>| old.as_ref().map_or(0.05, |p| p.deadzone);
-            (axis, invert, dz)
-        });
-        for (slot, name) in [(0, "throttle"), (1, "brake"), (2, "clutch")] {
-            let target = match slot {
-                0 => &mut cal.throttle,
-                1 => &mut cal.brake,
-                _ => &mut cal.clutch,
-            };
+        let mut it = pedals
+            .into_iter()
+            .map(|(_, axis, t)| (axis, !axis.is_trigger() && t.first > 0.0));
+        // (slot, name, whether a missing pedal gets a note)
+        for (target, name, required) in [
+            (&mut cal.throttle, "throttle", true),
+            (&mut cal.brake, "brake", true),
+            (&mut cal.clutch, "clutch", false),
+        ] {
             match it.next() {
-                Some((axis, invert, dz)) => {
-                    let deadzone = dz(target);
+                Some((axis, invert)) => {
+                    let deadzone = target
+                        .as_ref()
+                        .map_or_else(default_pedal_deadzone, |p| p.deadzone);
                     *target = Some(PedalAxis {
                         axis,
                         invert,
@@ -189,7 +189,7 @@ impl CalibrationRecorder {
                         }
                     ));
                 }
-                None if slot < 2 => notes.push(format!(
+                None if required => notes.push(format!(
                     "{name}: not detected; keeping {}",
                     target
                         .as_ref()

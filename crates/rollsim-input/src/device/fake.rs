@@ -1,10 +1,11 @@
 //! A scripted [`InputSource`] for tests and demos: events are pushed through a handle.
 
 use std::collections::VecDeque;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 use super::{DeviceId, DeviceInfo, InputEvent, InputSource};
 use crate::controls::{Axis, Button};
+use crate::util::lock;
 
 #[derive(Debug, Default)]
 struct Shared {
@@ -23,10 +24,6 @@ pub struct ScriptedSource {
 #[derive(Debug, Clone)]
 pub struct ScriptedSourceHandle {
     shared: Arc<Mutex<Shared>>,
-}
-
-fn lock(m: &Mutex<Shared>) -> MutexGuard<'_, Shared> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl ScriptedSource {

@@ -8,7 +8,7 @@ use super::{DeviceId, DeviceInfo, GilrsSource, InputEvent, InputSource};
 use crate::calibration::Calibration;
 use crate::ffb::{rumble_strength, FfbConfig};
 use crate::keyboard::{Key, KeyboardDriver};
-use crate::mapping::{AxisValues, DeviceMapping, InputAction, MappedAxes};
+use crate::mapping::{pedal_command, AxisValues, DeviceMapping, InputAction, MappedAxes};
 
 /// How important a HUD message is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,21 +192,22 @@ impl InputManager {
             (None, None) => kb.steering_wheel_angle,
         };
         let d = dev.unwrap_or_default();
-        let throttle = d.throttle.max(kb.throttle);
-        let brake = d.brake.max(kb.brake);
-        DriverCommand {
+        pedal_command(
             steering_wheel_angle,
-            throttle,
-            brake,
-            pedals: throttle > 0.0 || brake > 0.0,
-        }
+            d.throttle.max(kb.throttle),
+            d.brake.max(kb.brake),
+        )
     }
 
-    fn active_mapped(&self) -> Option<MappedAxes> {
+    /// The active device, while it is connected.
+    fn active_dev(&self) -> Option<&Dev> {
         self.active
             .and_then(|k| self.devices.get(&k))
             .filter(|d| d.connected)
-            .map(|d| d.mapped)
+    }
+
+    fn active_mapped(&self) -> Option<MappedAxes> {
+        self.active_dev().map(|d| d.mapped)
     }
 
     fn handle(&mut self, source: usize, ev: InputEvent) {
@@ -275,7 +276,6 @@ impl InputManager {
                 dev.axes.set(axis, value);
                 dev.mapped = self.mapping.map(&dev.axes);
                 let mapped = dev.mapped;
-                let name = dev.info.name.clone();
                 if self.active != Some(key) && self.mapping.uses_axis(axis) {
                     // The device that was holding the steering takes it back on any
                     // steering report, even at centre; others must move.
@@ -285,7 +285,7 @@ impl InputManager {
                         self.active = Some(key);
                         self.held = None;
                         self.messages
-                            .push(HudMessage::info(format!("Steering: {name}")));
+                            .push(HudMessage::info(format!("Steering: {}", dev.info.name)));
                     }
                 }
             }
@@ -330,10 +330,7 @@ impl InputManager {
 
     /// The device that steers now, if any.
     pub fn active_device(&self) -> Option<&DeviceInfo> {
-        self.active
-            .and_then(|k| self.devices.get(&k))
-            .filter(|d| d.connected)
-            .map(|d| &d.info)
+        self.active_dev().map(|d| &d.info)
     }
 
     /// Every connected device (as seen by the last [`InputManager::update`]).
@@ -357,11 +354,7 @@ impl InputManager {
         let Some((source, device)) = self.active else {
             return;
         };
-        let rumble = self
-            .devices
-            .get(&(source, device))
-            .is_some_and(|d| d.connected && d.info.rumble);
-        if rumble {
+        if self.active_dev().is_some_and(|d| d.info.rumble) {
             if let Some(src) = self.sources.get_mut(source) {
                 src.set_rumble(device, s);
             }

@@ -1,11 +1,12 @@
 //! The latest-value cell between the physics thread (writer) and the force-feedback
 //! thread (reader).
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 use rollsim_core::sim::Snapshot;
 
 use super::FfbInput;
+use crate::util::lock;
 
 #[derive(Debug, Default)]
 struct State {
@@ -26,13 +27,9 @@ impl FfbCell {
         Self::default()
     }
 
-    fn lock(&self) -> MutexGuard<'_, State> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
     /// Publishes a new value.
     pub fn publish(&self, input: FfbInput) {
-        let mut s = self.lock();
+        let mut s = lock(&self.inner);
         s.seq = s.seq.wrapping_add(1);
         s.value = Some(input);
     }
@@ -44,19 +41,19 @@ impl FfbCell {
 
     /// Empties the cell (the force fades to zero).
     pub fn clear(&self) {
-        let mut s = self.lock();
+        let mut s = lock(&self.inner);
         s.seq = s.seq.wrapping_add(1);
         s.value = None;
     }
 
     /// The latest value.
     pub fn latest(&self) -> Option<FfbInput> {
-        self.lock().value
+        lock(&self.inner).value
     }
 
     /// The latest value with its sequence number (incremented by every write).
     pub fn latest_with_seq(&self) -> (u64, Option<FfbInput>) {
-        let s = self.lock();
+        let s = lock(&self.inner);
         (s.seq, s.value)
     }
 }

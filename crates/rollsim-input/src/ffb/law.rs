@@ -4,6 +4,7 @@ use rollsim_core::sim::{Snapshot, SteeringMode};
 use serde::{Deserialize, Serialize};
 
 use crate::calibration::{check_range, InvalidField};
+use crate::util::toward;
 
 /// Force-feedback and rumble gains: the `[ffb]` section of the calibration file.
 /// Torques are normalised (1 = the wheel's full force).
@@ -219,11 +220,7 @@ impl FfbLaw {
         };
         let target = finite_or_zero(target).clamp(-1.0, 1.0);
         let max_step = self.cfg.slew_rate.max(0.0) * dt;
-        self.output = if (target - self.output).abs() <= max_step {
-            target
-        } else {
-            self.output + max_step.copysign(target - self.output)
-        };
+        self.output = toward(self.output, target, max_step);
         self.output()
     }
 

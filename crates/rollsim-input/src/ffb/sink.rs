@@ -1,7 +1,9 @@
 //! Where the torque goes: the [`ForceFeedbackSink`] trait, a null sink and a recording fake.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
+
+use crate::util::lock;
 
 /// Errors of a force-feedback output.
 #[derive(Debug, thiserror::Error)]
@@ -86,10 +88,6 @@ pub struct RecordingSink {
 #[derive(Clone, Debug)]
 pub struct SinkRecording {
     rec: Arc<Mutex<Rec>>,
-}
-
-fn lock(m: &Mutex<Rec>) -> MutexGuard<'_, Rec> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl RecordingSink {

@@ -6,6 +6,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::{FfbCell, FfbConfig, FfbError, FfbLaw, ForceFeedbackSink, NullSink};
+use crate::util::lock;
 
 /// After this many consecutive sink errors the device is considered lost.
 const MAX_CONSECUTIVE_ERRORS: u32 = 50;
@@ -20,10 +21,7 @@ struct Shared {
 
 impl Shared {
     fn message(&self, m: String) {
-        self.messages
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(m);
+        lock(&self.messages).push(m);
     }
 }
 
@@ -91,13 +89,7 @@ impl ForceFeedbackThread {
 
     /// Takes the messages (e.g. "Force feedback lost") since the last call.
     pub fn drain_messages(&self) -> Vec<String> {
-        std::mem::take(
-            &mut *self
-                .shared
-                .messages
-                .lock()
-                .unwrap_or_else(|e| e.into_inner()),
-        )
+        std::mem::take(&mut *lock(&self.shared.messages))
     }
 
     /// Stops the thread: joins it; the thread zeroes the force and stops the sink last.
