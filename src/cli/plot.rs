@@ -17,6 +17,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use rollsim_core::world::Course;
 
@@ -203,6 +205,50 @@ fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow::anyhow!("plotting failed: {e}")
 }
 
+/// A chart with f64 axes on a PNG bitmap.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The grid, tick labels and axis descriptions, in the figures' style.
+fn draw_axes(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -> anyhow::Result<()> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)
+}
+
+/// The legend box, upper left, with labels of `font_size` px.
+fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, font_size: u32) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", font_size))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err)
+}
+
+/// One run's curve, 2 px wide in its colour, with a legend entry.
+fn draw_run_line(
+    chart: &mut Chart<'_, '_>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    color: RGBColor,
+    label: String,
+) -> anyhow::Result<()> {
+    let style = ShapeStyle::from(&color).stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(points, style))
+        .map_err(err)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+    Ok(())
+}
+
 /// Draws Fig. 5 (trajectories with road and pylons) into `path`.
 pub fn draw_trajectory(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow::Result<()> {
     let course = runs.iter().find_map(|r| r.course.as_ref());
@@ -225,14 +271,7 @@ pub fn draw_trajectory(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyho
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x position [m]")
-        .y_desc("y position [m]")
-        .axis_desc_style(("sans-serif", 18))
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    draw_axes(&mut chart, "x position [m]", "y position [m]")?;
     if let Some(c) = course {
         let edge = ShapeStyle::from(&BLACK).stroke_width(2);
         for y in [c.road.left_edge(), c.road.right_edge()] {
@@ -264,25 +303,14 @@ pub fn draw_trajectory(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyho
             .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, orange.filled()));
     }
     for (i, run) in runs.iter().enumerate() {
-        let color = color_for(&run.controller, i);
-        let style = ShapeStyle::from(&color).stroke_width(2);
-        chart
-            .draw_series(LineSeries::new(
-                run.x.iter().copied().zip(run.y.iter().copied()),
-                style,
-            ))
-            .map_err(err)?
-            .label(run.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+        draw_run_line(
+            &mut chart,
+            run.x.iter().copied().zip(run.y.iter().copied()),
+            color_for(&run.controller, i),
+            run.label.clone(),
+        )?;
     }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, 16)?;
     root.present().map_err(err)?;
     Ok(())
 }
@@ -304,13 +332,7 @@ pub fn draw_rollover(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow:
         .y_label_area_size(60)
         .build_cartesian_2d(t0..t1, -1.1f64..1.1f64)
         .map_err(err)?;
-    top.configure_mesh()
-        .x_desc("time t [s]")
-        .y_desc("rollover coefficient R [-]")
-        .axis_desc_style(("sans-serif", 18))
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    draw_axes(&mut top, "time t [s]", "rollover coefficient R [-]")?;
     let mut eps: Vec<f64> = runs.iter().filter_map(|r| r.epsilon).collect();
     eps.sort_by(f64::total_cmp);
     eps.dedup();
@@ -346,23 +368,14 @@ pub fn draw_rollover(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow:
         .map_err(err)?;
     }
     for (i, run) in runs.iter().enumerate() {
-        let color = color_for(&run.controller, i);
-        let style = ShapeStyle::from(&color).stroke_width(2);
-        top.draw_series(LineSeries::new(
+        draw_run_line(
+            &mut top,
             run.t.iter().copied().zip(run.r.iter().copied()),
-            style,
-        ))
-        .map_err(err)?
-        .label(run.label.clone())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
+            color_for(&run.controller, i),
+            run.label.clone(),
+        )?;
     }
-    top.configure_series_labels()
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut top, 15)?;
     // Lower: steering-wheel angles in degrees.
     let deg = |run: &RunData, v: f64| (v * run.steering_ratio).to_degrees();
     let (a0, a1) = range(
@@ -380,28 +393,18 @@ pub fn draw_rollover(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow:
         .y_label_area_size(60)
         .build_cartesian_2d(t0..t1, a0..a1)
         .map_err(err)?;
-    bottom
-        .configure_mesh()
-        .x_desc("time t [s]")
-        .y_desc("steering-wheel angle [deg]")
-        .axis_desc_style(("sans-serif", 18))
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    draw_axes(&mut bottom, "time t [s]", "steering-wheel angle [deg]")?;
     for (i, run) in runs.iter().enumerate() {
         let color = color_for(&run.controller, i);
-        let solid = ShapeStyle::from(&color).stroke_width(2);
-        bottom
-            .draw_series(LineSeries::new(
-                run.t
-                    .iter()
-                    .copied()
-                    .zip(run.delta_drv.iter().map(|&v| deg(run, v))),
-                solid,
-            ))
-            .map_err(err)?
-            .label(format!("δ^drv, {}", run.label))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], solid));
+        draw_run_line(
+            &mut bottom,
+            run.t
+                .iter()
+                .copied()
+                .zip(run.delta_drv.iter().map(|&v| deg(run, v))),
+            color,
+            format!("δ^drv, {}", run.label),
+        )?;
         if run.controller != "none" {
             let dashed = ShapeStyle::from(&color.mix(0.9)).stroke_width(2);
             bottom
@@ -419,14 +422,7 @@ pub fn draw_rollover(runs: &[RunData], path: &Path, size: (u32, u32)) -> anyhow:
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], dashed));
         }
     }
-    bottom
-        .configure_series_labels()
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut bottom, 15)?;
     root.present().map_err(err)?;
     Ok(())
 }
