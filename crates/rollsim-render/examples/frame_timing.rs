@@ -1,7 +1,7 @@
 //! Times off-screen frames (render + read-back) of a fixed scene and reports
 //! wall-clock median/mean/min and the process's CPU time per frame (a figure
 //! that stays meaningful on a loaded machine):
-//! `cargo run --release -p rollsim-render --example frame_timing -- [frames=100] [msaa=1] [hud=1] [driver|chase]`.
+//! `cargo run --release -p rollsim-render --example frame_timing -- [frames=100] [msaa=4] [hud=1] [driver|chase]`.
 
 use std::time::Instant;
 

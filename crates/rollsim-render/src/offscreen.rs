@@ -25,7 +25,6 @@ pub struct OffscreenRenderer {
     readback: wgpu::Buffer,
     stride: u32,
     size: [u32; 2],
-    scratch: Vec<u8>,
 }
 
 /// Creates an instance (backends from `WGPU_BACKEND`, default all), and asks
@@ -125,7 +124,6 @@ impl OffscreenRenderer {
             readback,
             stride,
             size,
-            scratch: Vec::new(),
         })
     }
 
@@ -170,10 +168,10 @@ impl OffscreenRenderer {
         self.read_back()
     }
 
-    fn read_back(&mut self) -> Result<image::RgbaImage, RenderError> {
+    fn read_back(&self) -> Result<image::RgbaImage, RenderError> {
         let [width, height] = self.size;
         let stride = self.stride;
-        let scratch = &mut self.scratch;
+        let mut pixels = Vec::new();
         read_texture(
             &self.device,
             &self.queue,
@@ -189,11 +187,10 @@ impl OffscreenRenderer {
                     width as usize * 4,
                     stride as usize,
                     height as usize,
-                    scratch,
+                    &mut pixels,
                 )
             },
         )?;
-        let pixels = std::mem::take(&mut self.scratch);
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| RenderError::Readback("image buffer has the wrong size".to_owned()))
     }

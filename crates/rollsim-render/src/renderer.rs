@@ -151,11 +151,10 @@ impl Renderer {
         let camera = frame
             .camera
             .unwrap_or_else(|| Camera::driver(scene, snapshot));
-        if self.world.as_ref().map(|w| &w.course) != Some(&scene.course) {
-            self.world = Some(WorldGeometry::new(&self.device, &scene.course));
-        }
-        let Some(world) = self.world.as_ref() else {
-            return egui::PlatformOutput::default();
+        // Taken out for the frame (so `self` stays borrowable) and put back below.
+        let world = match self.world.take() {
+            Some(w) if w.course == scene.course => w,
+            _ => WorldGeometry::new(&self.device, &scene.course),
         };
         self.draw_list.clear();
         scene::frame_instances(&mut self.draw_list, scene, snapshot, camera.show_vehicle);
@@ -192,7 +191,8 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("rollsim frame"),
             });
-        self.encode_scene(&mut encoder, target, world);
+        self.encode_scene(&mut encoder, target, &world);
+        self.world = Some(world);
         let hud = HudFrame {
             layout: &layout,
             pixels_per_point: ppp,

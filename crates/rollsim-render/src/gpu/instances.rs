@@ -17,8 +17,7 @@ pub const KINDS: [MeshKind; 6] = [
 /// Instance 0 is the identity (for the world mesh).
 #[derive(Debug)]
 pub struct InstanceBuffer {
-    buffer: wgpu::Buffer,
-    capacity: usize,
+    buffer: GrowableBuffer<Instance>,
     staging: Vec<Instance>,
     ranges: [Range<u32>; 6],
 }
@@ -27,22 +26,12 @@ fn identity() -> Instance {
     Instance::new(glam::Affine3A::IDENTITY, glam::Vec3::ONE, [1.0; 4])
 }
 
-fn create(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("rollsim instances"),
-        size: (capacity * std::mem::size_of::<Instance>()) as u64,
-        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
 impl InstanceBuffer {
     /// A buffer with room for `capacity` instances (grows on demand).
     pub fn new(device: &wgpu::Device, capacity: usize) -> Self {
         let capacity = capacity.max(64);
         InstanceBuffer {
-            buffer: create(device, capacity),
-            capacity,
+            buffer: GrowableBuffer::new(device, "rollsim instances", capacity),
             staging: Vec::with_capacity(capacity),
             ranges: Default::default(),
         }
@@ -60,16 +49,12 @@ impl InstanceBuffer {
             }
             self.ranges[k] = start..self.staging.len() as u32;
         }
-        if self.staging.len() > self.capacity {
-            self.capacity = self.staging.len().next_power_of_two();
-            self.buffer = create(device, self.capacity);
-        }
-        queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(&self.staging));
+        self.buffer.upload(device, queue, &self.staging);
     }
 
     /// The buffer to bind at vertex slot 1.
     pub fn buffer(&self) -> &wgpu::Buffer {
-        &self.buffer
+        self.buffer.buffer()
     }
 
     /// Instance range of `kind` from the last upload.

@@ -67,13 +67,9 @@ const SHADOW: Color32 = Color32::from_rgba_premultiplied(0, 0, 0, 200);
 /// Colour of the driver's marking and label.
 pub const DRIVER_COLOUR: Color32 = Color32::from_rgb(80, 200, 255);
 /// Colour of the RAC's marking and label.
-pub const RAC_COLOUR: Color32 = rgb_const(plates::RAC_ORANGE);
+pub const RAC_COLOUR: Color32 = rgb(plates::RAC_ORANGE);
 
-const fn rgb_const(c: [u8; 3]) -> Color32 {
-    Color32::from_rgb(c[0], c[1], c[2])
-}
-
-fn rgb(c: [u8; 3]) -> Color32 {
+const fn rgb(c: [u8; 3]) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
 }
 
@@ -131,17 +127,6 @@ pub fn draw(
     }
 }
 
-fn text(
-    p: &Painter,
-    pos: Pos2,
-    anchor: Align2,
-    text: impl ToString,
-    f: FontId,
-    colour: Color32,
-) -> Rect {
-    p.text(pos, anchor, text.to_string(), f, colour)
-}
-
 /// Text with a dark drop shadow (for caller messages, which have no plate).
 fn shadowed(
     p: &Painter,
@@ -175,8 +160,7 @@ fn mode_indicator(p: &Painter, l: &HudLayout, s: &Snapshot) {
         (true, None) => "RAC armed".to_owned(),
         (false, _) => "RAC off".to_owned(),
     };
-    text(
-        p,
+    p.text(
         l.status.left_center() + Vec2::new(8.0, 0.0),
         Align2::LEFT_CENTER,
         sub,
@@ -187,8 +171,7 @@ fn mode_indicator(p: &Painter, l: &HudLayout, s: &Snapshot) {
 
 fn time_and_pylons(p: &Painter, l: &HudLayout, scene: &SceneInfo, s: &Snapshot) {
     let right = l.time.right() - 10.0;
-    text(
-        p,
+    p.text(
         Pos2::new(right, l.time.top() + 4.0),
         Align2::RIGHT_TOP,
         format!("t {}", format_time(s.t)),
@@ -201,8 +184,7 @@ fn time_and_pylons(p: &Painter, l: &HudLayout, scene: &SceneInfo, s: &Snapshot) 
         s.pylons_hit,
         scene.course.pylons.len()
     );
-    text(
-        p,
+    p.text(
         Pos2::new(right, l.time.bottom() - 6.0),
         Align2::RIGHT_BOTTOM,
         line,
@@ -233,16 +215,14 @@ fn messages(p: &Painter, l: &HudLayout, lines: &[String]) {
 
 fn speed(p: &Painter, l: &HudLayout, s: &Snapshot) {
     let base = Pos2::new(l.speed.left() + 138.0, l.speed.bottom() - 6.0);
-    text(
-        p,
+    p.text(
         base,
         Align2::RIGHT_BOTTOM,
         format!("{:.0}", speed_kmh(s.v)),
         bold(60.0),
         TEXT,
     );
-    text(
-        p,
+    p.text(
         base + Vec2::new(8.0, -10.0),
         Align2::LEFT_BOTTOM,
         "km/h",
@@ -256,16 +236,14 @@ fn r_bar(p: &Painter, l: &HudLayout, s: &Snapshot) {
     let r = s.rollover_coefficient;
     let colour = rgb(ramp_colour(warn_level(r, s.epsilon)));
     let top = l.r_panel.top() + 6.0;
-    text(
-        p,
+    p.text(
         Pos2::new(l.bar.left(), top + 4.0),
         Align2::LEFT_TOP,
         "ROLLOVER COEFFICIENT R",
         font(18.0),
         DIM,
     );
-    text(
-        p,
+    p.text(
         Pos2::new(l.bar.right(), top),
         Align2::RIGHT_TOP,
         format!("R {}", format_r(r)),
@@ -274,8 +252,7 @@ fn r_bar(p: &Painter, l: &HudLayout, s: &Snapshot) {
     );
     let y = l.bar.bottom() + 10.0;
     for (v, label) in [(-1.0, "\u{2212}1"), (0.0, "0"), (1.0, "+1")] {
-        text(
-            p,
+        p.text(
             Pos2::new(l.bar_x(v), y),
             Align2::CENTER_TOP,
             label,
@@ -285,8 +262,7 @@ fn r_bar(p: &Painter, l: &HudLayout, s: &Snapshot) {
     }
     if let Some((_, hi)) = thresholds(s.epsilon) {
         let colour = rgb(plates::THRESHOLD);
-        text(
-            p,
+        p.text(
             Pos2::new(l.bar_x(hi) - 6.0, y),
             Align2::RIGHT_TOP,
             "1\u{2212}\u{3b5}",
@@ -329,8 +305,7 @@ fn steering_wheel(p: &Painter, l: &HudLayout, s: &Snapshot) {
         marker(s.steering_wheel_command, RAC_COLOUR, 7.0);
     }
     let y = c.y + radius + 14.0;
-    let r = text(
-        p,
+    let r = p.text(
         Pos2::new(c.x, y),
         Align2::CENTER_TOP,
         format!("driver {}", format_degrees(a)),
@@ -339,8 +314,7 @@ fn steering_wheel(p: &Painter, l: &HudLayout, s: &Snapshot) {
     );
     if overriding {
         let line = format!("RAC {}", format_degrees(s.steering_wheel_command));
-        text(
-            p,
+        p.text(
             Pos2::new(c.x, r.bottom() + 1.0),
             Align2::CENTER_TOP,
             line,
