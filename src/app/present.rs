@@ -21,7 +21,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context as _;
-use rollsim_render::readback::{read_texture, ReadbackTarget};
+use rollsim_render::readback::ReadbackTexture;
 use winit::window::Window;
 
 /// Which presentation path `rollsim drive` uses (`--present`).
@@ -163,10 +163,7 @@ pub struct SwapchainPresenter {
 /// Off-screen texture + read-back + shared-memory blit.
 pub struct ShmPresenter {
     context_surface: softbuffer::Surface<Arc<Window>, Arc<Window>>,
-    texture: wgpu::Texture,
-    readback: wgpu::Buffer,
-    stride: u32,
-    size: [u32; 2],
+    target: ReadbackTexture,
 }
 
 /// One of the two presentation paths, ready to use.
@@ -199,29 +196,8 @@ impl SwapchainPresenter {
     }
 }
 
-fn shm_texture(device: &wgpu::Device, size: [u32; 2]) -> (wgpu::Texture, wgpu::Buffer, u32) {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("rollsim shm target"),
-        size: wgpu::Extent3d {
-            width: size[0],
-            height: size[1],
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: SHM_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    let stride = rollsim_render::readback::padded_bytes_per_row(size[0], 4);
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("rollsim shm readback"),
-        size: stride as u64 * size[1] as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    (texture, readback, stride)
+fn shm_target(device: &wgpu::Device, size: [u32; 2]) -> ReadbackTexture {
+    ReadbackTexture::new(device, "rollsim shm", size, SHM_FORMAT)
 }
 
 impl ShmPresenter {
@@ -234,22 +210,18 @@ impl ShmPresenter {
             anyhow::anyhow!("cannot create a shared-memory surface for the window: {e}")
         })?;
         let size = [size[0].max(1), size[1].max(1)];
-        let (texture, readback, stride) = shm_texture(device, size);
         let mut p = ShmPresenter {
             context_surface,
-            texture,
-            readback,
-            stride,
-            size,
+            target: shm_target(device, size),
         };
         p.resize_buffer()?;
         Ok(p)
     }
 
     fn resize_buffer(&mut self) -> anyhow::Result<()> {
-        let (Some(w), Some(h)) = (NonZeroU32::new(self.size[0]), NonZeroU32::new(self.size[1]))
-        else {
-            anyhow::bail!("window size {}x{} is empty", self.size[0], self.size[1]);
+        let [width, height] = self.target.size();
+        let (Some(w), Some(h)) = (NonZeroU32::new(width), NonZeroU32::new(height)) else {
+            anyhow::bail!("window size {width}x{height} is empty");
         };
         self.context_surface
             .resize(w, h)
@@ -258,19 +230,11 @@ impl ShmPresenter {
 
     /// Copies the rendered texture to the display server.
     fn present(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> anyhow::Result<()> {
-        let [width, height] = self.size;
-        let stride = self.stride as usize;
+        let [width, height] = self.target.size();
+        let stride = self.target.stride() as usize;
         let surface = &mut self.context_surface;
-        read_texture(
-            device,
-            queue,
-            ReadbackTarget {
-                texture: &self.texture,
-                buffer: &self.readback,
-                stride: self.stride,
-                size: self.size,
-            },
-            |data| -> anyhow::Result<()> {
+        self.target
+            .read(device, queue, |data| -> anyhow::Result<()> {
                 let mut buffer = surface
                     .buffer_mut()
                     .map_err(|e| anyhow::anyhow!("cannot get the shared-memory buffer: {e}"))?;
@@ -284,9 +248,8 @@ impl ShmPresenter {
                 buffer
                     .present()
                     .map_err(|e| anyhow::anyhow!("cannot present the frame: {e}"))
-            },
-        )
-        .map_err(|e| anyhow::anyhow!("cannot read the frame back: {e}"))?
+            })
+            .map_err(|e| anyhow::anyhow!("cannot read the frame back: {e}"))?
     }
 }
 
@@ -311,7 +274,7 @@ impl Presenter {
     pub fn size(&self) -> [u32; 2] {
         match self {
             Presenter::Swapchain(s) => [s.config.width, s.config.height],
-            Presenter::Shm(s) => s.size,
+            Presenter::Shm(s) => s.target.size(),
         }
     }
 
@@ -325,11 +288,7 @@ impl Presenter {
                 s.surface.configure(device, &s.config);
             }
             Presenter::Shm(s) => {
-                let (texture, readback, stride) = shm_texture(device, size);
-                s.texture = texture;
-                s.readback = readback;
-                s.stride = stride;
-                s.size = size;
+                s.target = shm_target(device, size);
                 s.resize_buffer()?;
             }
         }
@@ -360,9 +319,7 @@ impl Presenter {
                 })
             }
             Presenter::Shm(s) => Some(Target {
-                view: s
-                    .texture
-                    .create_view(&wgpu::TextureViewDescriptor::default()),
+                view: s.target.view().clone(),
                 surface_texture: None,
             }),
         }

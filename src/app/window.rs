@@ -173,13 +173,8 @@ impl App {
             }
         };
         let info = adapter.get_info();
-        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("rollsim window"),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .context("cannot open the GPU device")?;
+        let (device, queue) = rollsim_render::offscreen::request_device(&adapter, "rollsim window")
+            .context("cannot open the GPU device")?;
         let presenter = match surface {
             Some(surface) => {
                 Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)

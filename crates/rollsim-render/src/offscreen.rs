@@ -5,7 +5,7 @@ use rollsim_core::sim::{SceneInfo, Snapshot};
 
 use crate::camera::{Camera, CameraKind};
 use crate::error::RenderError;
-use crate::readback::{padded_bytes_per_row, read_texture, unpad_rows, ReadbackTarget};
+use crate::readback::{unpad_rows, ReadbackTexture};
 use crate::renderer::{Frame, Renderer, RendererOptions};
 
 /// Colour format of the off-screen target. Not `*Srgb`: the shaders write
@@ -20,11 +20,7 @@ pub struct OffscreenRenderer {
     queue: wgpu::Queue,
     adapter_info: wgpu::AdapterInfo,
     renderer: Renderer,
-    texture: wgpu::Texture,
-    view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    stride: u32,
-    size: [u32; 2],
+    target: ReadbackTexture,
 }
 
 /// Creates an instance (backends from `WGPU_BACKEND`, default all), and asks
@@ -40,18 +36,30 @@ pub fn create_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), Ren
         ..Default::default()
     }))
     .map_err(|e| RenderError::no_adapter(e.to_string()))?;
-    let info = adapter.get_info();
+    let (device, queue) = request_device(&adapter, "rollsim offscreen")?;
+    Ok((adapter, device, queue))
+}
+
+/// Asks `adapter` for a device labelled `label` with the downlevel default
+/// limits raised to the adapter's texture sizes
+/// (`Limits::downlevel_defaults().using_resolution(adapter.limits())`).
+pub fn request_device(
+    adapter: &wgpu::Adapter,
+    label: &str,
+) -> Result<(wgpu::Device, wgpu::Queue), RenderError> {
     let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("rollsim offscreen"),
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some(label),
         required_limits: limits,
         ..Default::default()
     }))
-    .map_err(|source| RenderError::RequestDevice {
-        adapter: format!("{} ({:?})", info.name, info.backend),
-        source,
-    })?;
-    Ok((adapter, device, queue))
+    .map_err(|source| {
+        let info = adapter.get_info();
+        RenderError::RequestDevice {
+            adapter: format!("{} ({:?})", info.name, info.backend),
+            source,
+        }
+    })
 }
 
 impl OffscreenRenderer {
@@ -92,38 +100,13 @@ impl OffscreenRenderer {
         }
         let size = [width, height];
         let renderer = Renderer::with_options(&device, &queue, format, size, options);
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("rollsim offscreen target"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let stride = padded_bytes_per_row(width, 4);
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("rollsim readback"),
-            size: stride as u64 * height as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let target = ReadbackTexture::new(&device, "rollsim offscreen", size, format);
         Ok(OffscreenRenderer {
             device,
             queue,
             adapter_info: adapter.get_info(),
             renderer,
-            texture,
-            view,
-            readback,
-            stride,
-            size,
+            target,
         })
     }
 
@@ -134,7 +117,7 @@ impl OffscreenRenderer {
 
     /// Image size \[width, height].
     pub fn size(&self) -> [u32; 2] {
-        self.size
+        self.target.size()
     }
 
     /// The inner renderer.
@@ -164,33 +147,24 @@ impl OffscreenRenderer {
         snapshot: &Snapshot,
         frame: Frame<'_>,
     ) -> Result<image::RgbaImage, RenderError> {
-        self.renderer.render(scene, snapshot, frame, &self.view);
+        self.renderer
+            .render(scene, snapshot, frame, self.target.view());
         self.read_back()
     }
 
     fn read_back(&self) -> Result<image::RgbaImage, RenderError> {
-        let [width, height] = self.size;
-        let stride = self.stride;
+        let [width, height] = self.target.size();
+        let stride = self.target.stride() as usize;
         let mut pixels = Vec::new();
-        read_texture(
-            &self.device,
-            &self.queue,
-            ReadbackTarget {
-                texture: &self.texture,
-                buffer: &self.readback,
+        self.target.read(&self.device, &self.queue, |data| {
+            unpad_rows(
+                data,
+                width as usize * 4,
                 stride,
-                size: self.size,
-            },
-            |data| {
-                unpad_rows(
-                    data,
-                    width as usize * 4,
-                    stride as usize,
-                    height as usize,
-                    &mut pixels,
-                )
-            },
-        )?;
+                height as usize,
+                &mut pixels,
+            )
+        })?;
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| RenderError::Readback("image buffer has the wrong size".to_owned()))
     }

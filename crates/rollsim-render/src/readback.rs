@@ -65,6 +65,102 @@ pub fn read_texture<R>(
     result.map_err(|e| err(&e))
 }
 
+/// An owned render target to read back: a 2-D colour texture of 4 bytes per
+/// pixel (usage `RENDER_ATTACHMENT | COPY_SRC`), a view of it, and a
+/// `MAP_READ | COPY_DST` buffer of `stride × height` bytes.
+#[derive(Debug)]
+pub struct ReadbackTexture {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    buffer: wgpu::Buffer,
+    stride: u32,
+    size: [u32; 2],
+}
+
+impl ReadbackTexture {
+    /// A target of `size` \[width, height] pixels in `format` (4 bytes per
+    /// pixel); the texture is labelled `"{label} target"`, the buffer
+    /// `"{label} readback"`.
+    pub fn new(
+        device: &wgpu::Device,
+        label: &str,
+        size: [u32; 2],
+        format: wgpu::TextureFormat,
+    ) -> Self {
+        debug_assert_eq!(format.block_copy_size(None), Some(4));
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&format!("{label} target")),
+            size: wgpu::Extent3d {
+                width: size[0],
+                height: size[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let stride = padded_bytes_per_row(size[0], 4);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(&format!("{label} readback")),
+            size: stride as u64 * size[1] as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ReadbackTexture {
+            texture,
+            view,
+            buffer,
+            stride,
+            size,
+        }
+    }
+
+    /// The texture.
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+
+    /// The view to render into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// Bytes per row of the data [`Self::read`] hands over.
+    pub fn stride(&self) -> u32 {
+        self.stride
+    }
+
+    /// \[width, height] in pixels.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// Reads the texture back ([`read_texture`]): `read` gets the mapped
+    /// bytes, rows [`Self::stride`] apart.
+    pub fn read<R>(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        read: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, RenderError> {
+        read_texture(
+            device,
+            queue,
+            ReadbackTarget {
+                texture: &self.texture,
+                buffer: &self.buffer,
+                stride: self.stride,
+                size: self.size,
+            },
+            read,
+        )
+    }
+}
+
 /// Bytes per row of a copy of `width` pixels of `bytes_per_pixel`, rounded up
 /// to [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`] (256).
 pub fn padded_bytes_per_row(width: u32, bytes_per_pixel: u32) -> u32 {
