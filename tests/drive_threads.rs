@@ -80,6 +80,7 @@ fn physics_is_independent_of_the_renderer() {
     let frames = render.join().unwrap();
     assert!(frames > 5, "the render thread ran {frames} frames");
     assert_eq!(result.telemetry.len() as u64, steps);
+    assert_eq!(result.steps, steps);
     assert!(
         result.stream.entries.len() > 10,
         "the command stream must vary"

@@ -7,35 +7,21 @@ use rollsim_core::driver::DriverCommand;
 use rollsim_core::sim::Snapshot;
 
 /// The latest driver command, stamped with the instant its input was sampled.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub struct CommandCell {
-    inner: Mutex<(DriverCommand, Option<Instant>, u64)>,
-}
-
-impl Default for CommandCell {
-    fn default() -> Self {
-        Self {
-            inner: Mutex::new((DriverCommand::default(), None, 0)),
-        }
-    }
+    inner: Mutex<(DriverCommand, Option<Instant>)>,
 }
 
 impl CommandCell {
     /// Publishes a command sampled at `sampled`.
     pub fn set(&self, cmd: DriverCommand, sampled: Instant) {
         let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
-        g.0 = cmd;
-        g.1 = Some(sampled);
-        g.2 += 1;
+        *g = (cmd, Some(sampled));
     }
-    /// The latest command, its sample instant and a sequence number.
-    pub fn get(&self) -> (DriverCommand, Option<Instant>, u64) {
-        *self.inner.lock().unwrap_or_else(|e| e.into_inner())
-    }
-    /// Like [`Self::get`] but never waits: `None` while another thread holds
-    /// the cell (the physics thread then keeps its previous command rather
-    /// than block behind a lower-priority thread).
-    pub fn try_get(&self) -> Option<(DriverCommand, Option<Instant>, u64)> {
+    /// The latest command and its sample instant, without waiting: `None`
+    /// while another thread holds the cell (the physics thread then keeps its
+    /// previous command rather than block behind a lower-priority thread).
+    pub fn try_get(&self) -> Option<(DriverCommand, Option<Instant>)> {
         match self.inner.try_lock() {
             Ok(g) => Some(*g),
             Err(std::sync::TryLockError::Poisoned(e)) => Some(*e.into_inner()),

@@ -61,8 +61,9 @@ pub struct PhysicsResult {
     pub telemetry: Vec<TelemetryRow>,
     /// Commands the last run consumed, per step.
     pub stream: CommandStream,
-    /// Final snapshot.
-    pub last: Snapshot,
+    /// Steps the last run took ([`Simulation::steps`]; the telemetry has
+    /// fewer rows with `telemetry_every` > 1 or after a rollover).
+    pub steps: u64,
     /// Steps at which the RAC was switched, with its new state (last run).
     pub rac_toggles: Vec<(u64, bool)>,
     /// Whether the RAC was on at the start of the last run.
@@ -146,11 +147,10 @@ pub fn spawn_physics(
             // Never block behind a reader: a busy cell is retried next batch.
             let publish = |sim: &Simulation, sampled, run, paused| {
                 let s = sim.snapshot();
-                let done = out.try_publish(s, sampled, run, paused);
+                out.try_publish(s, sampled, run, paused);
                 if let Some(f) = &on_publish {
                     f(&s);
                 }
-                done
             };
             let mut cmd = rollsim_core::driver::DriverCommand::default();
             out.publish(sim.snapshot(), None, run, paused);
@@ -210,7 +210,7 @@ pub fn spawn_physics(
                 // Catch up, but publish at least every 8 steps.
                 let batch_end = due.min(k + 8);
                 while k < batch_end {
-                    if let Some((c, sampled, _)) = commands.try_get() {
+                    if let Some((c, sampled)) = commands.try_get() {
                         cmd = c;
                         last_sampled = sampled;
                     }
@@ -238,7 +238,7 @@ pub fn spawn_physics(
             Ok(PhysicsResult {
                 telemetry: sim.telemetry().to_vec(),
                 stream,
-                last: sim.snapshot(),
+                steps: sim.steps(),
                 rac_toggles,
                 rac_initially,
             })

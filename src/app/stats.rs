@@ -26,14 +26,21 @@ impl PhysicsStats {
             self.max_late_us.load(Ordering::Relaxed),
         )
     }
-    /// Fraction of steps that missed their deadline.
-    pub fn missed_fraction(&self) -> f64 {
-        let (s, m, _) = self.read();
-        if s == 0 {
-            0.0
-        } else {
-            m as f64 / s as f64
-        }
+    /// Zeroes the step, missed-deadline and lateness counters (the start of
+    /// a `--bench` measurement; the oversleep maximum is kept).
+    pub fn reset(&self) {
+        self.missed.store(0, Ordering::Relaxed);
+        self.steps.store(0, Ordering::Relaxed);
+        self.max_late_us.store(0, Ordering::Relaxed);
+    }
+}
+
+/// Percentage of `steps` that missed their deadline (`missed` of them); 0 without steps.
+pub fn missed_percent(steps: u64, missed: u64) -> f64 {
+    if steps > 0 {
+        100.0 * missed as f64 / steps as f64
+    } else {
+        0.0
     }
 }
 

@@ -21,7 +21,7 @@ use super::cells::{interpolate, CommandCell, SnapshotCell};
 use super::input_thread::{spawn_input, InputThread, Messages, ScriptedSteering, UiAction};
 use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
 use super::present::{FrameLimit, PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
-use super::stats::LatencyStats;
+use super::stats::{missed_percent, LatencyStats};
 
 /// Options of `rollsim drive`.
 #[derive(Clone, Debug)]
@@ -120,7 +120,8 @@ struct App {
     frame_times: LatencyStats,
     latency: LatencyStats,
     frames: u64,
-    bench_start: Option<(Instant, u64, u64)>,
+    /// Instant and frame count at the start of the `--bench` measurement.
+    bench_start: Option<(Instant, u64)>,
     steal_at_start: Option<f64>,
     report: Option<String>,
 }
@@ -241,13 +242,8 @@ impl App {
         dir: &std::path::Path,
         result: super::physics::PhysicsResult,
     ) -> anyhow::Result<()> {
-        let steps = result
-            .stream
-            .entries
-            .last()
-            .map(|_| result.telemetry.len() as u64)
-            .unwrap_or(0);
-        if steps == 0 {
+        let steps = result.steps;
+        if steps == 0 || result.stream.entries.is_empty() {
             return Ok(());
         }
         let rec = super::recording::Recording {
@@ -293,11 +289,7 @@ impl App {
             ),
             format!(
                 "physics {steps} steps, missed {missed} ({:.3} %), max late {:.2} ms",
-                if steps > 0 {
-                    100.0 * missed as f64 / steps as f64
-                } else {
-                    0.0
-                },
+                missed_percent(steps, missed),
                 max_late as f64 / 1e3
             ),
             format!(
@@ -445,26 +437,15 @@ impl App {
         if let Some(secs) = self.opts.bench_seconds {
             // Warm up 1 s, then measure.
             if self.bench_start.is_none() && elapsed >= 1.0 {
-                let (steps, missed, _) = self
-                    .physics
-                    .as_ref()
-                    .map(|p| p.stats.read())
-                    .unwrap_or_default();
-                self.bench_start = Some((now, self.frames, steps - missed.min(steps)));
+                self.bench_start = Some((now, self.frames));
                 self.steal_at_start = super::realtime::steal_seconds();
                 self.frame_times = LatencyStats::default();
                 self.latency = LatencyStats::default();
                 if let Some(p) = &self.physics {
-                    p.stats
-                        .missed
-                        .store(0, std::sync::atomic::Ordering::Relaxed);
-                    p.stats.steps.store(0, std::sync::atomic::Ordering::Relaxed);
-                    p.stats
-                        .max_late_us
-                        .store(0, std::sync::atomic::Ordering::Relaxed);
+                    p.stats.reset();
                 }
             }
-            if let Some((t0, f0, _)) = self.bench_start {
+            if let Some((t0, f0)) = self.bench_start {
                 let span = now.duration_since(t0).as_secs_f64();
                 if span >= secs {
                     let (steps, missed, max_late) = self
@@ -492,7 +473,7 @@ impl App {
                         self.frame_times.mean() * 1e3,
                         self.frame_times.quantile(0.95) * 1e3,
                         steps as f64 / span,
-                        if steps > 0 { 100.0 * missed as f64 / steps as f64 } else { 0.0 },
+                        missed_percent(steps, missed),
                         max_late as f64 / 1e3,
                         self.latency.mean() * 1e3,
                         self.latency.quantile(0.95) * 1e3,
