@@ -11,9 +11,20 @@ use rollsim_core::scenario::{ControllerSection as C, Scenario};
 /// The choices `--controller` accepts.
 pub const CONTROLLER_CHOICES: &str = "auto, rac-discrete, rac-predictive, none";
 
-/// Applies `--controller` to the scenario; returns what the drive runs, in words.
-pub fn choose_controller(sc: &mut Scenario, choice: &str) -> anyhow::Result<String> {
-    let own = sc.file.controller.name();
+/// What [`choose_controller`] decided.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerChoice {
+    /// What the drive runs, in words.
+    pub note: String,
+    /// The controller the drive runs when it is not the scenario's own
+    /// (recorded so a replay runs it too); `None` when it is.
+    pub overridden: Option<C>,
+}
+
+/// Applies `--controller` to the scenario; returns what the drive runs.
+pub fn choose_controller(sc: &mut Scenario, choice: &str) -> anyhow::Result<ControllerChoice> {
+    let before = sc.file.controller.clone();
+    let own = before.name();
     sc.file.controller = match choice {
         "auto" if matches!(sc.file.controller, C::None) => C::RacDiscrete(Default::default()),
         "auto" => sc.file.controller.clone(),
@@ -29,11 +40,13 @@ pub fn choose_controller(sc: &mut Scenario, choice: &str) -> anyhow::Result<Stri
         other => anyhow::bail!("--controller {other}: allowed are {CONTROLLER_CHOICES}"),
     };
     let now = sc.file.controller.name();
-    Ok(if now == own {
+    let note = if now == own {
         format!("controller: {now} (the scenario's)")
     } else {
         format!("controller: {now} (default parameters; the scenario has {own})")
-    })
+    };
+    let overridden = (sc.file.controller != before).then(|| sc.file.controller.clone());
+    Ok(ControllerChoice { note, overridden })
 }
 
 #[cfg(test)]
@@ -49,8 +62,10 @@ mod tests {
     #[test]
     fn auto_adds_the_papers_rac_only_where_the_scenario_has_none() {
         let mut sc = scenario("kind = \"none\"");
-        let note = choose_controller(&mut sc, "auto").unwrap();
+        let choice = choose_controller(&mut sc, "auto").unwrap();
+        let note = choice.note;
         assert_eq!(sc.file.controller, C::RacDiscrete(Default::default()));
+        assert_eq!(choice.overridden, Some(C::RacDiscrete(Default::default())));
         assert!(
             note.contains("rac-discrete") && note.contains("has none"),
             "{note}"
@@ -58,19 +73,22 @@ mod tests {
 
         let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
         let before = sc.file.controller.clone();
-        let note = choose_controller(&mut sc, "auto").unwrap();
+        let choice = choose_controller(&mut sc, "auto").unwrap();
+        let note = choice.note;
         assert_eq!(
             sc.file.controller, before,
             "the scenario's own parameters stay"
         );
+        assert_eq!(choice.overridden, None);
         assert!(note.contains("the scenario's"), "{note}");
     }
 
     #[test]
     fn explicit_choices_replace_or_keep() {
         let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
-        choose_controller(&mut sc, "none").unwrap();
+        let choice = choose_controller(&mut sc, "none").unwrap();
         assert_eq!(sc.file.controller, C::None);
+        assert_eq!(choice.overridden, Some(C::None));
 
         let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
         choose_controller(&mut sc, "rac-predictive").unwrap();
@@ -78,8 +96,9 @@ mod tests {
 
         let mut sc = scenario("kind = \"rac-discrete\"\nepsilon = 0.3");
         let before = sc.file.controller.clone();
-        choose_controller(&mut sc, "rac-discrete").unwrap();
+        let choice = choose_controller(&mut sc, "rac-discrete").unwrap();
         assert_eq!(sc.file.controller, before);
+        assert_eq!(choice.overridden, None);
 
         let e = choose_controller(&mut sc, "pid").unwrap_err().to_string();
         assert!(

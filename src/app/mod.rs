@@ -13,7 +13,7 @@ pub mod stats;
 pub mod window;
 
 pub use cells::{CommandCell, Published, SnapshotCell};
-pub use controller_choice::choose_controller;
+pub use controller_choice::{choose_controller, ControllerChoice};
 pub use physics::{spawn_physics, PhysicsConfig, PhysicsHandle, PhysicsMsg, PhysicsResult};
 pub use present::{FrameLimit, PresentPath};
 pub use recording::{RacReplay, Recording};

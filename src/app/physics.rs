@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use rollsim_core::driver::CommandStream;
 use rollsim_core::scenario::Scenario;
-use rollsim_core::sim::{Simulation, Snapshot, TelemetryRow};
+use rollsim_core::sim::{SceneInfo, Simulation, Snapshot, TelemetryRow};
 
 use super::cells::{CommandCell, SnapshotCell};
 use super::realtime;
@@ -76,6 +76,8 @@ pub struct PhysicsHandle {
     pub tx: Sender<PhysicsMsg>,
     /// Timing counters.
     pub stats: Arc<PhysicsStats>,
+    /// The scene the thread simulates (course, vehicle) for the renderer.
+    pub scene: SceneInfo,
     /// The thread.
     pub join: JoinHandle<anyhow::Result<PhysicsResult>>,
 }
@@ -111,6 +113,7 @@ pub fn spawn_physics(
         Ok(sim)
     };
     let mut sim = build(&scenario)?;
+    let scene = sim.scene_info();
     let stats_t = stats.clone();
     let join = std::thread::Builder::new()
         .name("rollsim-physics".into())
@@ -243,5 +246,10 @@ pub fn spawn_physics(
                 rac_initially,
             })
         })?;
-    Ok(PhysicsHandle { tx, stats, join })
+    Ok(PhysicsHandle {
+        tx,
+        stats,
+        scene,
+        join,
+    })
 }

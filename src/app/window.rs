@@ -51,6 +51,9 @@ pub struct DriveOptions {
     pub max_fps: FrameLimit,
     /// Which controller runs and why, printed at start.
     pub controller_note: String,
+    /// The controller of this drive when it is not the scenario text's own
+    /// (saved with the recording so a replay runs it).
+    pub controller_override: Option<rollsim_core::scenario::ControllerSection>,
     /// Real-time scheduling and CPU latency request for the physics thread.
     pub realtime: bool,
 }
@@ -253,7 +256,7 @@ impl App {
             rac_initially: result.rac_initially,
             rac_toggles: result.rac_toggles,
             stream: result.stream,
-            controller: self.controller_override(),
+            controller: self.opts.controller_override.clone(),
         };
         let path = rec.save(dir)?;
         let csv = dir.join("telemetry.csv");
@@ -265,13 +268,6 @@ impl App {
             dir.display()
         );
         Ok(())
-    }
-
-    /// The controller of this drive when it is not the scenario text's own.
-    fn controller_override(&self) -> Option<rollsim_core::scenario::ControllerSection> {
-        let sc = &self.opts.scenario;
-        let own = Scenario::from_str(&sc.text, &sc.path).ok()?.file.controller;
-        (own != sc.file.controller).then(|| sc.file.controller.clone())
     }
 
     fn debug_lines(&self) -> Vec<String> {
@@ -579,11 +575,6 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
     let messages: Messages = Arc::new(Mutex::new(Vec::new()));
     let (ptx, prx) = std::sync::mpsc::channel();
     let (utx, urx) = std::sync::mpsc::channel();
-    let scene = opts
-        .scenario
-        .build()
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .scene_info();
 
     let ffb_cell = FfbCell::new();
     let ffb = if opts.force_feedback {
@@ -624,6 +615,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
     // workers (they inherit it), so a CPU rasteriser such as lavapipe never
     // delays a physics step on a small machine.
     lower_render_priority();
+    let scene = physics.scene.clone();
     let mut app = App {
         camera: opts.camera,
         debug: opts.debug_overlay,

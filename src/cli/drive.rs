@@ -59,29 +59,54 @@ pub struct Args {
     pub no_realtime: bool,
 }
 
-/// Parses `WIDTHxHEIGHT`.
-pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
+/// Why a `WIDTHxHEIGHT` size did not parse ([`parse_dimensions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SizeError {
+    /// No `x` between the two numbers.
+    NotWidthByHeight,
+    /// The width is not a whole number.
+    Width,
+    /// The height is not a whole number.
+    Height,
+    /// A side is outside [`SIZE_RANGE`].
+    OutOfRange,
+}
+
+/// Window and image sides `drive --size` and `render --size` accept \[px].
+pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 16..=8192;
+
+/// Parses `WIDTHxHEIGHT` (`x` or `X`, sides in [`SIZE_RANGE`]); each
+/// subcommand words the error its own way.
+pub fn parse_dimensions(s: &str) -> Result<[u32; 2], SizeError> {
     let (w, h) = s
         .split_once(['x', 'X'])
-        .ok_or_else(|| anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("--size {s}: width must be a whole number"))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("--size {s}: height must be a whole number"))?;
-    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
-        anyhow::bail!("--size {s}: width and height must be between 16 and 8192");
+        .ok_or(SizeError::NotWidthByHeight)?;
+    let w: u32 = w.trim().parse().map_err(|_| SizeError::Width)?;
+    let h: u32 = h.trim().parse().map_err(|_| SizeError::Height)?;
+    if !SIZE_RANGE.contains(&w) || !SIZE_RANGE.contains(&h) {
+        return Err(SizeError::OutOfRange);
     }
     Ok([w, h])
+}
+
+/// Parses `--size WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
+    parse_dimensions(s).map_err(|e| match e {
+        SizeError::NotWidthByHeight => {
+            anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, e.g. 1280x720")
+        }
+        SizeError::Width => anyhow::anyhow!("--size {s}: width must be a whole number"),
+        SizeError::Height => anyhow::anyhow!("--size {s}: height must be a whole number"),
+        SizeError::OutOfRange => {
+            anyhow::anyhow!("--size {s}: width and height must be between 16 and 8192")
+        }
+    })
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut scenario = super::run::load_scenario(&args.scenario, None)?;
-    let controller_note = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
+    let controller = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
     let name = scenario.name();
     let camera: CameraKind = args
         .camera
@@ -101,7 +126,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .parse()
         .map_err(|e: String| anyhow::anyhow!("--max-fps {e}"))?;
     drive(DriveOptions {
-        controller_note,
+        controller_note: controller.note,
+        controller_override: controller.overridden,
         realtime: !args.no_realtime,
         max_fps,
         present,
@@ -128,4 +154,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }))
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_drive_wording() {
+        assert_eq!(parse_size("1280x720").unwrap(), [1280, 720]);
+        assert_eq!(parse_size(" 640 X 360 ").unwrap(), [640, 360]);
+        let e = |s: &str| parse_size(s).unwrap_err().to_string();
+        assert_eq!(
+            e("1280"),
+            "--size 1280: expected WIDTHxHEIGHT, e.g. 1280x720"
+        );
+        assert_eq!(e("ax720"), "--size ax720: width must be a whole number");
+        assert_eq!(e("0xb"), "--size 0xb: height must be a whole number");
+        assert_eq!(
+            e("8x720"),
+            "--size 8x720: width and height must be between 16 and 8192"
+        );
+    }
 }

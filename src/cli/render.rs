@@ -17,6 +17,8 @@ use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::Simulation;
 use rollsim_render::{Camera, CameraKind, Frame, OffscreenRenderer};
 
+use super::drive::{parse_dimensions, SizeError};
+
 /// Seconds a `--every` sequence keeps going after the run has ended.
 pub const TAIL: f64 = 2.0;
 /// Longest sequence `--every` renders without `--until` \[s of sim time].
@@ -50,21 +52,18 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parses `WIDTHxHEIGHT`, e.g. `1280x720`.
+/// Parses `WIDTHxHEIGHT`, e.g. `1280x720` (the parser of `drive --size`,
+/// with this subcommand's error wording).
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .ok()
-            .filter(|n| (16..=8192).contains(n))
-            .ok_or_else(|| {
-                format!("`{s}`: each side must be a whole number of pixels in 16..=8192")
-            })
-    };
-    Ok((parse(w)?, parse(h)?))
+    match parse_dimensions(s) {
+        Ok([w, h]) => Ok((w, h)),
+        Err(SizeError::NotWidthByHeight) => {
+            Err(format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1280x720"))
+        }
+        Err(SizeError::Width | SizeError::Height | SizeError::OutOfRange) => Err(format!(
+            "`{s}`: each side must be a whole number of pixels in 16..=8192"
+        )),
+    }
 }
 
 fn parse_camera(s: &str) -> Result<CameraKind, String> {
