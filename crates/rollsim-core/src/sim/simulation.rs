@@ -9,7 +9,9 @@ use super::{
 use crate::control::{ControllerStats, Decision, SampleInput, SteeringController};
 use crate::driver::{Driver, DriverCommand, Observation};
 use crate::vehicle::longitudinal::{cruise_demand, pedal_demand};
-use crate::vehicle::{idx, AxleForceDemand, PhaseEvent, StateVector, VehicleModel, VehicleState};
+use crate::vehicle::{
+    idx, AxleForceDemand, ChassisEval, PhaseEvent, StateVector, VehicleModel, VehicleState,
+};
 use crate::world::Course;
 
 /// How a run is stepped and when it ends.
@@ -349,7 +351,7 @@ impl Simulation {
     }
 
     /// Chassis outputs (accelerations, R) at the current state and phase.
-    fn evaluate_chassis(&self, demand: AxleForceDemand) -> crate::vehicle::ChassisEval {
+    fn evaluate_chassis(&self, demand: AxleForceDemand) -> ChassisEval {
         let tip = (self.state.phase == ContactPhase::Tipping)
             .then_some((self.state.tip_side, self.state.x[idx::THETA]));
         self.model
@@ -510,11 +512,13 @@ impl Simulation {
         };
         if profile.is_some() {
             let driver = &self.driver;
-            rk4_vehicle(&self.model, &mut self.state, dt, demand, |frac| {
+            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, &eval, |frac| {
                 driver.steering_at(t0 + frac * dt).unwrap_or(0.0) / i_s
             });
         } else {
-            self.integrate(dt, demand, |_| delta_cmd);
+            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, &eval, |_| {
+                delta_cmd
+            });
         }
         self.step += 1;
         self.t = self.step as f64 * dt;
@@ -526,14 +530,16 @@ impl Simulation {
     /// onto the side is animated (time advances, nothing is recorded).
     fn step_after_end(&mut self, dt: f64) {
         if self.state.phase == ContactPhase::RolledOver {
-            self.integrate(dt, AxleForceDemand::default(), |_| 0.0);
+            rk4_vehicle(
+                &self.model,
+                &mut self.state,
+                dt,
+                AxleForceDemand::default(),
+                |_| 0.0,
+            );
             self.step += 1;
             self.t = self.step as f64 * dt;
         }
-    }
-
-    fn integrate(&mut self, dt: f64, demand: AxleForceDemand, delta_at: impl Fn(f64) -> f64) {
-        rk4_vehicle(&self.model, &mut self.state, dt, demand, delta_at);
     }
 
     fn on_phase_event(&mut self, ev: PhaseEvent, a_y: f64) {
@@ -688,13 +694,41 @@ pub fn rk4_vehicle(
     demand: AxleForceDemand,
     delta_at: impl Fn(f64) -> f64,
 ) {
+    let k1 = model.derivative(state, delta_at(0.0), demand).0;
+    rk4_vehicle_from_k1(model, state, dt, demand, delta_at, k1);
+}
+
+/// [`rk4_vehicle`] for a state on four wheels or tipping whose chassis
+/// evaluation `eval` (at this state and `demand`) the caller already has: it
+/// serves as the first RK4 stage instead of solving the chassis again.
+fn rk4_vehicle_with_eval(
+    model: &VehicleModel,
+    state: &mut VehicleState,
+    dt: f64,
+    demand: AxleForceDemand,
+    eval: &ChassisEval,
+    delta_at: impl Fn(f64) -> f64,
+) {
+    let k1 = model.derivative_with_eval(state, delta_at(0.0), eval);
+    rk4_vehicle_from_k1(model, state, dt, demand, delta_at, k1);
+}
+
+/// Stages 2–4 of [`rk4_vehicle`] and the update, given the first stage `k1`.
+#[inline]
+fn rk4_vehicle_from_k1(
+    model: &VehicleModel,
+    state: &mut VehicleState,
+    dt: f64,
+    demand: AxleForceDemand,
+    delta_at: impl Fn(f64) -> f64,
+    k1: StateVector,
+) {
     let base = *state;
     let f = |x: &StateVector, frac: f64| {
         let s = VehicleState { x: *x, ..base };
         model.derivative(&s, delta_at(frac), demand).0
     };
     let x0 = base.x;
-    let k1 = f(&x0, 0.0);
     let k2 = f(&(x0 + k1 * (0.5 * dt)), 0.5);
     let k3 = f(&(x0 + k2 * (0.5 * dt)), 0.5);
     let k4 = f(&(x0 + k3 * dt), 1.0);

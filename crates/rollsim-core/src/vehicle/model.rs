@@ -203,37 +203,22 @@ impl VehicleModel {
         delta: f64,
         demand: AxleForceDemand,
     ) -> (StateVector, Outputs) {
-        let x = &state.x;
-        let q = state.chassis();
-        let xi = state.actuator();
-        let mut d = StateVector::zeros();
-        let (spb, cpb) = (x[idx::PSI] + q.beta).sin_cos();
-        d[idx::X] = q.v * cpb;
-        d[idx::Y] = q.v * spb;
-        d[idx::PSI] = q.r;
         match state.phase {
             ContactPhase::FourWheel | ContactPhase::Tipping => {
                 let tip = (state.phase == ContactPhase::Tipping)
-                    .then_some((state.tip_side, x[idx::THETA]));
-                let e = self.chassis.evaluate(&q, xi[0], demand, tip);
-                d[idx::V] = e.v_dot;
-                d[idx::BETA] = e.beta_dot;
-                d[idx::R] = e.r_dot;
-                let dxi = self.actuator.derivative(xi, delta);
-                d[idx::XI1] = dxi[0];
-                d[idx::XI2] = dxi[1];
-                d[idx::XI3] = dxi[2];
-                // The load keeps rolling on its spring-damper in both phases.
-                d[idx::PHI] = q.phi_dot;
-                d[idx::PHI_DOT] = e.phi_ddot;
-                if tip.is_some() {
-                    d[idx::THETA] = x[idx::THETA_DOT];
-                    d[idx::THETA_DOT] =
-                        self.tip_acceleration(x[idx::THETA], q.phi, state.tip_side, e.a_y);
-                }
-                (d, Outputs { chassis: e })
+                    .then_some((state.tip_side, state.x[idx::THETA]));
+                let e = self
+                    .chassis
+                    .evaluate(&state.chassis(), state.x[idx::XI1], demand, tip);
+                (
+                    self.derivative_with_eval(state, delta, &e),
+                    Outputs { chassis: e },
+                )
             }
             ContactPhase::RolledOver => {
+                let x = &state.x;
+                let q = state.chassis();
+                let mut d = Self::kinematics(state);
                 // Cosmetic fall: the body falls onto its side and slides to rest.
                 let theta = x[idx::THETA];
                 if theta < 0.5 * std::f64::consts::PI {
@@ -252,6 +237,53 @@ impl VehicleModel {
                 (d, Outputs { chassis: e })
             }
         }
+    }
+
+    /// Time derivative of a state on four wheels or tipping, for road-wheel
+    /// command `delta` \[rad], from an evaluation `e` of the chassis equations
+    /// that the caller already has for this very state (its chassis part,
+    /// ξ1, tip side and angle) and demand: the same result as
+    /// [`Self::derivative`] without solving the chassis again. Not for
+    /// [`ContactPhase::RolledOver`], whose derivative does not use the chassis.
+    pub fn derivative_with_eval(
+        &self,
+        state: &VehicleState,
+        delta: f64,
+        e: &ChassisEval,
+    ) -> StateVector {
+        debug_assert!(state.phase != ContactPhase::RolledOver);
+        let x = &state.x;
+        let q = state.chassis();
+        let xi = state.actuator();
+        let mut d = Self::kinematics(state);
+        d[idx::V] = e.v_dot;
+        d[idx::BETA] = e.beta_dot;
+        d[idx::R] = e.r_dot;
+        let dxi = self.actuator.derivative(xi, delta);
+        d[idx::XI1] = dxi[0];
+        d[idx::XI2] = dxi[1];
+        d[idx::XI3] = dxi[2];
+        // The load keeps rolling on its spring-damper in both phases.
+        d[idx::PHI] = q.phi_dot;
+        d[idx::PHI_DOT] = e.phi_ddot;
+        if state.phase == ContactPhase::Tipping {
+            d[idx::THETA] = x[idx::THETA_DOT];
+            d[idx::THETA_DOT] = self.tip_acceleration(x[idx::THETA], q.phi, state.tip_side, e.a_y);
+        }
+        d
+    }
+
+    /// The derivative's position and heading rows (all else zero).
+    #[inline]
+    fn kinematics(state: &VehicleState) -> StateVector {
+        let x = &state.x;
+        let q = state.chassis();
+        let mut d = StateVector::zeros();
+        let (spb, cpb) = (x[idx::PSI] + q.beta).sin_cos();
+        d[idx::X] = q.v * cpb;
+        d[idx::Y] = q.v * spb;
+        d[idx::PSI] = q.r;
+        d
     }
 
     /// Keeps bounded states on their bounds after a step (actuator limits,
