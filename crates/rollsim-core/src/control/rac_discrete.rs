@@ -32,6 +32,7 @@ use super::{
     ControllerStats, Decision, Handback, RacDiscreteParams, SampleInput, SteeringController,
 };
 use crate::sim::ContactPhase;
+use crate::vehicle::chassis::front_unload_angle;
 use crate::vehicle::{idx, AxleForceDemand, ChassisState, VehicleModel};
 
 /// Stop the root finder once |R(δ) − target| is at most this.
@@ -87,12 +88,7 @@ pub fn invariance_angle(
     // R grows with the wheel angle (more left steer, more left-turn load):
     // lower R by steering right, raise it by steering left.
     let dir = if f0 > 0.0 { -1.0 } else { 1.0 };
-    let vx = q.v * q.beta.cos();
-    let vy = q.v * q.beta.sin();
-    let l_f = model.params().l_f;
-    let unload = (vy + l_f * q.r)
-        .atan2(vx.max(crate::vehicle::chassis::LOW_SPEED_GUARD))
-        .clamp(-amax, amax);
+    let unload = front_unload_angle(q, model.params().l_f).clamp(-amax, amax);
     let mut ends = [f64::NAN; 2];
     if (unload - d0) * dir > 1e-12 {
         ends[0] = unload;

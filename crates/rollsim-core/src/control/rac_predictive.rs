@@ -58,6 +58,7 @@ use super::{
     SteeringController,
 };
 use crate::sim::ContactPhase;
+use crate::vehicle::chassis::{front_unload_angle, load_accelerations, rollover_balance};
 use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleState};
 
 /// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
@@ -138,15 +139,11 @@ pub fn robust_rollover(
     a_y: f64,
     phi_ddot: f64,
 ) -> f64 {
-    let (s, c) = phi.sin_cos();
-    let a_y2 = a_y - p.h * (phi_ddot * c - phi_dot * phi_dot * s);
-    let a_z2 = -p.h * (phi_ddot * s + phi_dot * phi_dot * c);
+    let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
     let spring = p.c_phi * phi;
     let damper = p.d_phi * phi_dot;
-    let g = crate::vehicle::G;
     let r_of = |m2: f64, spring: f64, damper: f64| {
-        2.0 * (p.m1 * p.z1 * a_y + m2 * p.h_roll * a_y2 + spring + damper)
-            / (p.track * ((p.m1 + m2) * g + m2 * a_z2))
+        rollover_balance(p, m2, spring, damper, a_y, a_y2, a_z2)
     };
     let nominal = r_of(p.m2, spring, damper);
     if rho <= 0.0 {
@@ -594,10 +591,7 @@ impl RacPredictive {
     fn grid(&self, input: &SampleInput<'_>, drv: f64) -> Vec<f64> {
         let amax = self.model.actuator().angle_max;
         let q = input.state.chassis();
-        let (vx, vy) = (q.v * q.beta.cos(), q.v * q.beta.sin());
-        let unload = (vy + self.model.params().l_f * q.r)
-            .atan2(vx.max(crate::vehicle::chassis::LOW_SPEED_GUARD))
-            .clamp(-amax, amax);
+        let unload = front_unload_angle(&q, self.model.params().l_f).clamp(-amax, amax);
         let mut v = vec![unload, 0.0, input.state.x[idx::XI1].clamp(-amax, amax)];
         for off in [0.005, 0.01, 0.02, 0.04, 0.08, 0.16, 0.32] {
             v.push((unload + off).clamp(-amax, amax));

@@ -64,6 +64,54 @@ pub struct ChassisEval {
     pub fixed_point_evals: u32,
 }
 
+/// Lateral and vertical acceleration of the load m2 relative to the chassis
+/// frame (model.md §1.1) for roll angle `phi`, roll rate `phi_dot`, chassis
+/// lateral acceleration `a_y` and roll acceleration `phi_ddot`:
+/// `(a_y2, a_z2) = (a_y − h (φ̈ cos φ − φ̇² sin φ), −h (φ̈ sin φ + φ̇² cos φ))`.
+#[inline]
+pub fn load_accelerations(
+    p: &VehicleParams,
+    phi: f64,
+    phi_dot: f64,
+    a_y: f64,
+    phi_ddot: f64,
+) -> (f64, f64) {
+    let (s, c) = phi.sin_cos();
+    let a_y2 = a_y - p.h * (phi_ddot * c - phi_dot * phi_dot * s);
+    let a_z2 = -p.h * (phi_ddot * s + phi_dot * phi_dot * c);
+    (a_y2, a_z2)
+}
+
+/// The rollover coefficient's moment balance (model.md §1.1):
+/// `R = 2 (m1 z1 a_y + m2 h_R a_y2 + M_s + M_d) / (T ((m1 + m2) g + m2 a_z2))`
+/// with the load mass `m2`, the suspension's spring moment `spring` (c_φ φ)
+/// and damper moment `damper` (d_φ φ̇) given separately, so that callers can
+/// vary them ([`crate::control::rac_predictive::robust_rollover`]); the other
+/// parameters are taken from `p`. `a_y2`, `a_z2` from [`load_accelerations`].
+#[inline]
+pub fn rollover_balance(
+    p: &VehicleParams,
+    m2: f64,
+    spring: f64,
+    damper: f64,
+    a_y: f64,
+    a_y2: f64,
+    a_z2: f64,
+) -> f64 {
+    2.0 * (p.m1 * p.z1 * a_y + m2 * p.h_roll * a_y2 + spring + damper)
+        / (p.track * ((p.m1 + m2) * G + m2 * a_z2))
+}
+
+/// The road-wheel angle that unloads the front tyres (front slip angle zero):
+/// `atan2(v sin β + l_f r, max(v cos β, LOW_SPEED_GUARD))` for chassis state
+/// `q` and CG-to-front-axle distance `l_f` \[rad], unclamped.
+#[inline]
+pub fn front_unload_angle(q: &ChassisState, l_f: f64) -> f64 {
+    let vx = q.v * q.beta.cos();
+    let vy = q.v * q.beta.sin();
+    (vy + l_f * q.r).atan2(vx.max(LOW_SPEED_GUARD))
+}
+
 /// Pre-computed constants of the chassis equations.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Chassis {
@@ -148,11 +196,8 @@ impl Chassis {
         phi_ddot: f64,
     ) -> f64 {
         let p = &self.p;
-        let (s, c) = phi.sin_cos();
-        let a_y2 = a_y - p.h * (phi_ddot * c - phi_dot * phi_dot * s);
-        let a_z2 = -p.h * (phi_ddot * s + phi_dot * phi_dot * c);
-        2.0 * (p.m1 * p.z1 * a_y + p.m2 * p.h_roll * a_y2 + p.c_phi * phi + p.d_phi * phi_dot)
-            / (p.track * (self.m * G + p.m2 * a_z2))
+        let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
+        rollover_balance(p, p.m2, p.c_phi * phi, p.d_phi * phi_dot, a_y, a_y2, a_z2)
     }
 
     /// Static axle loads with longitudinal load transfer for acceleration `a_x` \[N].
