@@ -135,11 +135,7 @@ impl AdversarialCase {
     /// The plant's parameters: nominal with the relative errors applied.
     pub fn plant_params(&self) -> VehicleParams {
         let mut p = self.nominal_params();
-        for (name, e) in ERROR_PARAMS.iter().zip(self.errors) {
-            if let Some(v) = p.field_mut(name) {
-                *v *= 1.0 + e;
-            }
-        }
+        p.apply_relative_errors(ERROR_PARAMS.iter().zip(self.errors));
         p
     }
 }

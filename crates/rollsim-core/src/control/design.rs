@@ -281,11 +281,13 @@ impl Search<'_> {
             return None;
         }
         let mut params = p.clone();
-        for ((name, _), e) in self.cfg.error_box.iter().zip(&x[STATE_DIMS..]) {
-            if let Some(v) = params.field_mut(name) {
-                *v *= 1.0 + e;
-            }
-        }
+        params.apply_relative_errors(
+            self.cfg
+                .error_box
+                .iter()
+                .map(|(name, _)| name)
+                .zip(x[STATE_DIMS..].iter().copied()),
+        );
         let model = VehicleModel::new(params).ok()?;
         let (r, r_dot) = r_and_rate(&model, &q, xi1, rate, AxleForceDemand::default());
         if r.is_nan() || r.abs() >= 1.0 || !r_dot.is_finite() {

@@ -464,7 +464,7 @@ impl RacPredictive {
         let mut start = *st;
         start.x[idx::THETA] = 0.0;
         start.x[idx::THETA_DOT] = 0.0;
-        let (r_now, _) = rk4_held(
+        rk4_held(
             &self.model,
             &mut start,
             self.params.sample_period,
@@ -474,7 +474,6 @@ impl RacPredictive {
             pred.robust_box,
         );
         *budget = budget.saturating_sub(1);
-        let _ = r_now;
         let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;
 
         // 1. The driver's command.

@@ -30,8 +30,7 @@ impl Scenario {
     /// Checks every range that serde cannot.
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
         let f = &self.file;
-        let params = self.vehicle_params()?;
-        let _ = params;
+        self.vehicle_params()?;
         let pos = |section: &str, key: &str, v: f64| -> Result<(), ScenarioError> {
             if v > 0.0 {
                 Ok(())

@@ -196,13 +196,9 @@ impl Simulation {
             end: None,
             config,
         };
-        let e = sim.model.chassis().evaluate(
-            &sim.state.chassis(),
-            sim.state.x[idx::XI1],
-            AxleForceDemand::default(),
-            None,
-        );
-        sim.last_r = e.rollover_coefficient;
+        sim.last_r = sim
+            .model
+            .rollover_coefficient(&sim.state.chassis(), sim.state.x[idx::XI1]);
         sim
     }
 
@@ -408,7 +404,7 @@ impl Simulation {
             self.step_after_end(dt);
             return;
         }
-        let p = self.model.params().clone();
+        let p = self.model.params();
         let i_s = p.steering_ratio;
         let obs = self.observation();
         let open_loop = external.is_none();
@@ -420,7 +416,7 @@ impl Simulation {
         // Pedals or cruise control (held over the step, like a digital ECU).
         let (demand, throttle, brake) = if cmd.pedals {
             (
-                pedal_demand(&p, v, cmd.throttle, cmd.brake),
+                pedal_demand(p, v, cmd.throttle, cmd.brake),
                 cmd.throttle.clamp(0.0, 1.0),
                 cmd.brake.clamp(0.0, 1.0),
             )
@@ -428,7 +424,7 @@ impl Simulation {
             if self.last_cmd.pedals {
                 self.v_set = v;
             }
-            cruise_demand(&p, self.model.chassis(), v, self.v_set)
+            cruise_demand(p, self.model.chassis(), v, self.v_set)
         };
         self.last_cmd = cmd;
         let delta_drv = cmd.steering_wheel_angle / i_s;
@@ -505,12 +501,9 @@ impl Simulation {
 
         // Integrate: open-loop drivers are evaluated at the stage times.
         let t0 = self.t;
-        let profile = if override_angle.is_none() && open_loop {
-            self.driver.steering_at(t0).map(|_| ())
-        } else {
-            None
-        };
-        if profile.is_some() {
+        let profile =
+            override_angle.is_none() && open_loop && self.driver.steering_at(t0).is_some();
+        if profile {
             let driver = &self.driver;
             rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, &eval, |frac| {
                 driver.steering_at(t0 + frac * dt).unwrap_or(0.0) / i_s

@@ -283,12 +283,12 @@ impl Chassis {
 
         let mut evals = 0u32;
         let mut residual = 0.0;
-        let (fy_front, fy_rear, fy_total, fx_total, a_y, phi_ddot, r_out) = match tip {
+        let (fy_front, fy_rear, fx_total, a_y, phi_ddot, r_out) = match tip {
             Some((side, _)) => {
                 let (ff, fr, ft, fx) = forces(side);
                 evals = 1;
                 let (a_y, phi_ddot) = solve(ft);
-                (ff, fr, ft, fx, a_y, phi_ddot, side)
+                (ff, fr, fx, a_y, phi_ddot, side)
             }
             None => {
                 let g = |r_in: f64| {
@@ -321,10 +321,9 @@ impl Chassis {
                     x1 = x2;
                 }
                 let (r_out, f, a_y, phi_ddot) = best;
-                (f.0, f.1, f.2, f.3, a_y, phi_ddot, r_out)
+                (f.0, f.1, f.3, a_y, phi_ddot, r_out)
             }
         };
-        let _ = fy_total;
         let r_dot = (p.l_f * fy_front - p.l_r * fy_rear) / p.j_z;
         let a_x = (fx_total - resist) / self.m;
         // v̇_x = a_x + r v_y, v̇_y = a_y − r v_x; v̇ and β̇ by rotation into the velocity frame.

@@ -264,6 +264,20 @@ impl VehicleParams {
         })
     }
 
+    /// Scales fields by relative errors: for each `(name, e)` the field of
+    /// that scenario name is multiplied by `1 + e` (names that are no field
+    /// are skipped). Parameter-error studies build their plants with it.
+    pub fn apply_relative_errors<N: AsRef<str>>(
+        &mut self,
+        errors: impl IntoIterator<Item = (N, f64)>,
+    ) {
+        for (name, e) in errors {
+            if let Some(v) = self.field_mut(name.as_ref()) {
+                *v *= 1.0 + e;
+            }
+        }
+    }
+
     /// Names of all fields, in declaration order.
     pub const FIELDS: [&'static str; 35] = [
         "m1",
