@@ -58,27 +58,22 @@ impl SteeringController for Timed {
     }
 }
 
-/// A scenario's simulation with the controller wrapped in [`Timed`].
-fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
-    let params = sc.vehicle_params().unwrap();
-    let model = VehicleModel::new(params).unwrap();
+/// Wraps the controller of `sim` (if any) in [`Timed`]; returns the sample times.
+fn time_controller(sim: &mut Simulation) -> Arc<Mutex<Vec<Duration>>> {
     let times = Arc::new(Mutex::new(Vec::new()));
-    let controller = sc.controller(&model).unwrap().map(|inner| {
+    sim.wrap_controller(|inner| {
         Box::new(Timed {
             inner,
             times: times.clone(),
-        }) as Box<dyn SteeringController>
+        })
     });
-    let (x, y) = sc.start_position();
-    let mut sim = Simulation::new(
-        sc.name(),
-        model.clone(),
-        VehicleState::new(x, y, sc.initial_speed()),
-        sc.course().unwrap(),
-        sc.driver(&model).unwrap(),
-        controller,
-        sc.sim_config(),
-    );
+    times
+}
+
+/// A scenario's simulation with the controller wrapped in [`Timed`].
+fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
+    let mut sim = sc.build().unwrap();
+    let times = time_controller(&mut sim);
     sim.set_recording(false);
     (sim, times)
 }
@@ -144,31 +139,8 @@ fn timing_report() {
             (0.0, 0.0, 0u64, 0u64, 0u64, 0.0);
         for i in 0..16 {
             let case = generate_case(&cfg, i);
-            let nominal = VehicleModel::new(case.nominal_params()).unwrap();
-            let times = Arc::new(Mutex::new(Vec::new()));
-            let mut sim = build_case(&case, &ControllerChoice::None, &cfg);
-            // Same drive, with the timed controller.
-            let inner = choice.build(&nominal).unwrap();
-            let plant = sim.model().clone();
-            sim = Simulation::new(
-                "adversarial",
-                plant,
-                VehicleState::new(0.0, 0.0, case.speed_kmh / 3.6),
-                rollsim::core::control::adversarial::open_road(),
-                Box::new(rollsim::core::driver::ProfileDriver {
-                    profile: case.profile.clone(),
-                }),
-                Some(Box::new(Timed {
-                    inner,
-                    times: times.clone(),
-                })),
-                rollsim::core::sim::SimConfig {
-                    dt: cfg.dt,
-                    t_max: case.duration,
-                    ..Default::default()
-                },
-            );
-            sim.set_recording(false);
+            let mut sim = build_case(&case, &choice, &cfg);
+            let times = time_controller(&mut sim);
             let t = Instant::now();
             sim.run_to_end();
             wall += t.elapsed().as_secs_f64();

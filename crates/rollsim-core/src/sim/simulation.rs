@@ -153,10 +153,7 @@ impl Simulation {
         controller: Option<Box<dyn SteeringController>>,
         config: SimConfig,
     ) -> Self {
-        let sample_every = controller
-            .as_ref()
-            .map(|c| ((c.sample_period() / config.dt).round() as u64).max(1))
-            .unwrap_or(1);
+        let sample_every = sample_every(controller.as_deref(), config.dt);
         let n_pylons = course.pylons.len();
         let mut sim = Self {
             name: name.into(),
@@ -205,6 +202,20 @@ impl Simulation {
     /// Replaces the driver (e.g. with a [`crate::driver::ReplayDriver`] of a recorded run).
     pub fn set_driver(&mut self, driver: Box<dyn Driver>) {
         self.driver = driver;
+    }
+
+    /// Replaces the controller, if there is one, by `wrap(controller)`
+    /// (e.g. a wrapper that times or logs each sample around the original);
+    /// without a controller `wrap` is not called. The sample period is taken
+    /// anew from the wrapped controller.
+    pub fn wrap_controller(
+        &mut self,
+        wrap: impl FnOnce(Box<dyn SteeringController>) -> Box<dyn SteeringController>,
+    ) {
+        if let Some(c) = self.controller.take() {
+            self.controller = Some(wrap(c));
+        }
+        self.sample_every = sample_every(self.controller.as_deref(), self.config.dt);
     }
 
     /// Allocates (and touches) room for `rows` telemetry rows up front, so a
@@ -675,6 +686,13 @@ impl Simulation {
             events: self.events.clone(),
         }
     }
+}
+
+/// Physics steps per controller sample (1 without a controller).
+fn sample_every(controller: Option<&dyn SteeringController>, dt: f64) -> u64 {
+    controller
+        .map(|c| ((c.sample_period() / dt).round() as u64).max(1))
+        .unwrap_or(1)
 }
 
 /// One RK4 step of the vehicle with the command `delta_at(fraction of the
