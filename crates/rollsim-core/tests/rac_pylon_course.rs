@@ -1,8 +1,8 @@
 //! The paper's experiment (§5.2, Fig. 5/6) on `scenarios/pylon_course.toml`:
-//! the high-CG truck at 75 km/h weaving through three pylon groups, driven by
+//! the high-CG truck at 80 km/h weaving through three pylon groups, driven by
 //! the path follower, with ε = 0.1.
 
-use std::path::PathBuf;
+mod common;
 
 use rollsim_core::control::{EpsilonSpec, Handback, RacDiscreteParams};
 use rollsim_core::scenario::{ControllerSection, Scenario};
@@ -11,10 +11,7 @@ use rollsim_core::vehicle::longitudinal::pedal_demand;
 use rollsim_core::vehicle::{ChassisState, VehicleModel};
 
 fn scenario(file: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(file);
-    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    Scenario::load(&common::scenarios_dir().join(file)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn run(sc: &Scenario) -> (Summary, Vec<TelemetryRow>) {
