@@ -1,7 +1,7 @@
 //! Physics against closed-form results (model.md §6).
 mod common;
 
-use rollsim_core::sim::rk4_array;
+use rollsim_core::numerics::rk4_array;
 use rollsim_core::vehicle::{
     Chassis, ChassisState, HsriTyre, Preset, VehicleModel, VehicleParams, G,
 };

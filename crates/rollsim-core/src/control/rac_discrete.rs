@@ -31,6 +31,7 @@
 use super::{
     ControllerStats, Decision, Handback, RacDiscreteParams, SampleInput, SteeringController,
 };
+use crate::numerics::{brent, golden_min, BrentTolerance};
 use crate::sim::ContactPhase;
 use crate::vehicle::chassis::front_unload_angle;
 use crate::vehicle::{idx, AxleForceDemand, ChassisState, VehicleModel};
@@ -39,6 +40,11 @@ use crate::vehicle::{idx, AxleForceDemand, ChassisState, VehicleModel};
 pub const ROOT_TOL_R: f64 = 1e-9;
 /// Stop the root finder once the bracket is at most this wide \[rad].
 pub const ROOT_TOL_ANGLE: f64 = 1e-10;
+/// Brent's stopping rule of the calculation unit.
+const BRENT_TOL: BrentTolerance = BrentTolerance {
+    f: ROOT_TOL_R,
+    x: ROOT_TOL_ANGLE,
+};
 /// Grid points of the search used where no root is found on the first brackets.
 pub const SEARCH_GRID: usize = 65;
 
@@ -109,7 +115,7 @@ pub fn invariance_angle(
             };
         }
         if fe * fa < 0.0 {
-            let root = brent(&mut f, a, e, fa, fe);
+            let root = brent(&mut f, a, e, fa, fe, BRENT_TOL);
             return InvarianceAngle {
                 angle: root.0,
                 root_found: true,
@@ -147,7 +153,14 @@ pub fn invariance_angle(
                 evaluations: evals,
             };
         }
-        let root = brent(&mut f, grid[i], grid[i + 1], vals[i], vals[i + 1]);
+        let root = brent(
+            &mut f,
+            grid[i],
+            grid[i + 1],
+            vals[i],
+            vals[i + 1],
+            BRENT_TOL,
+        );
         return InvarianceAngle {
             angle: root.0,
             root_found: true,
@@ -177,98 +190,6 @@ pub fn invariance_angle(
         root_found: false,
         r: r_best,
         evaluations: evals + 1,
-    }
-}
-
-/// Brent's method on a bracket `[a, b]` with `f(a) f(b) < 0`. Returns (x, f(x)).
-fn brent(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> (f64, f64) {
-    let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if fb * fc > 0.0 {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * ROOT_TOL_ANGLE;
-        let m = 0.5 * (c - b);
-        if fb.abs() <= ROOT_TOL_R || m.abs() <= tol {
-            return (b, fb);
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            // Inverse quadratic interpolation or secant.
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * m * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = m;
-                e = m;
-            }
-        } else {
-            d = m;
-            e = m;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol { d } else { tol.copysign(m) };
-        fb = f(b);
-    }
-    (b, fb)
-}
-
-/// Golden-section minimisation of `g` on `[lo, hi]`. Returns (x, g(x)).
-fn golden_min(mut g: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64) -> (f64, f64) {
-    let invphi = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = (lo, hi);
-    let mut c = b - invphi * (b - a);
-    let mut d = a + invphi * (b - a);
-    let (mut gc, mut gd) = (g(c), g(d));
-    while (b - a).abs() > tol {
-        if gc < gd {
-            b = d;
-            d = c;
-            gd = gc;
-            c = b - invphi * (b - a);
-            gc = g(c);
-        } else {
-            a = c;
-            c = d;
-            gc = gd;
-            d = a + invphi * (b - a);
-            gd = g(d);
-        }
-    }
-    if gc < gd {
-        (c, gc)
-    } else {
-        (d, gd)
     }
 }
 

@@ -1,13 +1,11 @@
 //! Fixed-step simulation loop (RK4), events, telemetry, summary and the
 //! snapshot types the outside world reads.
 mod events;
-mod integrator;
 mod simulation;
 mod snapshot;
 mod telemetry;
 
 pub use events::*;
-pub use integrator::*;
 pub use simulation::*;
 pub use snapshot::*;
 pub use telemetry::*;

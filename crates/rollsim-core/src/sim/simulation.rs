@@ -8,10 +8,10 @@ use super::{
 };
 use crate::control::{ControllerStats, Decision, SampleInput, SteeringController};
 use crate::driver::{Driver, DriverCommand, Observation};
+use crate::vehicle::integrate::rk4_vehicle_with_eval;
 use crate::vehicle::longitudinal::{cruise_demand, pedal_demand};
-use crate::vehicle::{
-    idx, AxleForceDemand, ChassisEval, PhaseEvent, StateVector, VehicleModel, VehicleState,
-};
+use crate::vehicle::rk4_vehicle;
+use crate::vehicle::{idx, AxleForceDemand, ChassisEval, PhaseEvent, VehicleModel, VehicleState};
 use crate::world::Course;
 
 /// How a run is stepped and when it ends.
@@ -693,56 +693,4 @@ fn sample_every(controller: Option<&dyn SteeringController>, dt: f64) -> u64 {
     controller
         .map(|c| ((c.sample_period() / dt).round() as u64).max(1))
         .unwrap_or(1)
-}
-
-/// One RK4 step of the vehicle with the command `delta_at(fraction of the
-/// step)` \[rad] and a held axle force demand, followed by the projection
-/// onto the state bounds.
-pub fn rk4_vehicle(
-    model: &VehicleModel,
-    state: &mut VehicleState,
-    dt: f64,
-    demand: AxleForceDemand,
-    delta_at: impl Fn(f64) -> f64,
-) {
-    let k1 = model.derivative(state, delta_at(0.0), demand).0;
-    rk4_vehicle_from_k1(model, state, dt, demand, delta_at, k1);
-}
-
-/// [`rk4_vehicle`] for a state on four wheels or tipping whose chassis
-/// evaluation `eval` (at this state and `demand`) the caller already has: it
-/// serves as the first RK4 stage instead of solving the chassis again.
-fn rk4_vehicle_with_eval(
-    model: &VehicleModel,
-    state: &mut VehicleState,
-    dt: f64,
-    demand: AxleForceDemand,
-    eval: &ChassisEval,
-    delta_at: impl Fn(f64) -> f64,
-) {
-    let k1 = model.derivative_with_eval(state, delta_at(0.0), eval);
-    rk4_vehicle_from_k1(model, state, dt, demand, delta_at, k1);
-}
-
-/// Stages 2–4 of [`rk4_vehicle`] and the update, given the first stage `k1`.
-#[inline]
-fn rk4_vehicle_from_k1(
-    model: &VehicleModel,
-    state: &mut VehicleState,
-    dt: f64,
-    demand: AxleForceDemand,
-    delta_at: impl Fn(f64) -> f64,
-    k1: StateVector,
-) {
-    let base = *state;
-    let f = |x: &StateVector, frac: f64| {
-        let s = VehicleState { x: *x, ..base };
-        model.derivative(&s, delta_at(frac), demand).0
-    };
-    let x0 = base.x;
-    let k2 = f(&(x0 + k1 * (0.5 * dt)), 0.5);
-    let k3 = f(&(x0 + k2 * (0.5 * dt)), 0.5);
-    let k4 = f(&(x0 + k3 * dt), 1.0);
-    state.x = x0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
-    model.project(state);
 }

@@ -31,20 +31,7 @@ impl SteeringMode {
     }
 }
 
-/// Contact phase of the vehicle model (model.md §1.3).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum ContactPhase {
-    /// All four wheels on the ground: the paper's model, |R| < 1.
-    #[default]
-    FourWheel,
-    /// Two wheels lifted; the vehicle pivots about its outer contact line.
-    Tipping,
-    /// The centre of gravity passed over the outer wheels: the truck falls on its side.
-    RolledOver,
-}
+pub use crate::vehicle::ContactPhase;
 
 /// The state of one simulation instant, as everything outside the core sees it.
 ///

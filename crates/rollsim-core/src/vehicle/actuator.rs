@@ -117,7 +117,7 @@ impl Actuator {
         let n = (t_max / dt).ceil() as usize;
         let mut last_outside = 0.0;
         for k in 0..n {
-            xi = crate::sim::rk4_array(xi, dt, |x| self.derivative(x, target));
+            xi = crate::numerics::rk4_array(xi, dt, |x| self.derivative(x, target));
             self.project(&mut xi);
             let t = (k + 1) as f64 * dt;
             if (xi[0] - target).abs() > tolerance {

@@ -2,6 +2,8 @@
 //! equations with the rollover coefficient, longitudinal inputs and the tip phase.
 pub mod actuator;
 pub mod chassis;
+pub mod contact;
+pub mod integrate;
 pub mod longitudinal;
 pub mod model;
 pub mod params;
@@ -9,6 +11,8 @@ pub mod tyre;
 
 pub use actuator::Actuator;
 pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
+pub use contact::ContactPhase;
+pub use integrate::rk4_vehicle;
 pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
 pub use params::{ParamError, Preset, VehicleParams, G};
 pub use tyre::HsriTyre;
@@ -21,5 +25,5 @@ pub fn rk4_step_bench(
     demand: AxleForceDemand,
     delta: f64,
 ) {
-    crate::sim::rk4_vehicle(model, state, dt, demand, |_| delta);
+    rk4_vehicle(model, state, dt, demand, |_| delta);
 }

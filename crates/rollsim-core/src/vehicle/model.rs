@@ -6,7 +6,7 @@ use nalgebra::SVector;
 use super::actuator::Actuator;
 use super::chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 use super::params::{ParamError, VehicleParams, G};
-use crate::sim::ContactPhase;
+use super::ContactPhase;
 
 /// Number of continuous states.
 pub const N_STATES: usize = 13;
