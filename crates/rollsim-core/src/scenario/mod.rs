@@ -7,11 +7,13 @@ mod build;
 mod courses;
 mod error;
 mod format;
+mod overrides;
 
 pub use build::*;
 pub use courses::*;
 pub use error::ScenarioError;
 pub use format::*;
+pub use overrides::Override;
 
 use std::path::{Path, PathBuf};
 

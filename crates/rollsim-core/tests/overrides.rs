@@ -1,0 +1,112 @@
+//! Scenario overrides (`--set KEY=VALUE`, `--controller`, `--epsilon`):
+//! the same run as the edited file, the same validation, errors that name the key.
+mod common;
+
+use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::sim::write_csv;
+
+const BASE: &str = r#"
+[vehicle]
+preset = "truck-high-cg"
+[road]
+lanes = 20
+[initial]
+speed_kmh = 60.0
+y = 0.0
+[driver]
+kind = "sine-with-dwell"
+start = 0.3
+amplitude_deg = 40.0
+[end]
+t_max = 3.0
+"#;
+
+fn csv(sc: &Scenario) -> Vec<u8> {
+    let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
+    sim.run_to_end();
+    let mut out = Vec::new();
+    write_csv(&mut out, sim.telemetry()).unwrap();
+    out
+}
+
+fn set(sc: &Scenario, sets: &[&str]) -> Result<Scenario, String> {
+    let o: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
+    sc.with_overrides(&o).map_err(|e| e.to_string())
+}
+
+#[test]
+fn an_override_gives_the_same_telemetry_as_the_edited_file() {
+    let base = common::scenario(BASE);
+    let over = set(&base, &["vehicle.h=1.5", "initial.speed_kmh=72.5"]).unwrap();
+    let edited = BASE
+        .replace(
+            "preset = \"truck-high-cg\"",
+            "preset = \"truck-high-cg\"\nh = 1.5",
+        )
+        .replace("speed_kmh = 60.0", "speed_kmh = 72.5");
+    assert_eq!(csv(&over), csv(&common::scenario(&edited)));
+    assert_ne!(csv(&over), csv(&base), "the override changed the run");
+    assert_eq!(over.file.vehicle.h, Some(1.5));
+}
+
+#[test]
+fn a_bad_override_names_the_key_and_what_is_allowed() {
+    let base = common::scenario(BASE);
+    let e = set(&base, &["vehicle.m2=-5"]).unwrap_err();
+    assert_eq!(
+        e,
+        "test.toml: `vehicle.m2`: -5 is not allowed: must be > 0 (from --set vehicle.m2=-5)"
+    );
+    let e = set(&base, &["vehicle.hh=2"]).unwrap_err();
+    assert!(
+        e.starts_with("test.toml: `vehicle.hh`: unknown field `hh`")
+            && e.ends_with("(from --set vehicle.hh=2)"),
+        "{e}"
+    );
+    let e = set(&base, &["initial.speed_kmh=fast"]).unwrap_err();
+    assert!(
+        e.contains("`initial.speed_kmh`") && e.contains("fast"),
+        "{e}"
+    );
+    let e = "vehicle".parse::<Override>().unwrap_err();
+    assert!(e.contains("KEY=VALUE"), "{e}");
+    let e = "vehicle.h.x=1".parse::<Override>().unwrap_err();
+    assert!(e.contains("section.key"), "{e}");
+    let e = set(&base, &["vehicle=1"]).unwrap_err();
+    assert!(e.contains("is a section"), "{e}");
+}
+
+#[test]
+fn strings_need_no_quotes_and_the_controller_can_be_replaced() {
+    let base = common::scenario(BASE);
+    let sc = set(
+        &base,
+        &["controller.kind=rac-discrete", "controller.epsilon=0.2"],
+    )
+    .unwrap();
+    assert_eq!(sc.file.controller.name(), "rac-discrete");
+    let sc = base
+        .with_controller(Some("rac-predictive"), Some(0.15))
+        .unwrap();
+    assert_eq!(sc.file.controller.name(), "rac-predictive");
+    let e = base
+        .with_controller(None, Some(0.15))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("runs no controller"), "{e}");
+    let e = base
+        .with_controller(Some("rac-discrete"), Some(-1.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`controller.epsilon`"), "{e}");
+    let e = base
+        .with_controller(Some("pid"), None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`controller.kind`") && e.contains("pid"), "{e}");
+    // A shipped scenario with its own controller keeps its parameters.
+    let file = common::scenarios_dir().join("pylon_course_rac_discrete.toml");
+    let own = Scenario::load(&file).unwrap();
+    let same = own.with_controller(Some("rac-discrete"), None).unwrap();
+    assert_eq!(same.file, own.file);
+}
