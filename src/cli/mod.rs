@@ -3,6 +3,8 @@ pub mod calibrate;
 pub mod design;
 pub mod drive;
 pub mod plot;
+pub mod provenance;
 pub mod render;
 pub mod replay;
 pub mod run;
+pub mod scenario_args;
