@@ -120,7 +120,7 @@ fn pylon_course_lifts_high_cg_truck_only() {
         high.max_abs_r
     );
     let mut low = sc.clone();
-    low.file.vehicle.preset = Some("truck".into());
+    low.file.vehicle.preset = Some(rollsim_core::vehicle::Preset::Truck);
     let mut sim = low.build().unwrap();
     sim.run_to_end();
     let low = sim.summary();

@@ -92,3 +92,105 @@ impl Default for RacPredictiveParams {
         }
     }
 }
+
+/// A controller parameter outside its admissible range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("controller parameter `{field}` = {}: {allowed}", crate::numfmt::Short(*.value))]
+pub struct ControlParamError {
+    /// Field name as in the scenario file (`epsilon`, `sample_period`, ...).
+    pub field: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+/// Largest controller sample period \[s].
+pub const MAX_SAMPLE_PERIOD: f64 = 0.1;
+/// Largest prediction horizon of the predictive RAC \[s].
+pub const MAX_HORIZON: f64 = 5.0;
+/// Smallest prediction step of the predictive RAC \[s].
+pub const MIN_PREDICTION_STEP: f64 = 1e-4;
+/// Range of `max_steps_per_sample` (bounds the predictive RAC's work per sample).
+pub const STEPS_PER_SAMPLE_RANGE: std::ops::RangeInclusive<u32> = 10..=100_000;
+
+fn check(
+    ok: bool,
+    field: &'static str,
+    value: f64,
+    allowed: &str,
+) -> Result<(), ControlParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ControlParamError {
+            field,
+            value,
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+fn check_sample_period(dt: f64) -> Result<(), ControlParamError> {
+    check(
+        dt > 0.0 && dt <= MAX_SAMPLE_PERIOD,
+        "sample_period",
+        dt,
+        "must be in (0, 0.1] s",
+    )
+}
+
+impl RacDiscreteParams {
+    /// Checks ε ∈ (0, 1) (or `"theorem2"`) and Δt ∈ (0, 0.1] s.
+    pub fn validate(&self) -> Result<(), ControlParamError> {
+        check_sample_period(self.sample_period)?;
+        if let EpsilonSpec::Value(e) = self.epsilon {
+            check(
+                e > 0.0 && e < 1.0,
+                "epsilon",
+                e,
+                "must be in (0, 1) or \"theorem2\"",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl RacPredictiveParams {
+    /// Checks ε ∈ (0, 1), Δt ∈ (0, 0.1] s, H ∈ (0, 5] s, h_p ∈ \[1e-4 s, H],
+    /// `max_steps_per_sample` ∈ \[10, 100000] and `robust_box` ∈ \[0, 0.5):
+    /// the work of one sample is bounded by `max_steps_per_sample` model steps.
+    pub fn validate(&self) -> Result<(), ControlParamError> {
+        check_sample_period(self.sample_period)?;
+        check(
+            self.epsilon > 0.0 && self.epsilon < 1.0,
+            "epsilon",
+            self.epsilon,
+            "must be in (0, 1)",
+        )?;
+        check(
+            self.horizon > 0.0 && self.horizon <= MAX_HORIZON,
+            "horizon",
+            self.horizon,
+            "must be in (0, 5] s",
+        )?;
+        check(
+            self.prediction_step >= MIN_PREDICTION_STEP && self.prediction_step <= self.horizon,
+            "prediction_step",
+            self.prediction_step,
+            "must be ≥ 1e-4 s and ≤ horizon",
+        )?;
+        check(
+            STEPS_PER_SAMPLE_RANGE.contains(&self.max_steps_per_sample),
+            "max_steps_per_sample",
+            self.max_steps_per_sample as f64,
+            "must be in [10, 100000]",
+        )?;
+        check(
+            (0.0..0.5).contains(&self.robust_box),
+            "robust_box",
+            self.robust_box,
+            "must be in [0, 0.5)",
+        )
+    }
+}

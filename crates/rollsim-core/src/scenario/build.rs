@@ -3,46 +3,84 @@
 use std::path::PathBuf;
 
 use super::courses::{alternating_course, iso3888_1, iso3888_2};
-use super::{ControllerSection, Scenario, ScenarioError};
+use super::error::{locate_array_element, locate_key};
+use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError};
+use crate::control::MIN_PREDICTION_STEP;
 use crate::control::{EpsilonSpec, RacDiscrete, RacPredictive, SteeringController};
 use crate::driver::{
     Driver, DriverVehicleKnowledge, Fishhook, JTurn, OpenLoopManoeuvre, PathFollower,
     PathFollowerParams, ProfileDriver, RampSteer, SineWithDwell, SteeringProfile, StraightDriver,
 };
+use crate::numfmt::Short;
+use crate::sim::divergence::check_step_stability;
+use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
 use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, G};
 use crate::world::{Course, PathPoint, Road};
 
-/// Driver kinds a scenario may name.
-pub const DRIVER_KINDS: [&str; 7] = [
-    "straight",
-    "path-follower",
-    "profile",
-    "ramp-steer",
-    "j-turn",
-    "fishhook",
-    "sine-with-dwell",
-];
-/// Pylon layouts a scenario may name.
-pub const PYLON_LAYOUTS: [&str; 5] = ["none", "points", "alternating", "iso3888-1", "iso3888-2"];
+/// Longest road \[m].
+pub const MAX_ROAD_LENGTH: f64 = 1e6;
+/// Most lanes.
+pub const MAX_LANES: u32 = 1000;
+/// Widest lane \[m].
+pub const MAX_LANE_WIDTH: f64 = 100.0;
+/// Most pylons on a course (each is checked for contact every step).
+pub const MAX_PYLONS: u64 = 10_000;
+/// Largest steering-wheel angle limit `driver.max_angle_deg` \[deg] (10 turns).
+pub const MAX_STEERING_WHEEL_DEG: f64 = 3600.0;
+/// Largest steering-wheel rate \[deg/s].
+pub const MAX_STEERING_RATE_DEG_S: f64 = 1e5;
+/// Largest manoeuvre `scalar` (× the 0.3 g steering-wheel angle).
+pub const MAX_SCALAR: f64 = 100.0;
 
 impl Scenario {
-    /// Checks every range that serde cannot.
+    /// Checks every range that serde cannot: the same checks as
+    /// [`VehicleParams::validate`], [`ControllerSection::validate`] and
+    /// [`SimConfig::validate`] (located in the file), the course, the
+    /// driver, and RK4 stability of the step (see [`crate::sim::divergence`]).
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
         let f = &self.file;
-        self.vehicle_params()?;
-        let pos = |section: &str, key: &str, v: f64| -> Result<(), ScenarioError> {
-            if v > 0.0 {
+        let params = self.vehicle_params()?;
+        let bad = |section: &str, key: &str, v: f64, allowed: &str| -> ScenarioError {
+            self.error(
+                section,
+                key,
+                format!("{} is not allowed: {allowed}", Short(v)),
+            )
+        };
+        let within = |section: &str, key: &str, v: f64, lo: f64, hi: f64, allowed: &str| {
+            if v > lo && v <= hi {
                 Ok(())
             } else {
-                Err(self.error(section, key, format!("{v} is not allowed: must be > 0")))
+                Err(bad(section, key, v, allowed))
             }
         };
-        pos("road", "length", f.road.length)?;
-        pos("road", "lane_width", f.road.lane_width)?;
-        if f.road.lanes == 0 {
-            return Err(self.error("road", "lanes", "0 is not allowed: must be ≥ 1"));
+        // Road.
+        within(
+            "road",
+            "length",
+            f.road.length,
+            0.0,
+            MAX_ROAD_LENGTH,
+            "must be in (0, 1e6] m",
+        )?;
+        within(
+            "road",
+            "lane_width",
+            f.road.lane_width,
+            0.0,
+            MAX_LANE_WIDTH,
+            "must be in (0, 100] m",
+        )?;
+        if f.road.lanes == 0 || f.road.lanes > MAX_LANES {
+            return Err(bad(
+                "road",
+                "lanes",
+                f.road.lanes as f64,
+                "must be in [1, 1000]",
+            ));
         }
+        // Initial state.
         if f.initial.lane >= f.road.lanes {
             return Err(self.error(
                 "initial",
@@ -55,170 +93,321 @@ impl Scenario {
             ));
         }
         if !(0.0..=200.0).contains(&f.initial.speed_kmh) {
-            return Err(self.error(
+            return Err(bad(
                 "initial",
                 "speed_kmh",
-                format!(
-                    "{} is not allowed: must be in [0, 200] km/h",
-                    f.initial.speed_kmh
-                ),
+                f.initial.speed_kmh,
+                "must be in [0, 200] km/h",
             ));
         }
-        if !(f.sim.dt > 0.0 && f.sim.dt <= 0.01) {
-            return Err(self.error(
-                "sim",
-                "dt",
-                format!("{} is not allowed: must be in (0, 0.01] s", f.sim.dt),
+        let road = self.road();
+        if !(f.initial.x >= 0.0 && f.initial.x < f.road.length) {
+            return Err(bad(
+                "initial",
+                "x",
+                f.initial.x,
+                &format!("must be in [0, road.length = {}) m", Short(f.road.length)),
             ));
         }
-        if f.sim.telemetry_every == 0 {
-            return Err(self.error("sim", "telemetry_every", "0 is not allowed: must be ≥ 1"));
-        }
-        pos("end", "t_max", f.end.t_max)?;
-        if f.end.t_max > 3600.0 {
-            return Err(self.error("end", "t_max", "must be ≤ 3600 s"));
-        }
-        pos("pylons", "radius", f.pylons.radius)?;
-        pos("pylons", "height", f.pylons.height)?;
-        if !PYLON_LAYOUTS.contains(&f.pylons.layout.as_str()) {
-            return Err(self.error(
-                "pylons",
-                "layout",
-                format!(
-                    "unknown layout `{}`: allowed are {}",
-                    f.pylons.layout,
-                    PYLON_LAYOUTS.join(", ")
-                ),
-            ));
-        }
-        if f.pylons.layout == "alternating" {
-            pos("pylons", "spacing", f.pylons.spacing)?;
-            if f.pylons.first_blocked_lane >= f.road.lanes {
-                return Err(self.error(
-                    "pylons",
-                    "first_blocked_lane",
-                    format!("must be < lanes ({})", f.road.lanes),
+        if let Some(y) = f.initial.y {
+            if !(y > road.right_edge() && y < road.left_edge()) {
+                return Err(bad(
+                    "initial",
+                    "y",
+                    y,
+                    &format!(
+                        "must be on the road, in ({}, {}) m",
+                        Short(road.right_edge()),
+                        Short(road.left_edge())
+                    ),
                 ));
             }
         }
-        let d = &f.driver;
-        if !DRIVER_KINDS.contains(&d.kind.as_str()) {
-            return Err(self.error(
-                "driver",
-                "kind",
-                format!(
-                    "unknown driver `{}`: allowed are {}",
-                    d.kind,
-                    DRIVER_KINDS.join(", ")
-                ),
-            ));
-        }
-        pos("driver", "preview_time", d.preview_time)?;
-        pos("driver", "lag", d.lag)?;
-        pos("driver", "max_rate_deg_s", d.max_rate_deg_s)?;
-        pos("driver", "max_angle_deg", d.max_angle_deg)?;
-        pos("driver", "lane_change_length", d.lane_change_length)?;
-        pos("driver", "frequency", d.frequency)?;
-        if let Some(r) = d.rate_deg_s {
-            pos("driver", "rate_deg_s", r)?;
-        }
-        if let Some(w) = d.dwell {
-            if w < 0.0 {
-                return Err(self.error("driver", "dwell", "must be ≥ 0 s"));
+        // Integration and end.
+        let cfg = self.sim_config();
+        cfg.validate().map_err(|e| {
+            let (section, key) = match e.field {
+                "t_max" => ("end", "t_max"),
+                "telemetry_every" => ("sim", "telemetry_every"),
+                "controller_delay_samples" => ("sim", "controller_delay_samples"),
+                _ => ("sim", "dt"),
+            };
+            bad(section, key, e.value, &e.allowed)
+        })?;
+        if let Some(x_end) = f.end.x_end {
+            if !(x_end > f.initial.x && x_end <= f.road.length) {
+                return Err(bad(
+                    "end",
+                    "x_end",
+                    x_end,
+                    &format!(
+                        "must be beyond initial.x = {} m and within the road (≤ road.length = {} m)",
+                        Short(f.initial.x),
+                        Short(f.road.length)
+                    ),
+                ));
             }
         }
-        if d.kind == "profile" && d.points.is_empty() && d.file.is_none() {
-            return Err(self.error("driver", "kind", "a `profile` driver needs `points = [[t_s, steer_deg], ...]` or `file = \"profile.csv\"`"));
-        }
-        match &f.controller {
-            ControllerSection::None => {}
-            ControllerSection::RacDiscrete(p) => {
-                if !(p.sample_period > 0.0 && p.sample_period <= 0.1) {
-                    return Err(self.error("controller", "sample_period", "must be in (0, 0.1] s"));
-                }
-                if let EpsilonSpec::Value(e) = p.epsilon {
-                    if !(e > 0.0 && e < 1.0) {
-                        return Err(self.error(
-                            "controller",
-                            "epsilon",
-                            format!("{e} is not allowed: must be in (0, 1) or \"theorem2\""),
-                        ));
-                    }
-                }
-            }
-            ControllerSection::RacPredictive(p) => {
-                if !(p.sample_period > 0.0 && p.sample_period <= 0.1) {
-                    return Err(self.error("controller", "sample_period", "must be in (0, 0.1] s"));
-                }
-                if !(p.epsilon > 0.0 && p.epsilon < 1.0) {
+        // Pylons.
+        let pl = &f.pylons;
+        within(
+            "pylons",
+            "radius",
+            pl.radius,
+            0.0,
+            10.0,
+            "must be in (0, 10] m",
+        )?;
+        within(
+            "pylons",
+            "height",
+            pl.height,
+            0.0,
+            10.0,
+            "must be in (0, 10] m",
+        )?;
+        match pl.layout {
+            PylonLayout::Alternating => {
+                within(
+                    "pylons",
+                    "spacing",
+                    pl.spacing,
+                    0.0,
+                    MAX_ROAD_LENGTH,
+                    "must be in (0, 1e6] m",
+                )?;
+                if pl.first_blocked_lane >= f.road.lanes {
                     return Err(self.error(
-                        "controller",
-                        "epsilon",
-                        format!("{} is not allowed: must be in (0, 1)", p.epsilon),
+                        "pylons",
+                        "first_blocked_lane",
+                        format!("must be < lanes ({})", f.road.lanes),
                     ));
                 }
-                if !(p.horizon > 0.0 && p.horizon <= 5.0) {
-                    return Err(self.error("controller", "horizon", "must be in (0, 5] s"));
-                }
-                if !(p.max_steps_per_sample >= 10 && p.max_steps_per_sample <= 100_000) {
+                let n = pl.groups as u64 * pl.cones_per_group as u64;
+                if n > MAX_PYLONS {
                     return Err(self.error(
-                        "controller",
-                        "max_steps_per_sample",
+                        "pylons",
+                        "groups",
                         format!(
-                            "{} is not allowed: must be in [10, 100000]",
-                            p.max_steps_per_sample
+                            "{} groups × {} cones = {n} pylons; at most {MAX_PYLONS} on a course",
+                            pl.groups, pl.cones_per_group
                         ),
                     ));
                 }
-                if !(0.0..0.5).contains(&p.robust_box) {
+            }
+            PylonLayout::Points => {
+                if pl.points.len() as u64 > MAX_PYLONS {
                     return Err(self.error(
-                        "controller",
-                        "robust_box",
-                        format!("{} is not allowed: must be in [0, 0.5)", p.robust_box),
-                    ));
-                }
-                if !(p.prediction_step > 0.0 && p.prediction_step <= p.horizon) {
-                    return Err(self.error(
-                        "controller",
-                        "prediction_step",
-                        "must be > 0 and ≤ horizon",
+                        "pylons",
+                        "points",
+                        format!(
+                            "{} pylons; at most {MAX_PYLONS} on a course",
+                            pl.points.len()
+                        ),
                     ));
                 }
             }
+            PylonLayout::Iso3888_1 | PylonLayout::Iso3888_2 => {
+                if let Some(b) = pl.vehicle_width {
+                    within(
+                        "pylons",
+                        "vehicle_width",
+                        b,
+                        0.0,
+                        20.0,
+                        "must be in (0, 20] m",
+                    )?;
+                }
+            }
+            PylonLayout::None => {}
+        }
+        // Driver.
+        let d = &f.driver;
+        within(
+            "driver",
+            "preview_time",
+            d.preview_time,
+            0.0,
+            10.0,
+            "must be in (0, 10] s",
+        )?;
+        if !(0.0..=1000.0).contains(&d.min_preview) {
+            return Err(bad(
+                "driver",
+                "min_preview",
+                d.min_preview,
+                "must be in [0, 1000] m",
+            ));
+        }
+        within("driver", "lag", d.lag, 0.0, 10.0, "must be in (0, 10] s")?;
+        within(
+            "driver",
+            "max_rate_deg_s",
+            d.max_rate_deg_s,
+            0.0,
+            MAX_STEERING_RATE_DEG_S,
+            "must be in (0, 1e5] °/s",
+        )?;
+        within(
+            "driver",
+            "max_angle_deg",
+            d.max_angle_deg,
+            0.0,
+            MAX_STEERING_WHEEL_DEG,
+            "must be in (0, 3600] °",
+        )?;
+        within(
+            "driver",
+            "lane_change_length",
+            d.lane_change_length,
+            0.0,
+            1000.0,
+            "must be in (0, 1000] m",
+        )?;
+        if !(0.0..=1000.0).contains(&d.lane_change_lead) {
+            return Err(bad(
+                "driver",
+                "lane_change_lead",
+                d.lane_change_lead,
+                "must be in [0, 1000] m",
+            ));
+        }
+        within(
+            "driver",
+            "frequency",
+            d.frequency,
+            0.0,
+            100.0,
+            "must be in (0, 100] Hz",
+        )?;
+        if let Some(r) = d.rate_deg_s {
+            within(
+                "driver",
+                "rate_deg_s",
+                r,
+                0.0,
+                MAX_STEERING_RATE_DEG_S,
+                "must be in (0, 1e5] °/s",
+            )?;
+        }
+        if !(0.0..=MAX_T).contains(&d.start) {
+            return Err(bad("driver", "start", d.start, "must be in [0, 3600] s"));
+        }
+        if let Some(w) = d.dwell {
+            if !(0.0..=MAX_T).contains(&w) {
+                return Err(bad("driver", "dwell", w, "must be in [0, 3600] s"));
+            }
+        }
+        if let Some(a) = d.reversal_after {
+            if !(0.0..=MAX_T).contains(&a) {
+                return Err(bad("driver", "reversal_after", a, "must be in [0, 3600] s"));
+            }
+        }
+        within(
+            "driver",
+            "reversal_roll_rate_deg_s",
+            d.reversal_roll_rate_deg_s,
+            0.0,
+            1e4,
+            "must be in (0, 1e4] °/s",
+        )?;
+        if let Some(s) = d.scalar {
+            if s.abs() > MAX_SCALAR {
+                return Err(bad("driver", "scalar", s, "must be within ±100"));
+            }
+        }
+        let manoeuvre = matches!(
+            d.kind,
+            DriverKind::RampSteer
+                | DriverKind::JTurn
+                | DriverKind::Fishhook
+                | DriverKind::SineWithDwell
+        );
+        if let (true, Some(a)) = (manoeuvre, d.amplitude_deg) {
+            if a.abs() > d.max_angle_deg {
+                return Err(bad(
+                    "driver",
+                    "amplitude_deg",
+                    a,
+                    &format!(
+                        "must be within the steering-wheel limit ±max_angle_deg = ±{}°",
+                        Short(d.max_angle_deg)
+                    ),
+                ));
+            }
+        }
+        if d.kind == DriverKind::RampSteer && !(d.max_deg > 0.0 && d.max_deg <= d.max_angle_deg) {
+            return Err(bad(
+                "driver",
+                "max_deg",
+                d.max_deg,
+                &format!(
+                    "must be in (0, max_angle_deg = {}]°",
+                    Short(d.max_angle_deg)
+                ),
+            ));
+        }
+        if d.kind == DriverKind::Profile && d.points.is_empty() && d.file.is_none() {
+            return Err(self.error("driver", "kind", "a `profile` driver needs `points = [[t_s, steer_deg], ...]` or `file = \"profile.csv\"`"));
+        }
+        // Controller.
+        f.controller
+            .validate()
+            .map_err(|e| bad("controller", e.field, e.value, &e.allowed))?;
+        // RK4 stability of the plant at dt and of the predictive RAC's model at its step.
+        check_step_stability(&params, f.sim.dt, MIN_DT).map_err(|e| {
+            let (section, key) = self.blame("vehicle", e.involves, "sim", "dt");
+            self.error(section, key, e.to_string())
+        })?;
+        if let ControllerSection::RacPredictive(p) = &f.controller {
+            check_step_stability(&params, p.prediction_step, MIN_PREDICTION_STEP).map_err(|e| {
+                self.error(
+                    "controller",
+                    "prediction_step",
+                    format!("the predictive RAC's model: {e}"),
+                )
+            })?;
         }
         // The profile must load too.
-        if d.kind == "profile" {
+        if d.kind == DriverKind::Profile {
             self.profile()?;
         }
         Ok(())
     }
 
+    /// Of the `involves` fields of a violated condition, the one the file
+    /// sets last (by line), else `(default_section, default_key)`.
+    fn blame<'a>(
+        &self,
+        section: &'a str,
+        involves: &[&'a str],
+        default_section: &'a str,
+        default_key: &'a str,
+    ) -> (&'a str, &'a str) {
+        involves
+            .iter()
+            .filter_map(|k| locate_key(&self.text, section, k).map(|loc| (loc.0, *k)))
+            .max_by_key(|(line, _)| *line)
+            .map(|(_, k)| (section, k))
+            .unwrap_or((default_section, default_key))
+    }
+
     /// The vehicle parameters: preset plus overrides, validated.
     pub fn vehicle_params(&self) -> Result<VehicleParams, ScenarioError> {
         let v = &self.file.vehicle;
-        let preset_name = v.preset.as_deref().unwrap_or("truck");
-        let preset = Preset::from_name(preset_name).ok_or_else(|| {
-            let names: Vec<&str> = Preset::ALL.iter().map(|p| p.0).collect();
-            self.error(
-                "vehicle",
-                "preset",
-                format!(
-                    "unknown preset `{preset_name}`: allowed are {}",
-                    names.join(", ")
-                ),
-            )
-        })?;
-        let mut p = preset.params();
+        let mut p = v.preset.unwrap_or(Preset::Truck).params();
         for (name, value) in v.overrides() {
             if let Some(slot) = p.field_mut(name) {
                 *slot = value;
             }
         }
         p.validate().map_err(|e| {
+            let (_, field) = self.blame("vehicle", e.involves, "vehicle", e.field);
+            let value = p.field_mut(field).map(|x| *x).unwrap_or(e.value);
             self.error(
                 "vehicle",
-                e.field,
-                format!("{} is not allowed: {}", e.value, e.allowed),
+                field,
+                format!("{} is not allowed: {}", Short(value), e.allowed),
             )
         })?;
         Ok(p)
@@ -250,8 +439,8 @@ impl Scenario {
             Some(b) => b,
             None => self.vehicle_params()?.width,
         };
-        let (pylons, mut path) = match pl.layout.as_str() {
-            "alternating" => alternating_course(
+        let (pylons, mut path) = match pl.layout {
+            PylonLayout::Alternating => alternating_course(
                 &road,
                 f.initial.lane,
                 pl.first_x,
@@ -264,9 +453,9 @@ impl Scenario {
                 f.driver.lane_change_length,
                 f.driver.lane_change_lead,
             ),
-            "iso3888-1" => iso3888_1(pl.start_x, y0, b, pl.radius, pl.height),
-            "iso3888-2" => iso3888_2(pl.start_x, y0, b, pl.radius, pl.height),
-            "points" => (
+            PylonLayout::Iso3888_1 => iso3888_1(pl.start_x, y0, b, pl.radius, pl.height),
+            PylonLayout::Iso3888_2 => iso3888_2(pl.start_x, y0, b, pl.radius, pl.height),
+            PylonLayout::Points => (
                 pl.points
                     .iter()
                     .map(|&[x, y]| crate::world::Pylon {
@@ -278,7 +467,7 @@ impl Scenario {
                     .collect(),
                 vec![PathPoint { x: 0.0, y: y0 }],
             ),
-            _ => (Vec::new(), vec![PathPoint { x: 0.0, y: y0 }]),
+            PylonLayout::None => (Vec::new(), vec![PathPoint { x: 0.0, y: y0 }]),
         };
         if path.is_empty() {
             path.push(PathPoint { x: 0.0, y: y0 });
@@ -288,6 +477,7 @@ impl Scenario {
 
     fn profile(&self) -> Result<SteeringProfile, ScenarioError> {
         let d = &self.file.driver;
+        let max_angle = d.max_angle_deg.to_radians();
         if let Some(file) = &d.file {
             let path = self.relative(file);
             let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -297,7 +487,7 @@ impl Scenario {
                     format!("cannot read the profile `{}`: {e}", path.display()),
                 )
             })?;
-            SteeringProfile::from_csv(&text)
+            SteeringProfile::from_csv_limited(&text, max_angle)
                 .map_err(|e| self.error("driver", "file", format!("{}: {e}", path.display())))
         } else {
             let pts = d
@@ -305,7 +495,16 @@ impl Scenario {
                 .iter()
                 .map(|&[t, deg]| (t, deg.to_radians()))
                 .collect();
-            SteeringProfile::new(pts).map_err(|e| self.error("driver", "points", e.to_string()))
+            SteeringProfile::new_limited(pts, max_angle).map_err(|e| {
+                let mut err = self.error("driver", "points", e.to_string());
+                if let Some(i) = e.point_index() {
+                    if let Some((l, c)) = locate_array_element(&self.text, "driver", "points", i) {
+                        err.line = Some(l);
+                        err.column = Some(c);
+                    }
+                }
+                err
+            })
         }
     }
 
@@ -339,8 +538,8 @@ impl Scenario {
         let d = &self.file.driver;
         let p = model.params();
         let rate = |default: f64| d.rate_deg_s.unwrap_or(default).to_radians();
-        Ok(match d.kind.as_str() {
-            "path-follower" => Box::new(PathFollower::new(
+        Ok(match d.kind {
+            DriverKind::PathFollower => Box::new(PathFollower::new(
                 PathFollowerParams {
                     preview_time: d.preview_time,
                     min_preview: d.min_preview,
@@ -355,26 +554,28 @@ impl Scenario {
                 },
                 self.course()?.path,
             )),
-            "profile" => Box::new(ProfileDriver {
+            DriverKind::Profile => Box::new(ProfileDriver {
                 profile: self.profile()?,
             }),
-            "ramp-steer" => Box::new(OpenLoopManoeuvre::Ramp(RampSteer {
+            DriverKind::RampSteer => Box::new(OpenLoopManoeuvre::Ramp(RampSteer {
                 start: d.start,
                 rate: rate(10.0) * d.amplitude_deg.map(f64::signum).unwrap_or(1.0),
                 max_angle: d.max_deg.to_radians(),
             })),
-            "j-turn" => Box::new(OpenLoopManoeuvre::JTurn(JTurn {
+            DriverKind::JTurn => Box::new(OpenLoopManoeuvre::JTurn(JTurn {
                 start: d.start,
                 rate: rate(1000.0),
                 amplitude: self.amplitude(model, 8.0),
             })),
-            "sine-with-dwell" => Box::new(OpenLoopManoeuvre::SineWithDwell(SineWithDwell {
-                start: d.start,
-                frequency: d.frequency,
-                amplitude: self.amplitude(model, 5.0),
-                dwell: d.dwell.unwrap_or(0.5),
-            })),
-            "fishhook" => Box::new(Fishhook::new(
+            DriverKind::SineWithDwell => {
+                Box::new(OpenLoopManoeuvre::SineWithDwell(SineWithDwell {
+                    start: d.start,
+                    frequency: d.frequency,
+                    amplitude: self.amplitude(model, 5.0),
+                    dwell: d.dwell.unwrap_or(0.5),
+                }))
+            }
+            DriverKind::Fishhook => Box::new(Fishhook::new(
                 d.start,
                 rate(720.0),
                 self.amplitude(model, 6.5),
@@ -382,7 +583,7 @@ impl Scenario {
                 d.dwell.unwrap_or(3.0),
                 d.reversal_after,
             )),
-            _ => Box::new(StraightDriver),
+            DriverKind::Straight => Box::new(StraightDriver),
         })
     }
 
@@ -459,10 +660,14 @@ pub fn steer_for_lateral_acceleration(model: &VehicleModel, v: f64, a_y: f64) ->
     let p = model.params();
     let linear =
         p.steering_ratio * (p.wheelbase() + p.understeer_k() * v * v) * a_y / (v * v).max(1.0);
+    // Beyond the steering-wheel angle that saturates the actuator (i_s ξ1,max)
+    // steering changes nothing: the ramp stops there, which bounds its work
+    // (at walking pace the linear estimate is tens of radians).
+    let saturating = 1.05 * p.steering_ratio * p.xi_max;
     let ramp = OpenLoopManoeuvre::Ramp(RampSteer {
         start: 0.5,
         rate: 10f64.to_radians(),
-        max_angle: 8.0 * linear.abs().max(0.1),
+        max_angle: (8.0 * linear.abs().max(0.1)).min(saturating),
     });
     let course = Course {
         road: Road {

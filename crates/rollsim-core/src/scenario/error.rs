@@ -3,7 +3,8 @@ use std::path::PathBuf;
 
 /// A scenario that cannot be loaded or built: one message naming the file,
 /// the line and column where known, the field and what is allowed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", Located(self))]
 pub struct ScenarioError {
     /// The scenario file.
     pub file: PathBuf,
@@ -17,24 +18,25 @@ pub struct ScenarioError {
     pub message: String,
 }
 
-impl fmt::Display for ScenarioError {
+struct Located<'a>(&'a ScenarioError);
+
+impl fmt::Display for Located<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let Some(l) = self.line {
+        let e = self.0;
+        write!(f, "{}", e.file.display())?;
+        if let Some(l) = e.line {
             write!(f, ":{l}")?;
-            if let Some(c) = self.column {
+            if let Some(c) = e.column {
                 write!(f, ":{c}")?;
             }
         }
         write!(f, ": ")?;
-        if let Some(field) = &self.field {
+        if let Some(field) = &e.field {
             write!(f, "`{field}`: ")?;
         }
-        write!(f, "{}", self.message)
+        write!(f, "{}", e.message)
     }
 }
-
-impl std::error::Error for ScenarioError {}
 
 /// 1-based (line, column) of a byte offset.
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -71,6 +73,81 @@ pub(crate) fn locate_key(text: &str, section: &str, key: &str) -> Option<(usize,
                     .unwrap_or(eq);
                 return Some((i + 1, value_col + 1));
             }
+        }
+    }
+    None
+}
+
+/// The section a line belongs to (the last `[header]` above it).
+fn section_before(text: &str, line_index: usize) -> String {
+    let mut current = String::new();
+    for raw in text.lines().take(line_index) {
+        let trimmed = raw.split('#').next().unwrap_or("").trim();
+        if trimmed.starts_with('[') {
+            current = trimmed
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
+        }
+    }
+    current
+}
+
+/// The dotted field (`driver.kind`) whose `key = value` line holds byte
+/// `offset`, for serde's messages that name only the value.
+pub(crate) fn key_at(text: &str, offset: usize) -> Option<String> {
+    let (line, _) = line_col(text, offset);
+    let raw = text.lines().nth(line - 1)?;
+    let code = raw.split('#').next().unwrap_or("");
+    let (k, _) = code.split_once('=')?;
+    let key = k.trim().trim_matches('"');
+    if key.is_empty() || key.contains(['[', ']', ' ']) {
+        return None;
+    }
+    let section = section_before(text, line - 1);
+    Some(if section.is_empty() {
+        key.to_string()
+    } else {
+        format!("{section}.{key}")
+    })
+}
+
+/// 1-based (line, column) of element `index` (0-based) of the array of
+/// arrays `key = [[..], [..], ...]` in `[section]` (e.g. profile points).
+pub(crate) fn locate_array_element(
+    text: &str,
+    section: &str,
+    key: &str,
+    index: usize,
+) -> Option<(usize, usize)> {
+    let (line, col) = locate_key(text, section, key)?;
+    let start: usize = text
+        .lines()
+        .take(line - 1)
+        .map(|l| l.len() + 1)
+        .sum::<usize>()
+        + col
+        - 1;
+    let mut depth = 0usize;
+    let mut seen = 0usize;
+    for (i, ch) in text.get(start..)?.char_indices() {
+        match ch {
+            '[' => {
+                depth += 1;
+                if depth == 2 {
+                    if seen == index {
+                        return Some(line_col(text, start + i));
+                    }
+                    seen += 1;
+                }
+            }
+            ']' => {
+                depth = depth.checked_sub(1)?;
+                if depth == 0 {
+                    return None;
+                }
+            }
+            _ => {}
         }
     }
     None

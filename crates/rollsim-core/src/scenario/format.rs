@@ -3,8 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{RacDiscreteParams, RacPredictiveParams};
+use crate::control::{ControlParamError, RacDiscreteParams, RacPredictiveParams};
 use crate::driver::PathFollowerParams;
+use crate::vehicle::Preset;
 
 macro_rules! overrides {
     ($($f:ident),* $(,)?) => {
@@ -13,7 +14,7 @@ macro_rules! overrides {
         #[serde(deny_unknown_fields)]
         pub struct VehicleSection {
             /// `truck` or `truck-high-cg` (default `truck`).
-            pub preset: Option<String>,
+            pub preset: Option<Preset>,
             $(
                 #[allow(missing_docs)]
                 pub $f: Option<f64>,
@@ -124,12 +125,52 @@ impl Default for RoadSection {
     }
 }
 
+/// `pylons.layout`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PylonLayout {
+    /// No pylons.
+    #[default]
+    None,
+    /// Explicit cones (`points`).
+    Points,
+    /// The paper's course: groups on alternating lanes.
+    Alternating,
+    /// ISO 3888-1 double lane change.
+    #[serde(rename = "iso3888-1")]
+    Iso3888_1,
+    /// ISO 3888-2 obstacle avoidance.
+    #[serde(rename = "iso3888-2")]
+    Iso3888_2,
+}
+
+/// `driver.kind`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriverKind {
+    /// Holds the wheel straight.
+    #[default]
+    Straight,
+    /// Follows the course's reference path (the paper's scripted driver).
+    PathFollower,
+    /// An open-loop steering profile (`points` or `file`).
+    Profile,
+    /// Slowly increasing steer.
+    RampSteer,
+    /// Step steer, held.
+    JTurn,
+    /// NHTSA fishhook.
+    Fishhook,
+    /// Sine with dwell.
+    SineWithDwell,
+}
+
 /// `[pylons]`: the layout and the cone size.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PylonSection {
     /// `none`, `points`, `alternating` (the paper's course), `iso3888-1`, `iso3888-2`.
-    pub layout: String,
+    pub layout: PylonLayout,
     /// Explicit cones `[[x, y], ...]` \[m] for `layout = "points"`.
     pub points: Vec<[f64; 2]>,
     /// `alternating`: x of the first group \[m].
@@ -155,7 +196,7 @@ pub struct PylonSection {
 impl Default for PylonSection {
     fn default() -> Self {
         Self {
-            layout: "none".into(),
+            layout: PylonLayout::None,
             points: Vec::new(),
             first_x: 300.0,
             spacing: 60.0,
@@ -200,7 +241,7 @@ impl Default for InitialSection {
 #[serde(deny_unknown_fields, default)]
 pub struct DriverSection {
     /// `path-follower`, `profile`, `straight`, `ramp-steer`, `j-turn`, `fishhook`, `sine-with-dwell`.
-    pub kind: String,
+    pub kind: DriverKind,
     /// Path follower: preview time \[s].
     pub preview_time: f64,
     /// Path follower: minimum preview distance \[m].
@@ -243,7 +284,7 @@ pub struct DriverSection {
 impl Default for DriverSection {
     fn default() -> Self {
         Self {
-            kind: "straight".into(),
+            kind: DriverKind::Straight,
             preview_time: PathFollowerParams::default().preview_time,
             min_preview: PathFollowerParams::default().min_preview,
             lag: PathFollowerParams::default().lag,
@@ -280,6 +321,16 @@ pub enum ControllerSection {
 }
 
 impl ControllerSection {
+    /// Checks the controller's parameters (the same checks for a scenario
+    /// file, a recording and a library caller).
+    pub fn validate(&self) -> Result<(), ControlParamError> {
+        match self {
+            Self::None => Ok(()),
+            Self::RacDiscrete(p) => p.validate(),
+            Self::RacPredictive(p) => p.validate(),
+        }
+    }
+
     /// The scenario name of the controller.
     pub fn name(&self) -> &'static str {
         match self {

@@ -15,7 +15,7 @@ pub use format::*;
 
 use std::path::{Path, PathBuf};
 
-use error::{line_col, locate_key};
+use error::{key_at, line_col, locate_key};
 
 /// A loaded and validated scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,18 +45,18 @@ impl Scenario {
     /// anchors relative file names.
     pub fn from_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
+            let (line, column, field) = match e.span() {
                 Some(s) => {
                     let (l, c) = line_col(text, s.start);
-                    (Some(l), Some(c))
+                    (Some(l), Some(c), key_at(text, s.start))
                 }
-                None => (None, None),
+                None => (None, None, None),
             };
             ScenarioError {
                 file: path.to_path_buf(),
                 line,
                 column,
-                field: None,
+                field,
                 message: e.message().trim().to_string(),
             }
         })?;
@@ -65,9 +65,47 @@ impl Scenario {
             text: text.to_string(),
             file,
         };
+        sc.check_vehicle_section()?;
         sc.check_finite()?;
         sc.validate()?;
         Ok(sc)
+    }
+
+    /// Overrides the physics step (`rollsim run --dt`) and checks the
+    /// scenario again with it (range, work bounds, RK4 stability).
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), ScenarioError> {
+        let old = self.file.sim.dt;
+        self.file.sim.dt = dt;
+        let checked = self.validate().map_err(|mut e| {
+            if e.field.as_deref() == Some("sim.dt") {
+                e.line = None;
+                e.column = None;
+                e.field = Some("sim.dt (--dt)".into());
+            }
+            e
+        });
+        if checked.is_err() {
+            self.file.sim.dt = old;
+        }
+        checked
+    }
+
+    /// `[vehicle]` is required (an empty file is not a scenario).
+    fn check_vehicle_section(&self) -> Result<(), ScenarioError> {
+        let has = match toml::from_str::<toml::Table>(&self.text) {
+            Ok(t) => t.contains_key("vehicle"),
+            Err(_) => true,
+        };
+        if has {
+            return Ok(());
+        }
+        Err(ScenarioError {
+            file: self.path.clone(),
+            line: None,
+            column: None,
+            field: Some("vehicle".into()),
+            message: "a scenario needs a `[vehicle]` section (e.g. `[vehicle]` with `preset = \"truck\"`); every other section is optional".into(),
+        })
     }
 
     /// The scenario's name (the `name` key, else the file stem).

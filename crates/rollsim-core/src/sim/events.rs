@@ -14,6 +14,9 @@ pub enum EndReason {
     WheelLift,
     /// Came to a standstill before the end.
     Stopped,
+    /// The state left its possible bounds (NaN, ∞ or absurd values; see
+    /// [`crate::sim::check_state`]): the numbers of this run are not real.
+    Diverged,
 }
 
 /// Something that happened during a run.

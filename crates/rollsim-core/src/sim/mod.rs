@@ -1,13 +1,17 @@
 //! Fixed-step simulation loop (RK4), events, telemetry, summary and the
 //! snapshot types the outside world reads.
+pub mod divergence;
 mod events;
 mod integrator;
+pub mod limits;
 mod simulation;
 mod snapshot;
 mod telemetry;
 
+pub use divergence::{Divergence, StiffnessError};
 pub use events::*;
 pub use integrator::*;
+pub use limits::SimConfigError;
 pub use simulation::*;
 pub use snapshot::*;
 pub use telemetry::*;

@@ -97,6 +97,9 @@ pub struct Summary {
     pub worst_prediction_steps: u64,
     /// Controller work counters.
     pub controller_stats: ControllerStats,
+    /// Why the numbers are not real when `end_reason` is `diverged`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub divergence: Option<super::Divergence>,
     /// Events in time order.
     pub events: Vec<Event>,
 }
@@ -139,6 +142,7 @@ pub struct Simulation {
     pylon_hit: Vec<bool>,
     left_road: bool,
     end: Option<EndReason>,
+    divergence: Option<Box<super::Divergence>>,
 }
 
 impl Simulation {
@@ -191,6 +195,7 @@ impl Simulation {
             pylon_hit: vec![false; n_pylons],
             left_road: false,
             end: None,
+            divergence: None,
             config,
         };
         sim.last_r = sim
@@ -262,6 +267,10 @@ impl Simulation {
     /// Why the run ended.
     pub fn end_reason(&self) -> Option<EndReason> {
         self.end
+    }
+    /// What diverged, when the run ended with [`EndReason::Diverged`].
+    pub fn divergence(&self) -> Option<&super::Divergence> {
+        self.divergence.as_deref()
     }
     /// The plant model.
     pub fn model(&self) -> &VehicleModel {
@@ -526,6 +535,12 @@ impl Simulation {
         }
         self.step += 1;
         self.t = self.step as f64 * dt;
+        let params = self.model.params();
+        if let Some(d) = super::divergence::check_state(&self.state, self.step, self.t, dt, params)
+        {
+            self.divergence = Some(Box::new(d));
+            return self.finish(EndReason::Diverged);
+        }
         self.check_world();
         self.check_end();
     }
@@ -683,6 +698,7 @@ impl Simulation {
             },
             worst_prediction_steps: stats.worst_prediction_steps,
             controller_stats: stats,
+            divergence: self.divergence.as_deref().cloned(),
             events: self.events.clone(),
         }
     }

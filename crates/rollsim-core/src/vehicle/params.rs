@@ -5,6 +5,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::numfmt::Short;
+
 /// Gravitational acceleration \[m/s²].
 pub const G: f64 = 9.81;
 
@@ -121,7 +123,7 @@ impl Preset {
 
 /// A parameter outside its admissible range.
 #[derive(Clone, Debug, PartialEq, Error)]
-#[error("vehicle parameter `{field}` = {value}: {allowed}")]
+#[error("vehicle parameter `{field}` = {}: {allowed}", Short(*.value))]
 pub struct ParamError {
     /// Field name as in the scenario file.
     pub field: &'static str,
@@ -129,6 +131,58 @@ pub struct ParamError {
     pub value: f64,
     /// What is allowed.
     pub allowed: String,
+    /// Every field the violated condition involves (`field` first); a
+    /// scenario names the one it set, e.g. `h` for c_φ > m2 g h.
+    pub involves: &'static [&'static str],
+}
+
+/// The field names with a `'static` home (for [`ParamError::involves`]).
+static FIELD_NAMES: [&str; 35] = VehicleParams::FIELDS;
+
+/// Admissible range of a vehicle parameter: `lo` (inclusive or not) to `hi` (inclusive).
+struct Range {
+    lo: f64,
+    lo_inclusive: bool,
+    hi: f64,
+    unit: &'static str,
+}
+
+/// The documented range of every field (SI units). Upper bounds are far
+/// beyond any real truck; they keep every derived number finite.
+fn range_of(name: &str) -> Range {
+    let r = |lo: f64, lo_inclusive: bool, hi: f64, unit: &'static str| Range {
+        lo,
+        lo_inclusive,
+        hi,
+        unit,
+    };
+    match name {
+        "m1" | "m2" => r(0.0, false, 1e6, "kg"),
+        "z1" | "h_roll" | "h" => r(0.0, false, 10.0, "m"),
+        "j_x" | "j_z" => r(0.0, false, 1e8, "kg m²"),
+        "l_f" | "l_r" | "track" | "width" => r(0.0, false, 20.0, "m"),
+        "length" => r(0.0, false, 50.0, "m"),
+        "wheel_radius" => r(0.0, false, 5.0, "m"),
+        "c_phi" => r(0.0, false, 1e15, "N m/rad"),
+        "d_phi" => r(0.0, true, 1e15, "N m s/rad"),
+        "c_alpha_f" | "c_alpha_r" => r(0.0, false, 1e9, "N/rad"),
+        "c_s_f" | "c_s_r" => r(0.0, false, 1e9, "N"),
+        "mu0" => r(0.0, false, 2.0, ""),
+        "a_s" => r(0.0, true, 1.0, "s/m"),
+        "steering_ratio" => r(0.0, false, 100.0, ""),
+        "xi_max" => r(0.0, false, 1.5, "rad"),
+        "xi_rate_max" => r(0.0, false, 100.0, "rad/s"),
+        "actuator_fn_hz" | "actuator_fa_hz" => r(0.0, false, 1000.0, "Hz"),
+        "actuator_zeta" => r(0.0, false, 5.0, ""),
+        "rolling_resistance" | "brake_front_share" => r(0.0, true, 1.0, ""),
+        "drag_area" => r(0.0, true, 100.0, "m²"),
+        "air_density" => r(0.0, true, 10.0, "kg/m³"),
+        "max_drive_power" => r(0.0, false, 1e8, "W"),
+        "max_drive_force" => r(0.0, false, 1e7, "N"),
+        "max_brake_decel" => r(0.0, false, 50.0, "m/s²"),
+        "cruise_gain" => r(0.0, false, 100.0, "1/s"),
+        _ => r(0.0, false, f64::MAX, ""),
+    }
 }
 
 impl VehicleParams {
@@ -317,34 +371,57 @@ impl VehicleParams {
         "wheel_radius",
     ];
 
-    /// Checks every field against its admissible range, including static roll
-    /// stability c_φ > m2 g h.
+    /// Checks every field against its documented range (finite, and within
+    /// the bounds of `range_of`, e.g. `m2` in (0, 1e6] kg), and static roll
+    /// stability c_φ > m2 g h (model.md §1).
     pub fn validate(&self) -> Result<(), ParamError> {
         let mut copy = self.clone();
         for name in Self::FIELDS {
             let value = *copy.field_mut(name).expect("field list matches field_mut");
+            let field: &'static str = name;
+            let one: &'static [&'static str] = match FIELD_NAMES.iter().position(|f| *f == name) {
+                Some(i) => std::slice::from_ref(&FIELD_NAMES[i]),
+                None => &[],
+            };
             if !value.is_finite() {
                 return Err(ParamError {
-                    field: name,
+                    field,
                     value,
                     allowed: "must be a finite number".into(),
+                    involves: one,
                 });
             }
-            let (ok, allowed) = match name {
-                "a_s" | "rolling_resistance" | "drag_area" | "air_density" | "d_phi" => {
-                    (value >= 0.0, "must be ≥ 0")
-                }
-                "brake_front_share" => ((0.0..=1.0).contains(&value), "must be between 0 and 1"),
-                "mu0" => (value > 0.0 && value <= 2.0, "must be in (0, 2]"),
-                "actuator_zeta" => (value > 0.0 && value <= 5.0, "must be in (0, 5]"),
-                "xi_max" => (value > 0.0 && value < 1.5, "must be in (0, 1.5) rad"),
-                _ => (value > 0.0, "must be > 0"),
+            let r = range_of(name);
+            let above_lo = if r.lo_inclusive {
+                value >= r.lo
+            } else {
+                value > r.lo
             };
-            if !ok {
+            if !(above_lo && value <= r.hi) {
+                let unit = if r.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", r.unit)
+                };
+                let allowed = if value < r.lo || (!r.lo_inclusive && value == r.lo) {
+                    format!(
+                        "must be {} {}",
+                        if r.lo_inclusive { "≥" } else { ">" },
+                        r.lo
+                    )
+                } else {
+                    format!(
+                        "must be in {}{}, {}]{unit}",
+                        if r.lo_inclusive { "[" } else { "(" },
+                        Short(r.lo),
+                        Short(r.hi)
+                    )
+                };
                 return Err(ParamError {
-                    field: name,
+                    field,
                     value,
-                    allowed: allowed.into(),
+                    allowed,
+                    involves: one,
                 });
             }
         }
@@ -353,9 +430,13 @@ impl VehicleParams {
                 field: "c_phi",
                 value: self.c_phi,
                 allowed: format!(
-                    "must exceed m2·g·h = {:.0} N m/rad for static roll stability (c_phi > m2 g h)",
-                    self.m2 * G * self.h
+                    "must exceed m2·g·h = {} N m/rad for static roll stability (c_phi > m2 g h; c_phi = {}, m2 = {} kg, h = {} m)",
+                    Short((self.m2 * G * self.h).round()),
+                    Short(self.c_phi),
+                    Short(self.m2),
+                    Short(self.h)
                 ),
+                involves: &["c_phi", "m2", "h"],
             });
         }
         Ok(())
