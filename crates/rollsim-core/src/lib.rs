@@ -12,6 +12,7 @@
 pub mod control;
 pub mod driver;
 pub mod numerics;
+pub mod numfmt;
 pub mod scenario;
 pub mod sim;
 pub mod vehicle;

@@ -1,11 +1,15 @@
 //! Fixed-step simulation loop (RK4), events, telemetry, summary and the
 //! snapshot types the outside world reads.
+pub mod divergence;
 mod events;
+pub mod limits;
 mod simulation;
 mod snapshot;
 mod telemetry;
 
+pub use divergence::{Divergence, StiffnessError};
 pub use events::*;
+pub use limits::SimConfigError;
 pub use simulation::*;
 pub use snapshot::*;
 pub use telemetry::*;
