@@ -24,7 +24,10 @@ fn main() {
     };
     println!("cargo:rustc-env=ROLLSIM_GIT_COMMIT={commit}");
     // Rebuild when HEAD moves (a worktree's .git is a file naming its git dir).
-    if let Ok(out) = Command::new("git").args(["rev-parse", "--git-dir"]).output() {
+    if let Ok(out) = Command::new("git")
+        .args(["rev-parse", "--git-dir"])
+        .output()
+    {
         if let Ok(dir) = String::from_utf8(out.stdout) {
             let dir = dir.trim();
             println!("cargo:rerun-if-changed={dir}/HEAD");

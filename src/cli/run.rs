@@ -1,4 +1,6 @@
-//! `rollsim run SCENARIO [--out DIR] [--dt SECONDS]`: headless run with telemetry.
+//! `rollsim run SCENARIO [--set KEY=VALUE]... [--controller KIND] [--epsilon E]
+//! [--out DIR] [--dt SECONDS] [--quiet]`, or `rollsim run --from-summary FILE`:
+//! headless run with telemetry and a summary that records its provenance.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -7,25 +9,39 @@ use anyhow::Context;
 use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::{write_csv, Simulation, Summary};
 
+use super::provenance::{Provenance, SummaryFile};
+use super::scenario_args::ScenarioOverrides;
+
 /// Arguments of `rollsim run`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Scenario file (TOML).
-    pub scenario: PathBuf,
+    #[arg(required_unless_present = "from_summary")]
+    pub scenario: Option<PathBuf>,
+    /// Rerun exactly the run a `summary.json` records (its resolved scenario
+    /// and step; no other scenario options).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "set", "controller", "epsilon", "dt"])]
+    pub from_summary: Option<PathBuf>,
+    #[command(flatten)]
+    pub overrides: ScenarioOverrides,
     /// Output folder (default: out/<scenario-name>/).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Physics step in seconds (overrides the scenario's `sim.dt`).
     #[arg(long)]
     pub dt: Option<f64>,
-    /// Print the summary as JSON only.
+    /// Print the summary (with its provenance) as one JSON object on stdout and nothing else.
     #[arg(long)]
     pub quiet: bool,
 }
 
 /// Loads a scenario, applying a `--dt` override.
 pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
-    let mut sc = Scenario::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    load_dt(Scenario::load(path)?, dt)
+}
+
+/// Applies a `--dt` override.
+fn load_dt(mut sc: Scenario, dt: Option<f64>) -> anyhow::Result<Scenario> {
     if let Some(dt) = dt {
         if !(dt > 0.0 && dt <= 0.01) {
             anyhow::bail!("--dt {dt}: must be in (0, 0.01] seconds");
@@ -35,33 +51,80 @@ pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
     Ok(sc)
 }
 
+/// Loads a scenario and applies the command line's overrides (`--set`,
+/// `--controller`, `--epsilon`, then `--dt`); returns it with its provenance.
+pub fn load_with_overrides(
+    path: &Path,
+    overrides: &ScenarioOverrides,
+    dt: Option<f64>,
+) -> anyhow::Result<(Scenario, Provenance)> {
+    let sc = overrides.apply(load_scenario(path, None)?)?;
+    let mut sc = load_dt(sc, dt)?;
+    let mut applied: Vec<String> = overrides.set.iter().map(|o| o.to_string()).collect();
+    applied.extend(
+        overrides
+            .controller
+            .iter()
+            .map(|c| format!("controller.kind={c}")),
+    );
+    applied.extend(
+        overrides
+            .epsilon
+            .iter()
+            .map(|e| format!("controller.epsilon={e}")),
+    );
+    applied.extend(dt.iter().map(|dt| format!("sim.dt={dt}")));
+    sc.path = path.to_path_buf();
+    let prov = Provenance::of(&sc, applied)?;
+    Ok((sc, prov))
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let sc = load_scenario(&args.scenario, args.dt)?;
+    let (sc, prov) = match (&args.from_summary, &args.scenario) {
+        (Some(file), _) => {
+            let prov = SummaryFile::read(file)?.provenance;
+            (prov.scenario(file)?, prov)
+        }
+        (None, Some(path)) => load_with_overrides(path, &args.overrides, args.dt)?,
+        (None, None) => anyhow::bail!("give a scenario file or --from-summary FILE"),
+    };
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(sc.name()));
-    let summary = run_scenario(&sc, &out)?;
-    if !args.quiet {
+    let (summary, file) = run_scenario(&sc, prov, &out)?;
+    if args.quiet {
+        println!("{}", serde_json::to_string(&file)?);
+    } else {
         println!("{}", describe(&summary, &out));
     }
     Ok(())
 }
 
-/// Runs a scenario to its end and writes `telemetry.csv`, `summary.json` and
-/// `scene.json` into `out`. `wall_time_s` is the time the simulation took.
-pub fn run_scenario(sc: &Scenario, out: &Path) -> anyhow::Result<Summary> {
+/// Runs a scenario to its end and writes `telemetry.csv`, `summary.json`
+/// (with `prov`) and `scene.json` into `out`. `wall_time_s` is the time the
+/// simulation took.
+pub fn run_scenario(
+    sc: &Scenario,
+    prov: Provenance,
+    out: &Path,
+) -> anyhow::Result<(Summary, SummaryFile)> {
     let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     sim.run_to_end();
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    write_outputs(&sim, &summary, out)?;
-    Ok(summary)
+    let file = SummaryFile::new(&summary, prov)?;
+    write_outputs(&sim, &file, out)?;
+    Ok((summary, file))
 }
 
 /// Writes a finished simulation's `telemetry.csv`, `summary.json` and `scene.json` into `out`.
-pub fn write_outputs(sim: &Simulation, summary: &Summary, out: &Path) -> anyhow::Result<()> {
+pub fn write_outputs(
+    sim: &Simulation,
+    summary: &impl serde::Serialize,
+    out: &Path,
+) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let csv = out.join("telemetry.csv");
     let file =

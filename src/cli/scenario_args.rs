@@ -34,9 +34,4 @@ impl ScenarioOverrides {
         }
         sc.with_controller(self.controller.as_deref(), self.epsilon)
     }
-
-    /// Whether any override is given.
-    pub fn is_empty(&self) -> bool {
-        self.set.is_empty() && self.controller.is_none() && self.epsilon.is_none()
-    }
 }

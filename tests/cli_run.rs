@@ -1,0 +1,147 @@
+//! `rollsim run` from the outside: overrides, `--quiet`, provenance and
+//! `--from-summary` (the binary is run as a user would).
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn rollsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rollsim"))
+        .args(args)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("rollsim runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rollsim-cli-run-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn quiet_prints_exactly_one_json_object_with_provenance() {
+    let out = tmp("quiet");
+    let o = rollsim(&[
+        "run",
+        "scenarios/j_turn.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(text.lines().count(), 1, "one line: {text}");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("one JSON object");
+    assert!(v.is_object());
+    assert_eq!(v["scenario"], "j_turn");
+    let p = &v["provenance"];
+    assert_eq!(p["rollsim_version"], env!("CARGO_PKG_VERSION"));
+    assert!(p["git_commit"].as_str().is_some_and(|c| !c.is_empty()));
+    assert_eq!(p["dt"], 0.001);
+    assert!(p["scenario_toml"].as_str().unwrap().contains("[vehicle]"));
+    assert!(
+        p["vehicle"]["h"].as_f64().is_some(),
+        "resolved vehicle parameters"
+    );
+    let file: serde_json::Value = serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(file, v, "stdout and summary.json hold the same object");
+}
+
+#[test]
+fn overrides_rerun_from_the_summary_and_match_the_edited_file() {
+    let a = tmp("over");
+    let o = rollsim(&[
+        "run",
+        "scenarios/j_turn.toml",
+        "--set",
+        "vehicle.h=1.3",
+        "--set",
+        "initial.speed_kmh=55",
+        "--controller",
+        "rac-discrete",
+        "--epsilon",
+        "0.2",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&read(&a.join("summary.json"))).unwrap();
+    assert_eq!(v["controller"], "rac-discrete");
+    assert_eq!(v["epsilon"], 0.2);
+    assert_eq!(
+        v["provenance"]["overrides"],
+        serde_json::json!([
+            "vehicle.h=1.3",
+            "initial.speed_kmh=55",
+            "controller.kind=rac-discrete",
+            "controller.epsilon=0.2"
+        ])
+    );
+    // The same run from its summary.
+    let b = tmp("again");
+    let summary = a.join("summary.json");
+    let o = rollsim(&[
+        "run",
+        "--from-summary",
+        summary.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        read(&a.join("telemetry.csv")),
+        read(&b.join("telemetry.csv"))
+    );
+    // The same run from the edited file.
+    let text = std::fs::read_to_string("scenarios/j_turn.toml").unwrap();
+    let mut edited: toml::Table = toml::from_str(&text).unwrap();
+    edited["vehicle"]
+        .as_table_mut()
+        .unwrap()
+        .insert("h".into(), 1.3.into());
+    edited["initial"]
+        .as_table_mut()
+        .unwrap()
+        .insert("speed_kmh".into(), 55.0.into());
+    let mut ctrl = toml::Table::new();
+    ctrl.insert("kind".into(), "rac-discrete".into());
+    ctrl.insert("epsilon".into(), 0.2.into());
+    edited.insert("controller".into(), ctrl.into());
+    let c = tmp("edited");
+    std::fs::create_dir_all(&c).unwrap();
+    let file = c.join("j_turn_edited.toml");
+    std::fs::write(&file, toml::to_string(&edited).unwrap()).unwrap();
+    let o = rollsim(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        c.join("out").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        read(&a.join("telemetry.csv")),
+        read(&c.join("out/telemetry.csv"))
+    );
+}
+
+#[test]
+fn a_bad_override_names_the_key_and_fails() {
+    let o = rollsim(&["run", "scenarios/j_turn.toml", "--set", "vehicle.m2=-5"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        err.lines().next().unwrap_or(""),
+        "Error: scenarios/j_turn.toml: `vehicle.m2`: -5 is not allowed: must be > 0 (from --set vehicle.m2=-5)"
+    );
+    let o = rollsim(&["run", "scenarios/j_turn.toml", "--set", "vehicle.hh=2"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`vehicle.hh`: unknown field `hh`"));
+    let o = rollsim(&["run", "scenarios/j_turn.toml", "--set", "vehicle"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("KEY=VALUE"));
+}
