@@ -1,15 +1,18 @@
 //! Which rollover avoidance controller an interactive drive runs
 //! (`rollsim drive --controller`).
 //!
-//! The interactive drive exists to let a person feel the RAC take over, so a
-//! scenario without a controller (the paper's `pylon_course.toml` keeps none,
-//! for the RAC-off runs) is driven with the paper's discrete RAC unless the
-//! user asks for `none`.
+//! The interactive drive exists to let a person feel the RAC take over, and
+//! a person driving a demo with a wheel must not be able to roll the truck,
+//! so a scenario without a controller (the paper's `pylon_course.toml` keeps
+//! none, for the RAC-off runs) is driven with rollsim's backup-manoeuvre
+//! safety filter `rac-backup` (safe on every adversarial drive, the driver
+//! keeps authority up to |R| ≈ 1 − ε) unless the user asks for `none` or
+//! `rac-discrete` (the paper's RAC).
 
 use rollsim_core::scenario::{ControllerSection as C, Scenario};
 
 /// The choices `--controller` accepts.
-pub const CONTROLLER_CHOICES: &str = "auto, rac-discrete, rac-predictive, none";
+pub const CONTROLLER_CHOICES: &str = "auto, rac-backup, rac-discrete, rac-predictive, none";
 
 /// What [`choose_controller`] decided.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,8 +29,12 @@ pub fn choose_controller(sc: &mut Scenario, choice: &str) -> anyhow::Result<Cont
     let before = sc.file.controller.clone();
     let own = before.name();
     sc.file.controller = match choice {
-        "auto" if matches!(sc.file.controller, C::None) => C::RacDiscrete(Default::default()),
+        "auto" if matches!(sc.file.controller, C::None) => C::RacBackup(Default::default()),
         "auto" => sc.file.controller.clone(),
+        "rac-backup" => match &sc.file.controller {
+            c @ C::RacBackup(_) => c.clone(),
+            _ => C::RacBackup(Default::default()),
+        },
         "rac-discrete" => match &sc.file.controller {
             c @ C::RacDiscrete(_) => c.clone(),
             _ => C::RacDiscrete(Default::default()),
@@ -60,14 +67,14 @@ mod tests {
     }
 
     #[test]
-    fn auto_adds_the_papers_rac_only_where_the_scenario_has_none() {
+    fn auto_adds_the_backup_rac_only_where_the_scenario_has_none() {
         let mut sc = scenario("kind = \"none\"");
         let choice = choose_controller(&mut sc, "auto").unwrap();
         let note = choice.note;
-        assert_eq!(sc.file.controller, C::RacDiscrete(Default::default()));
-        assert_eq!(choice.overridden, Some(C::RacDiscrete(Default::default())));
+        assert_eq!(sc.file.controller, C::RacBackup(Default::default()));
+        assert_eq!(choice.overridden, Some(C::RacBackup(Default::default())));
         assert!(
-            note.contains("rac-discrete") && note.contains("has none"),
+            note.contains("rac-backup") && note.contains("has none"),
             "{note}"
         );
 
@@ -99,6 +106,12 @@ mod tests {
         let choice = choose_controller(&mut sc, "rac-discrete").unwrap();
         assert_eq!(sc.file.controller, before);
         assert_eq!(choice.overridden, None);
+
+        choose_controller(&mut sc, "rac-backup").unwrap();
+        assert_eq!(sc.file.controller, C::RacBackup(Default::default()));
+        let mut sc = scenario("kind = \"none\"");
+        choose_controller(&mut sc, "rac-discrete").unwrap();
+        assert_eq!(sc.file.controller, C::RacDiscrete(Default::default()));
 
         let e = choose_controller(&mut sc, "pid").unwrap_err().to_string();
         assert!(

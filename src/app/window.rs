@@ -572,7 +572,11 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
 
     let commands = Arc::new(CommandCell::default());
     let snapshots = Arc::new(SnapshotCell::default());
-    let messages: Messages = Arc::new(Mutex::new(Vec::new()));
+    // The HUD says which controller runs for the first seconds of the drive.
+    let messages: Messages = Arc::new(Mutex::new(vec![(
+        opts.controller_note.clone(),
+        Instant::now(),
+    )]));
     let (ptx, prx) = std::sync::mpsc::channel();
     let (utx, urx) = std::sync::mpsc::channel();
 

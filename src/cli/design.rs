@@ -3,10 +3,15 @@
 //! operating set and the parameter box ℛ, ε of eq. (12) and what it means.
 //!
 //! `rollsim design --adversarial N [--seed S]`: the seeded adversarial suite
-//! (N drives) for no controller, rac-discrete over a grid of ε and
-//! rac-predictive: lifts, override fraction and RMS override. Reproducible:
-//! every case depends only on the seed and its index, and the results do not
-//! depend on how rayon spreads the runs over threads.
+//! (N drives) for no controller, rac-discrete over a grid of ε,
+//! rac-predictive and rac-backup: lifts, rollovers, override fraction on all
+//! drives and on the drives that do not lift without a controller, RMS
+//! override, max |R|, the controller's cost per sample (wall clock, mean and
+//! worst) and its authority ceiling (the highest |R| a slow ramp steer on the
+//! nominal truck reaches before the first override, both presets).
+//! Reproducible: every case depends only on the seed and its index, and the
+//! results (all but the timing) do not depend on how rayon spreads the runs
+//! over threads.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,12 +20,12 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::adversarial::{
-    generate_suite, run_case, ControllerChoice, SuiteConfig, SuiteStats,
+    authority_ceiling, generate_suite, lifted_indices, run_case_timed, AuthorityCeiling, CaseRun,
+    ControllerChoice, SuiteConfig, SuiteReport,
 };
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::Handback;
 use rollsim_core::scenario::{ControllerSection, Scenario};
-use rollsim_core::sim::Summary;
 use rollsim_core::vehicle::{Preset, VehicleParams};
 
 /// Arguments of `rollsim design`.
@@ -52,6 +57,12 @@ pub struct Args {
     /// ε of rac-predictive in the suite.
     #[arg(long, default_value_t = 0.1)]
     pub predictive_epsilon: f64,
+    /// ε of rac-backup in the suite.
+    #[arg(long, default_value_t = 0.1)]
+    pub backup_epsilon: f64,
+    /// Leave rac-predictive out of the suite (it costs ~10× the others).
+    #[arg(long)]
+    pub no_predictive: bool,
     /// Controller decisions delayed by this many samples in the suite.
     #[arg(long, default_value_t = 0)]
     pub delay: u32,
@@ -70,6 +81,7 @@ fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> 
         let dt = match &sc.file.controller {
             ControllerSection::RacDiscrete(c) => Some(c.sample_period),
             ControllerSection::RacPredictive(c) => Some(c.sample_period),
+            ControllerSection::RacBackup(c) => Some(c.sample_period),
             ControllerSection::None => None,
         };
         return Ok((sc.name(), p, dt));
@@ -178,8 +190,18 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             handback: Handback::State,
         });
     }
-    choices.push(ControllerChoice::Predictive {
-        epsilon: args.predictive_epsilon,
+    if !args.no_predictive {
+        choices.push(ControllerChoice::Predictive {
+            epsilon: args.predictive_epsilon,
+        });
+    }
+    for e in [args.predictive_epsilon, args.backup_epsilon] {
+        if !(e > 0.0 && e < 1.0) {
+            anyhow::bail!("ε {e} is not in (0, 1)");
+        }
+    }
+    choices.push(ControllerChoice::Backup {
+        epsilon: args.backup_epsilon,
     });
     let total = (cases.len() * choices.len()) as u64;
     let pb = ProgressBar::new(total);
@@ -188,19 +210,29 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             .expect("valid template"),
     );
     let start = Instant::now();
-    let mut table = Vec::new();
+    let mut all: Vec<(ControllerChoice, Vec<CaseRun>)> = Vec::new();
     for choice in &choices {
-        let runs: Vec<(usize, Summary)> = cases
+        let runs: Vec<CaseRun> = cases
             .par_iter()
             .map(|c| {
-                let s = run_case(c, choice, &cfg);
+                let r = run_case_timed(c, choice, &cfg);
                 pb.inc(1);
-                (c.index, s)
+                r
             })
             .collect();
-        table.push(SuiteStats::from_runs(choice.label(), &runs));
+        all.push((choice.clone(), runs));
     }
     pb.finish_and_clear();
+    // The drives that lift without a controller (the first choice is none).
+    let lifted = lifted_indices(&all[0].1);
+    let presets = [Preset::Truck, Preset::TruckHighCg];
+    let table: Vec<Row> = all
+        .par_iter()
+        .map(|(choice, runs)| Row {
+            report: SuiteReport::from_runs(choice.label(), runs, Some(&lifted)),
+            ceiling: presets.map(|p| authority_ceiling(p, choice)),
+        })
+        .collect();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&table)?);
         return Ok(());
@@ -215,26 +247,53 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         start.elapsed().as_secs_f64()
     );
     println!(
-        "{:<28} {:>6} {:>7} {:>10} {:>11} {:>16} {:>8} {:>14}",
+        "{} of the drives do not lift without a controller (\"benign\"); authority ceiling: max |R| of a slow ramp steer (nominal truck, 80 km/h) before the first override, truck / truck-high-cg",
+        n - lifted.len()
+    );
+    println!(
+        "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
         "controller",
         "runs",
         "lifts",
         "rollovers",
         "override %",
-        "RMS override °",
+        "benign ovr %",
+        "RMS ovr °",
         "max|R|",
+        "ceiling",
+        "µs/sample (≤)",
         "steps/sample"
     );
-    for st in &table {
+    for row in &table {
+        let st = &row.report.stats;
+        let ceiling = row
+            .ceiling
+            .iter()
+            .map(|c| format!("{:.3}", c.max_abs_r))
+            .collect::<Vec<_>>()
+            .join(" / ");
         println!(
-            "{:<28} {:>6} {:>7} {:>10} {:>11.1} {:>16.1} {:>8.3} {:>14}",
+            "{:<26} {:>6} {:>6} {:>9} {:>10.1} {:>12} {:>10.1} {:>7.3} {:>13} {:>16} {:>14}",
             st.controller,
             st.runs,
             st.lifts,
             st.rollovers,
             100.0 * st.mean_override_fraction,
+            row.report
+                .benign_override_fraction
+                .map(|f| format!("{:.2}", 100.0 * f))
+                .unwrap_or_else(|| "-".into()),
             st.mean_rms_override_deg,
             st.max_abs_r,
+            ceiling,
+            if row.report.mean_sample_us > 0.0 {
+                format!(
+                    "{:.1} ({:.0})",
+                    row.report.mean_sample_us, row.report.worst_sample_us
+                )
+            } else {
+                "-".into()
+            },
             if st.mean_prediction_steps > 0.0 {
                 format!(
                     "{:.0} (≤{})",
@@ -246,4 +305,12 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// One controller's line of the suite table.
+#[derive(serde::Serialize)]
+struct Row {
+    report: SuiteReport,
+    /// Authority ceiling on truck and truck-high-cg.
+    ceiling: [AuthorityCeiling; 2],
 }

@@ -48,9 +48,10 @@ pub struct Args {
     /// shared-memory path), unlimited, or frames per second.
     #[arg(long, default_value = "display")]
     pub max_fps: String,
-    /// The rollover avoidance controller: auto (the scenario's, or the
-    /// paper's rac-discrete with ε = 0.1, T = 10 ms where the scenario has
-    /// none), rac-discrete, rac-predictive (default parameters) or none.
+    /// The rollover avoidance controller: auto (the scenario's, or
+    /// rollsim's backup-manoeuvre safety filter rac-backup with ε = 0.1,
+    /// T = 10 ms where the scenario has none), rac-backup, rac-discrete (the
+    /// paper's), rac-predictive (default parameters) or none.
     #[arg(long, default_value = "auto")]
     pub controller: String,
     /// Do not ask for real-time scheduling (SCHED_FIFO) of the physics

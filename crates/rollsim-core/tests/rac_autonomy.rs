@@ -1,4 +1,4 @@
-//! Driver autonomy: on a gentle drive that never nears the boundary, both
+//! Driver autonomy: on a gentle drive that never nears the boundary, all
 //! controllers pass δ^drv unchanged at every sample.
 
 use std::path::Path;
@@ -57,8 +57,8 @@ fn gentle_drive_never_nears_the_boundary() {
 }
 
 #[test]
-fn both_controllers_pass_the_driver_unchanged_on_a_gentle_drive() {
-    for kind in ["rac-discrete", "rac-predictive"] {
+fn every_controller_passes_the_driver_unchanged_on_a_gentle_drive() {
+    for kind in ["rac-discrete", "rac-predictive", "rac-backup"] {
         let mut sim = gentle(kind).build().unwrap();
         sim.run_to_end();
         let s = sim.summary();

@@ -20,8 +20,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::{
-    EpsilonSpec, Handback, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
-    SteeringController,
+    EpsilonSpec, Handback, RacBackup, RacBackupParams, RacDiscrete, RacDiscreteParams,
+    RacPredictive, RacPredictiveParams, SteeringController,
 };
 use crate::driver::{ProfileDriver, SteeringProfile};
 use crate::sim::{SimConfig, Simulation, Summary};
@@ -266,6 +266,13 @@ pub enum ControllerChoice {
     },
     /// The predictive RAC with all parameters given.
     PredictiveWith(RacPredictiveParams),
+    /// The backup-manoeuvre safety filter with default parameters but ε.
+    Backup {
+        /// ε.
+        epsilon: f64,
+    },
+    /// The backup-manoeuvre safety filter with all parameters given.
+    BackupWith(RacBackupParams),
 }
 
 impl ControllerChoice {
@@ -285,6 +292,11 @@ impl ControllerChoice {
             ControllerChoice::PredictiveWith(p) => format!(
                 "rac-predictive ε={:.2} H={:.2} h_p={:.3} ρ={:.2}",
                 p.epsilon, p.horizon, p.prediction_step, p.robust_box
+            ),
+            ControllerChoice::Backup { epsilon } => format!("rac-backup ε={epsilon:.2}"),
+            ControllerChoice::BackupWith(p) => format!(
+                "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}",
+                p.epsilon, p.horizon, p.prediction_step, p.roll_rate_gain, p.robust_box
             ),
         }
     }
@@ -310,6 +322,16 @@ impl ControllerChoice {
             ))),
             ControllerChoice::PredictiveWith(p) => {
                 Some(Box::new(RacPredictive::new(p.clone(), nominal.clone())))
+            }
+            &ControllerChoice::Backup { epsilon } => Some(Box::new(RacBackup::new(
+                RacBackupParams {
+                    epsilon,
+                    ..RacBackupParams::default()
+                },
+                nominal.clone(),
+            ))),
+            ControllerChoice::BackupWith(p) => {
+                Some(Box::new(RacBackup::new(p.clone(), nominal.clone())))
             }
         }
     }
@@ -427,5 +449,234 @@ impl SuiteStats {
                 .unwrap_or(0),
             lifted,
         }
+    }
+}
+
+/// Wall-clock cost of a controller's samples (measured outside the
+/// controller with [`std::time::Instant`]; results never depend on it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SampleTiming {
+    /// Samples timed.
+    pub samples: u64,
+    /// Their total time \[s].
+    pub total_s: f64,
+    /// The longest one \[s].
+    pub worst_s: f64,
+}
+
+impl SampleTiming {
+    /// Adds another timing.
+    pub fn merge(&mut self, other: &SampleTiming) {
+        self.samples += other.samples;
+        self.total_s += other.total_s;
+        self.worst_s = self.worst_s.max(other.worst_s);
+    }
+    /// Mean time per sample \[s] (0 without samples).
+    pub fn mean_s(&self) -> f64 {
+        if self.samples > 0 {
+            self.total_s / self.samples as f64
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A controller wrapped so that each [`SteeringController::sample`] is timed.
+pub struct TimedController {
+    inner: Box<dyn SteeringController>,
+    timing: std::sync::Arc<std::sync::Mutex<SampleTiming>>,
+}
+
+impl TimedController {
+    /// Wraps `inner`; the timing accumulates in `timing`.
+    pub fn new(
+        inner: Box<dyn SteeringController>,
+        timing: std::sync::Arc<std::sync::Mutex<SampleTiming>>,
+    ) -> Self {
+        Self { inner, timing }
+    }
+}
+
+impl SteeringController for TimedController {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn sample_period(&self) -> f64 {
+        self.inner.sample_period()
+    }
+    fn epsilon(&self) -> f64 {
+        self.inner.epsilon()
+    }
+    fn sample(&mut self, input: &super::SampleInput<'_>) -> super::Decision {
+        let t = std::time::Instant::now();
+        let d = self.inner.sample(input);
+        let e = t.elapsed().as_secs_f64();
+        if let Ok(mut tm) = self.timing.lock() {
+            tm.samples += 1;
+            tm.total_s += e;
+            tm.worst_s = tm.worst_s.max(e);
+        }
+        d
+    }
+    fn stats(&self) -> super::ControllerStats {
+        self.inner.stats()
+    }
+}
+
+/// One case run: its index, summary and the controller's sample timing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseRun {
+    /// Case index.
+    pub index: usize,
+    /// The run's summary.
+    pub summary: Summary,
+    /// Controller sample timing (empty without a controller).
+    pub timing: SampleTiming,
+}
+
+/// Runs one case with `choice`, timing each controller sample.
+pub fn run_case_timed(
+    case: &AdversarialCase,
+    choice: &ControllerChoice,
+    cfg: &SuiteConfig,
+) -> CaseRun {
+    let mut sim = build_case(case, choice, cfg);
+    let timing = std::sync::Arc::new(std::sync::Mutex::new(SampleTiming::default()));
+    sim.wrap_controller(|inner| Box::new(TimedController::new(inner, timing.clone())));
+    sim.run_to_end();
+    let timing = timing.lock().map(|t| *t).unwrap_or_default();
+    CaseRun {
+        index: case.index,
+        summary: sim.summary(),
+        timing,
+    }
+}
+
+/// Indices of the runs that lifted a wheel.
+pub fn lifted_indices(runs: &[CaseRun]) -> Vec<usize> {
+    let mut v: Vec<usize> = runs
+        .iter()
+        .filter(|r| r.summary.wheel_lift)
+        .map(|r| r.index)
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+/// A controller's figures over a suite, with authority and cost.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SuiteReport {
+    /// Lifts, rollovers, override (all drives), RMS override, max |R|, work.
+    pub stats: SuiteStats,
+    /// Drives that do not lift without a controller.
+    pub benign_runs: usize,
+    /// Mean override fraction on those drives (`None` when not known or none).
+    pub benign_override_fraction: Option<f64>,
+    /// Mean controller sample time \[µs].
+    pub mean_sample_us: f64,
+    /// Longest controller sample \[µs].
+    pub worst_sample_us: f64,
+}
+
+impl SuiteReport {
+    /// Aggregates case runs; `open_loop_lifted` are the indices of the cases
+    /// that lift without a controller (from a run with [`ControllerChoice::None`]).
+    pub fn from_runs(
+        controller: String,
+        runs: &[CaseRun],
+        open_loop_lifted: Option<&[usize]>,
+    ) -> Self {
+        let pairs: Vec<(usize, Summary)> =
+            runs.iter().map(|r| (r.index, r.summary.clone())).collect();
+        let stats = SuiteStats::from_runs(controller, &pairs);
+        let mut timing = SampleTiming::default();
+        for r in runs {
+            timing.merge(&r.timing);
+        }
+        let (benign_runs, benign_override_fraction) = match open_loop_lifted {
+            Some(lifted) => {
+                let benign: Vec<&CaseRun> = runs
+                    .iter()
+                    .filter(|r| lifted.binary_search(&r.index).is_err())
+                    .collect();
+                let n = benign.len();
+                let f = (n > 0).then(|| {
+                    benign
+                        .iter()
+                        .map(|r| r.summary.override_fraction)
+                        .sum::<f64>()
+                        / n as f64
+                });
+                (n, f)
+            }
+            None => (0, None),
+        };
+        Self {
+            stats,
+            benign_runs,
+            benign_override_fraction,
+            mean_sample_us: timing.mean_s() * 1e6,
+            worst_sample_us: timing.worst_s * 1e6,
+        }
+    }
+}
+
+/// The authority ceiling of a controller: the highest |R| the driver
+/// reaches in a slow ramp steer on the nominal truck before the first
+/// override (the setup of `scenarios/ramp_steer.toml`: 80 km/h, 6 °/s at the
+/// steering wheel from 0.5 s, up to 400°, until lift-off or 60 s).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AuthorityCeiling {
+    /// Highest |R| before the first override (or over the whole run without one).
+    pub max_abs_r: f64,
+    /// Time of the first override \[s] (`None`: never overrode).
+    pub first_override_t: Option<f64>,
+    /// The wheels lifted before any override.
+    pub lifted: bool,
+}
+
+/// Measures the [`AuthorityCeiling`] of `choice` on the nominal `preset`.
+pub fn authority_ceiling(preset: Preset, choice: &ControllerChoice) -> AuthorityCeiling {
+    use crate::driver::{OpenLoopManoeuvre, RampSteer};
+    use crate::sim::SteeringMode;
+    let model = VehicleModel::new(preset.params()).expect("preset is valid");
+    let controller = choice.build(&model);
+    let mut sim = Simulation::new(
+        format!("authority-ceiling-{}", choice.label()),
+        model,
+        VehicleState::new(0.0, 0.0, 80.0 / 3.6),
+        open_road(),
+        Box::new(OpenLoopManoeuvre::Ramp(RampSteer {
+            start: 0.5,
+            rate: 6f64.to_radians(),
+            max_angle: 400f64.to_radians(),
+        })),
+        controller,
+        SimConfig {
+            dt: 1e-3,
+            t_max: 60.0,
+            stop_on_wheel_lift: true,
+            ..SimConfig::default()
+        },
+    );
+    sim.set_recording(false);
+    let mut max_abs_r = 0.0f64;
+    while !sim.is_finished() {
+        let snap = sim.snapshot();
+        if snap.mode == SteeringMode::Override {
+            return AuthorityCeiling {
+                max_abs_r,
+                first_override_t: Some(snap.t),
+                lifted: false,
+            };
+        }
+        max_abs_r = max_abs_r.max(snap.rollover_coefficient.abs());
+        sim.step();
+    }
+    let s = sim.summary();
+    AuthorityCeiling {
+        max_abs_r: max_abs_r.max(s.max_abs_r),
+        first_override_t: None,
+        lifted: s.wheel_lift,
     }
 }

@@ -60,10 +60,14 @@ pub mod params;
 pub use params::*;
 pub mod rac_discrete;
 pub mod rac_predictive;
+pub mod rac_backup;
 pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
+pub use rac_backup::{BackupChecker, BackupPolicy, RacBackup};
 pub use rac_predictive::{Prediction, Predictor, RacPredictive};
 pub mod adversarial;
 pub mod design;
+pub mod smoothness;
+pub use smoothness::{command_smoothness, Smoothness};
 
 /// ε of Theorem 2, eq. (12), for the nominal `model` and sample period Δt:
 /// ε = Ṙ^max (T^d + 2Δt) with T^d measured on the actuator (worst case over the

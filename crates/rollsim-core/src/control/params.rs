@@ -92,3 +92,98 @@ impl Default for RacPredictiveParams {
         }
     }
 }
+
+/// Parameters of rollsim's backup-manoeuvre safety filter
+/// (`controller.kind = "rac-backup"`, model.md §4.5, docs/rac_backup.md).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RacBackupParams {
+    /// Boundary-layer width ε: the robust |R| along every checked backup
+    /// trajectory must stay ≤ 1 − ε (default 0.1).
+    pub epsilon: f64,
+    /// Sample period Δt \[s] (default 10 ms).
+    pub sample_period: f64,
+    /// Longest backup trajectory checked H \[s] (default 1.5 s; most end
+    /// earlier, once the recovery has settled).
+    pub horizon: f64,
+    /// Integration step of the backup trajectory h_b \[s] (default 20 ms).
+    pub prediction_step: f64,
+    /// Cap on model (RK4) steps per sample, bounding the work (default 300).
+    pub max_steps_per_sample: u32,
+    /// Roll-rate damping of the recovery manoeuvre k_φ̇ \[s]: the backup steers
+    /// toward the front-unload angle minus k_φ̇ φ̇ (default 0.1 s).
+    pub roll_rate_gain: f64,
+    /// Relative uncertainty of m2, c_φ, d_φ the checked R is made robust
+    /// against (largest |R| over that box; default 0: the nominal R, the
+    /// margin comes from ε and the measured model error).
+    pub robust_box: f64,
+}
+
+impl Default for RacBackupParams {
+    fn default() -> Self {
+        Self {
+            epsilon: 0.1,
+            sample_period: 0.01,
+            horizon: 1.5,
+            prediction_step: 0.02,
+            max_steps_per_sample: 300,
+            roll_rate_gain: 0.1,
+            robust_box: 0.0,
+        }
+    }
+}
+
+impl RacBackupParams {
+    /// Checks the ranges: `Err((key, what is allowed))` for the first key out of range.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let check = |ok: bool, key: &'static str, v: f64, allowed: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err((key, format!("{v} is not allowed: {allowed}")))
+            }
+        };
+        check(
+            self.epsilon > 0.0 && self.epsilon < 1.0,
+            "epsilon",
+            self.epsilon,
+            "must be in (0, 1)",
+        )?;
+        check(
+            self.sample_period > 0.0 && self.sample_period <= 0.1,
+            "sample_period",
+            self.sample_period,
+            "must be in (0, 0.1] s",
+        )?;
+        check(
+            self.horizon > 0.0 && self.horizon <= 5.0,
+            "horizon",
+            self.horizon,
+            "must be in (0, 5] s",
+        )?;
+        check(
+            self.prediction_step > 0.0 && self.prediction_step <= self.horizon.min(0.05),
+            "prediction_step",
+            self.prediction_step,
+            "must be in (0, min(horizon, 0.05)] s",
+        )?;
+        check(
+            (10..=100_000).contains(&self.max_steps_per_sample),
+            "max_steps_per_sample",
+            self.max_steps_per_sample as f64,
+            "must be in [10, 100000]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.roll_rate_gain),
+            "roll_rate_gain",
+            self.roll_rate_gain,
+            "must be in [0, 1] s",
+        )?;
+        check(
+            (0.0..0.5).contains(&self.robust_box),
+            "robust_box",
+            self.robust_box,
+            "must be in [0, 0.5)",
+        )
+    }
+}

@@ -162,6 +162,26 @@ pub fn robust_rollover(
     }
 }
 
+/// The peak of |R| between prediction steps: where the middle one of three
+/// consecutive values `r2, r1, r` (oldest first) is a local maximum of
+/// sgn(r1)·R, the vertex of the parabola through them; otherwise 0 (also
+/// while `r2` or `r1` is still NaN, i.e. not yet predicted).
+#[inline]
+pub fn interpolated_peak(r2: f64, r1: f64, r: f64) -> f64 {
+    if r1.is_finite() && r2.is_finite() {
+        let sg = r1.signum();
+        let (y0, y1, y2) = (sg * r2, sg * r1, sg * r);
+        if y1 >= y0 && y1 >= y2 {
+            let den = y0 - 2.0 * y1 + y2;
+            if den < 0.0 {
+                let p = 0.5 * (y0 - y2) / den;
+                return y1 - 0.25 * (y0 - y2) * p;
+            }
+        }
+    }
+    0.0
+}
+
 /// The state channels that get a disturbance estimate: β̇, ṙ, φ̈.
 pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 
@@ -169,7 +189,7 @@ pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 /// and R corrected for it: the β̇ disturbance is a lateral acceleration v·d_β,
 /// the φ̈ disturbance a roll acceleration, both entering R's moment balance.
 #[inline]
-fn derivative_disturbed(
+pub(crate) fn derivative_disturbed(
     model: &VehicleModel,
     s: &VehicleState,
     c: f64,
@@ -201,7 +221,7 @@ fn derivative_disturbed(
 /// the disturbance `dist(t)` (t from the start of the step), returning R and the
 /// derivative at the start of the step.
 #[inline]
-fn rk4_held(
+pub(crate) fn rk4_held(
     model: &VehicleModel,
     state: &mut VehicleState,
     h: f64,
@@ -304,18 +324,7 @@ impl Predictor<'_> {
             *budget -= 1;
             steps += 1;
             peak = peak.max(r.abs());
-            // Interpolated peak between samples: parabola through r2, r1, r.
-            if r1.is_finite() && r2.is_finite() {
-                let sg = r1.signum();
-                let (y0, y1, y2) = (sg * r2, sg * r1, sg * r);
-                if y1 >= y0 && y1 >= y2 {
-                    let den = y0 - 2.0 * y1 + y2;
-                    if den < 0.0 {
-                        let p = 0.5 * (y0 - y2) / den;
-                        peak = peak.max(y1 - 0.25 * (y0 - y2) * p);
-                    }
-                }
-            }
+            peak = peak.max(interpolated_peak(r2, r1, r));
             if peak > exit || peak >= 1.0 {
                 return stop(peak, steps, false, false, sum_abs);
             }
@@ -347,6 +356,49 @@ impl Predictor<'_> {
     }
 }
 
+/// The model-error (disturbance) estimate of the predictive controllers: the
+/// difference between the measured change of β, r, φ̇ over the last sample
+/// and what the nominal model says (trapezoidal average of its derivative at
+/// both ends), low-pass filtered with [`DISTURBANCE_FILTER_TAU`]
+/// (β̇, ṙ, φ̈ channels, \[rad/s², rad/s², rad/s²]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbanceEstimator {
+    dist: [f64; 3],
+    prev_meas: Option<(f64, StateVector, StateVector)>,
+}
+
+impl DisturbanceEstimator {
+    /// The current estimate (β̇, ṙ, φ̈ channels).
+    pub fn get(&self) -> [f64; 3] {
+        self.dist
+    }
+
+    /// Updates the estimate from the measured state of a sample, `dt` \[s]
+    /// after the last one (reset when the samples are not `dt` apart or the
+    /// plant is not on four wheels).
+    pub fn update(&mut self, model: &VehicleModel, input: &SampleInput<'_>, dt: f64) {
+        let st = input.state;
+        if st.phase != ContactPhase::FourWheel {
+            self.dist = [0.0; 3];
+            self.prev_meas = None;
+            return;
+        }
+        let (f_now, _) = model.derivative(st, input.delta_drv, input.demand);
+        if let Some((t_prev, x_prev, f_prev)) = self.prev_meas {
+            if (input.t - t_prev - dt).abs() < 1e-6 {
+                let alpha = dt / (dt + DISTURBANCE_FILTER_TAU);
+                for (d, &i) in self.dist.iter_mut().zip(DISTURBED.iter()) {
+                    let raw = (st.x[i] - x_prev[i]) / dt - 0.5 * (f_now[i] + f_prev[i]);
+                    *d += alpha * (raw - *d);
+                }
+            } else {
+                self.dist = [0.0; 3];
+            }
+        }
+        self.prev_meas = Some((input.t, st.x, f_now));
+    }
+}
+
 /// Predictive safety filter with a backup policy.
 pub struct RacPredictive {
     params: RacPredictiveParams,
@@ -357,9 +409,8 @@ pub struct RacPredictive {
     /// The last commanded override angle and how much it moved at the last sample.
     prev_override: Option<f64>,
     gallop: f64,
-    /// Disturbance estimate (β̇, ṙ, φ̈ channels) and the last measurement for it.
-    dist: [f64; 3],
-    prev_meas: Option<(f64, StateVector, StateVector)>,
+    /// Disturbance estimate (β̇, ṙ, φ̈ channels).
+    est: DisturbanceEstimator,
 }
 
 /// Time constant of the disturbance estimate's low-pass filter \[s].
@@ -377,8 +428,7 @@ impl RacPredictive {
             prev: Decision::Driver,
             prev_override: None,
             gallop: 4.0 * COMMAND_TOL,
-            dist: [0.0; 3],
-            prev_meas: None,
+            est: DisturbanceEstimator::default(),
         }
     }
 
@@ -401,7 +451,7 @@ impl RacPredictive {
             step: p.prediction_step,
             n_steps: (p.horizon / p.prediction_step).ceil().max(1.0) as usize,
             bound: 1.0 - p.epsilon,
-            disturbance: self.dist,
+            disturbance: self.est.get(),
             disturbance_tau: DISTURBANCE_DECAY_TAU,
             robust_box: p.robust_box,
         }
@@ -409,34 +459,7 @@ impl RacPredictive {
 
     /// The current disturbance estimate (β̇, ṙ, φ̈ channels).
     pub fn disturbance(&self) -> [f64; 3] {
-        self.dist
-    }
-
-    /// Updates the disturbance estimate from the measured state: the
-    /// difference between the measured change of β, r, φ̇ over the last sample
-    /// and what the nominal model says (trapezoidal average of its derivative
-    /// at both ends), low-pass filtered.
-    fn estimate_disturbance(&mut self, input: &SampleInput<'_>) {
-        let st = input.state;
-        if st.phase != ContactPhase::FourWheel {
-            self.dist = [0.0; 3];
-            self.prev_meas = None;
-            return;
-        }
-        let (f_now, _) = self.model.derivative(st, input.delta_drv, input.demand);
-        let dt = self.params.sample_period;
-        if let Some((t_prev, x_prev, f_prev)) = self.prev_meas {
-            if (input.t - t_prev - dt).abs() < 1e-6 {
-                let alpha = dt / (dt + DISTURBANCE_FILTER_TAU);
-                for (d, &i) in self.dist.iter_mut().zip(DISTURBED.iter()) {
-                    let raw = (st.x[i] - x_prev[i]) / dt - 0.5 * (f_now[i] + f_prev[i]);
-                    *d += alpha * (raw - *d);
-                }
-            } else {
-                self.dist = [0.0; 3];
-            }
-        }
-        self.prev_meas = Some((input.t, st.x, f_now));
+        self.est.get()
     }
 
     fn decide(&mut self, input: &SampleInput<'_>, budget: &mut u64) -> Decision {
@@ -617,7 +640,8 @@ impl SteeringController for RacPredictive {
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
         let cap = self.params.max_steps_per_sample.max(1) as u64;
         let mut budget = cap;
-        self.estimate_disturbance(input);
+        self.est
+            .update(&self.model, input, self.params.sample_period);
         let d = self.decide(input, &mut budget);
         let used = cap - budget;
         self.stats.samples += 1;

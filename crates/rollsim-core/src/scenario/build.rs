@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::{ControllerSection, Scenario, ScenarioError};
-use crate::control::{EpsilonSpec, RacDiscrete, RacPredictive, SteeringController};
+use crate::control::{EpsilonSpec, RacBackup, RacDiscrete, RacPredictive, SteeringController};
 use crate::driver::{
     Driver, DriverVehicleKnowledge, Fishhook, JTurn, OpenLoopManoeuvre, PathFollower,
     PathFollowerParams, ProfileDriver, RampSteer, SineWithDwell, SteeringProfile, StraightDriver,
@@ -184,6 +184,10 @@ impl Scenario {
                         "must be > 0 and ≤ horizon",
                     ));
                 }
+            }
+            ControllerSection::RacBackup(p) => {
+                p.validate()
+                    .map_err(|(key, msg)| self.error("controller", key, msg))?;
             }
         }
         // The profile must load too.
@@ -405,6 +409,9 @@ impl Scenario {
             }
             ControllerSection::RacPredictive(p) => {
                 Some(Box::new(RacPredictive::new(p.clone(), model.clone())))
+            }
+            ControllerSection::RacBackup(p) => {
+                Some(Box::new(RacBackup::new(p.clone(), model.clone())))
             }
         })
     }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{RacDiscreteParams, RacPredictiveParams};
+use crate::control::{RacBackupParams, RacDiscreteParams, RacPredictiveParams};
 use crate::driver::PathFollowerParams;
 
 macro_rules! overrides {
@@ -266,7 +266,7 @@ impl Default for DriverSection {
     }
 }
 
-/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive"` and its keys.
+/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup"` and its keys.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ControllerSection {
@@ -277,6 +277,8 @@ pub enum ControllerSection {
     RacDiscrete(RacDiscreteParams),
     /// rollsim's predictive safety filter.
     RacPredictive(RacPredictiveParams),
+    /// rollsim's backup-manoeuvre safety filter.
+    RacBackup(RacBackupParams),
 }
 
 impl ControllerSection {
@@ -286,6 +288,7 @@ impl ControllerSection {
             Self::None => "none",
             Self::RacDiscrete(_) => "rac-discrete",
             Self::RacPredictive(_) => "rac-predictive",
+            Self::RacBackup(_) => "rac-backup",
         }
     }
 }

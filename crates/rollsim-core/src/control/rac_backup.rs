@@ -1,0 +1,514 @@
+//! rollsim's backup-manoeuvre safety filter (model.md §4.5, docs/rac_backup.md).
+//!
+//! A predictive safety filter in the style of Wabersich & Zeilinger and of
+//! the backup control barrier functions of Gurriet et al.: the driver's
+//! command is passed for the next sample whenever a *fixed recovery
+//! manoeuvre* started after it still keeps the rollover coefficient inside
+//! the inner region, so the driver keeps authority up to the boundary, and
+//! not only while holding the command forever would be safe (the hold test
+//! of [`super::RacPredictive`]).
+//!
+//! Every sample Δt, from the measured state, with the nominal model (RK4 of
+//! the prediction, [`super::rac_predictive`]'s stepping and disturbance
+//! estimate, all actuator limits included), a candidate command c is
+//! **safe** when the trajectory
+//! 1. one Δt of the command in force now (covers one sample of delay),
+//! 2. one Δt of c,
+//! 3. the backup policy π_b ([`BackupPolicy`]) from c on, up to the horizon H,
+//!
+//! keeps |R| ≤ 1 − ε (peaks between steps interpolated) and either settles
+//! (R falling, the remaining roll swing bounded inside the bound) or ends
+//! not heading out.
+//!
+//! The backup policy: the command ramps at the actuator's rate limit
+//! ξ̇1,max toward the recovery angle τ(x) = δ_unload(x) − k_φ̇ φ̇ — the
+//! front-unload angle (front slip angle zero: no front lateral force, the
+//! truck straightens on its rear tyres) with roll-rate damping. Starting the
+//! ramp at c (not jumping to τ) makes the check depend on c in proportion,
+//! so the nearest safe command is well defined and successive overrides move
+//! by at most ξ̇1,max Δt per sample: the RAC's command is as smooth as the
+//! actuator can follow.
+//!
+//! Decision:
+//! - δ^drv safe: pass it (hand-back as soon as it is safe again, unless the
+//!   RAC's command jumped less than [`MIN_SAMPLES_AFTER_JUMP`] samples ago:
+//!   then it walks toward δ^drv at the rate limit first, so that no command
+//!   returns within two samples);
+//! - otherwise the command nearest δ^drv within ±ξ̇1,max Δt of the last
+//!   override (or of δ^drv on entry) that is safe: bisection between that
+//!   nearest point and the backup's own next command;
+//! - the backup's own command is not safe either (the plant ran ahead of
+//!   the model): safety first, the rate window is left and the command
+//!   nearest it toward τ that is safe is taken (bisection), else whichever
+//!   of the two has the lower peak.
+//!
+//! Work is bounded ([`super::RacBackupParams::max_steps_per_sample`]) and
+//! counted in [`ControllerStats`]; most checks end within a few steps
+//! (quiet states settle at once, unsafe candidates stop at the bound).
+
+use super::rac_predictive::{
+    interpolated_peak, rk4_held, DisturbanceEstimator, COMMAND_TOL, DISTURBANCE_DECAY_TAU,
+    TERMINAL_LOOKAHEAD,
+};
+use super::{
+    invariance_angle, ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController,
+};
+use crate::sim::ContactPhase;
+use crate::vehicle::chassis::front_unload_angle;
+use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
+
+/// A backup trajectory may end early as settled only after this time \[s].
+pub const SETTLE_MIN_TIME: f64 = 0.1;
+/// Margin below 1 − ε that a settled backup trajectory must keep (also on its roll-swing bound).
+pub const SETTLE_MARGIN: f64 = 0.05;
+/// How far above 1 − ε the backup's own next command may peak before the
+/// filter leaves the rate window (an emergency, the plant ran ahead of the
+/// model): below it the backup policy is applied as it is, smoothly. It covers
+/// the sampling mismatch between the checks of successive samples.
+pub const EMERGENCY_TOL: f64 = 0.02;
+/// After a command jump larger than the actuator follows in one sample, the
+/// RAC keeps the wheel this many samples (moving at the rate limit), so no
+/// command returns within two samples.
+pub const MIN_SAMPLES_AFTER_JUMP: u32 = 3;
+
+/// The fixed recovery manoeuvre π_b: ramp the command at `rate` toward
+/// τ(x) = δ_unload(x) − k_φ̇ φ̇.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BackupPolicy {
+    /// Command rate \[rad/s] (the actuator's ξ̇1,max).
+    pub rate: f64,
+    /// Roll-rate damping k_φ̇ \[s].
+    pub roll_rate_gain: f64,
+    /// CG to front axle l_f \[m] (for the front-unload angle).
+    pub l_f: f64,
+    /// Command limit ξ1,max \[rad].
+    pub angle_max: f64,
+}
+
+impl BackupPolicy {
+    /// The recovery angle τ(x) \[rad] for the state `s`.
+    #[inline]
+    pub fn target(&self, s: &VehicleState) -> f64 {
+        let unload = front_unload_angle(&s.chassis(), self.l_f);
+        (unload - self.roll_rate_gain * s.x[idx::PHI_DOT]).clamp(-self.angle_max, self.angle_max)
+    }
+    /// The command `h` seconds after `u`, moving toward τ(`s`) at the rate.
+    #[inline]
+    pub fn next(&self, u: f64, s: &VehicleState, h: f64) -> f64 {
+        let step = self.rate * h;
+        u + (self.target(s) - u).clamp(-step, step)
+    }
+}
+
+/// Outcome of one check.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BackupCheck {
+    /// The candidate keeps a recovery (see the module docs).
+    pub safe: bool,
+    /// Largest |R| over the part checked.
+    pub peak: f64,
+    /// Model steps it took.
+    pub steps: u64,
+}
+
+/// Checks candidates from one start state (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub struct BackupChecker<'a> {
+    /// The nominal model.
+    pub model: &'a VehicleModel,
+    /// Held axle force demand.
+    pub demand: AxleForceDemand,
+    /// Disturbance estimate at the start (decays with [`DISTURBANCE_DECAY_TAU`]).
+    pub disturbance: [f64; 3],
+    /// Robust box ρ on m2, c_φ, d_φ in R.
+    pub robust_box: f64,
+    /// 1 − ε.
+    pub bound: f64,
+    /// Δt \[s].
+    pub sample_period: f64,
+    /// Backup step h_b \[s].
+    pub step: f64,
+    /// Backup steps up to the horizon.
+    pub n_steps: usize,
+    /// The recovery manoeuvre.
+    pub policy: BackupPolicy,
+    /// |R| per unit roll amplitude of a free roll swing, sqrt(k_φ² + (k_d ω)²) \[1/rad].
+    pub swing_gain: f64,
+    /// Roll natural frequency ω \[rad/s].
+    pub roll_omega: f64,
+}
+
+impl BackupChecker<'_> {
+    #[inline]
+    fn disturbance_at(&self, t: f64) -> [f64; 3] {
+        if self.disturbance == [0.0; 3] {
+            return self.disturbance;
+        }
+        let k = (-t / DISTURBANCE_DECAY_TAU).exp();
+        self.disturbance.map(|d| d * k)
+    }
+
+    /// One sample of `c` from `start`, then the backup policy. With
+    /// `exit_above` the check stops as soon as the peak exceeds it (default:
+    /// the bound). `budget` counts down model steps.
+    pub fn check(
+        &self,
+        start: &VehicleState,
+        c: f64,
+        exit_above: Option<f64>,
+        budget: &mut u64,
+    ) -> BackupCheck {
+        let model = self.model;
+        let c = c.clamp(-self.policy.angle_max, self.policy.angle_max);
+        let exit = exit_above.unwrap_or(self.bound);
+        let mut s = *start;
+        let mut steps = 0u64;
+        let unsafe_at = |peak: f64, steps: u64| BackupCheck {
+            safe: false,
+            peak,
+            steps,
+        };
+        if *budget == 0 {
+            return unsafe_at(0.0, 0);
+        }
+        // 2. One sample of the candidate.
+        let (r_start, _) = rk4_held(
+            model,
+            &mut s,
+            self.sample_period,
+            self.demand,
+            c,
+            |t| self.disturbance_at(t),
+            self.robust_box,
+        );
+        *budget -= 1;
+        steps += 1;
+        let mut peak = r_start.abs();
+        if peak > exit || peak >= 1.0 {
+            return unsafe_at(peak, steps);
+        }
+        // 3. The backup policy from c on.
+        let h = self.step;
+        let mut u = c;
+        let (mut r2, mut r1) = (f64::NAN, r_start);
+        for n in 0..=self.n_steps {
+            if *budget == 0 {
+                return unsafe_at(peak, steps);
+            }
+            let t = self.sample_period + n as f64 * h;
+            let r = if n < self.n_steps {
+                // The ramp held at its mid-step value (second order in h, so
+                // the checks of successive samples, whose grids are offset
+                // by Δt, see the same continuous ramp).
+                let u_mid = self.policy.next(u, &s, 0.5 * h);
+                u = self.policy.next(u, &s, h);
+                rk4_held(
+                    model,
+                    &mut s,
+                    h,
+                    self.demand,
+                    u_mid,
+                    |tt| self.disturbance_at(t + tt),
+                    self.robust_box,
+                )
+                .0
+            } else {
+                super::rac_predictive::derivative_disturbed(
+                    model,
+                    &s,
+                    u,
+                    self.demand,
+                    self.disturbance_at(t),
+                    self.robust_box,
+                )
+                .1
+            };
+            *budget -= 1;
+            steps += 1;
+            peak = peak.max(r.abs()).max(interpolated_peak(r2, r1, r));
+            if peak > exit || peak >= 1.0 {
+                return unsafe_at(peak, steps);
+            }
+            let falling = r.signum() * (r - r1) <= 0.0;
+            if n == self.n_steps {
+                let r_dot = (r - r1) / h;
+                let heading = r.abs() + (r.signum() * r_dot).max(0.0) * TERMINAL_LOOKAHEAD;
+                return BackupCheck {
+                    safe: heading <= self.bound && peak <= self.bound,
+                    peak,
+                    steps,
+                };
+            }
+            if t >= SETTLE_MIN_TIME && falling && r.abs() <= self.bound - SETTLE_MARGIN {
+                // The rest is a roll swing about a straightening path: bound
+                // its R by the free-swing amplitude of the roll state.
+                let phi = s.x[idx::PHI];
+                let phi_dot = s.x[idx::PHI_DOT];
+                let amp = (phi * phi + (phi_dot / self.roll_omega).powi(2)).sqrt();
+                if self.swing_gain * amp <= self.bound - SETTLE_MARGIN {
+                    return BackupCheck {
+                        safe: peak <= self.bound,
+                        peak,
+                        steps,
+                    };
+                }
+            }
+            r2 = r1;
+            r1 = r;
+        }
+        BackupCheck {
+            safe: peak <= self.bound,
+            peak,
+            steps,
+        }
+    }
+}
+
+/// The backup-manoeuvre safety filter (`rac-backup`).
+pub struct RacBackup {
+    params: RacBackupParams,
+    model: VehicleModel,
+    stats: ControllerStats,
+    est: DisturbanceEstimator,
+    /// The decision in force since the last sample.
+    prev: Decision,
+    /// The command sent at the last sample (driver's or RAC's) \[rad].
+    prev_cmd: Option<f64>,
+    /// Samples since the command last jumped by more than the actuator follows.
+    since_jump: u32,
+}
+
+impl RacBackup {
+    /// Builds the filter with the nominal model.
+    pub fn new(params: RacBackupParams, model: VehicleModel) -> Self {
+        Self {
+            params,
+            model,
+            stats: ControllerStats::default(),
+            est: DisturbanceEstimator::default(),
+            prev: Decision::Driver,
+            prev_cmd: None,
+            since_jump: u32::MAX,
+        }
+    }
+
+    /// The nominal model.
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RacBackupParams {
+        &self.params
+    }
+
+    /// The recovery manoeuvre of this filter.
+    pub fn policy(&self) -> BackupPolicy {
+        let a = self.model.actuator();
+        BackupPolicy {
+            rate: a.rate_max,
+            roll_rate_gain: self.params.roll_rate_gain,
+            l_f: self.model.params().l_f,
+            angle_max: a.angle_max,
+        }
+    }
+
+    /// The checker for a sample with axle force demand `demand`.
+    pub fn checker(&self, demand: AxleForceDemand) -> BackupChecker<'_> {
+        let p = &self.params;
+        let vp = self.model.params();
+        let weight = vp.mass() * G * vp.track;
+        let omega = vp.roll_natural_frequency();
+        let k_phi = 2.0 * vp.c_phi / weight;
+        let k_d = 2.0 * vp.d_phi / weight;
+        BackupChecker {
+            model: &self.model,
+            demand,
+            disturbance: self.est.get(),
+            robust_box: p.robust_box,
+            bound: 1.0 - p.epsilon,
+            sample_period: p.sample_period,
+            step: p.prediction_step,
+            n_steps: (p.horizon / p.prediction_step).ceil().max(1.0) as usize,
+            policy: self.policy(),
+            swing_gain: (k_phi * k_phi + (k_d * omega).powi(2)).sqrt(),
+            roll_omega: omega,
+        }
+    }
+
+    /// Bisection between `unsafe_c` and `safe_c` for the safe command nearest `unsafe_c`.
+    fn bisect(
+        chk: &BackupChecker<'_>,
+        start: &VehicleState,
+        mut unsafe_c: f64,
+        mut safe_c: f64,
+        budget: &mut u64,
+    ) -> f64 {
+        while (unsafe_c - safe_c).abs() > COMMAND_TOL && *budget > 0 {
+            let m = 0.5 * (unsafe_c + safe_c);
+            if chk.check(start, m, None, budget).safe {
+                safe_c = m;
+            } else {
+                unsafe_c = m;
+            }
+        }
+        safe_c
+    }
+
+    fn decide(&mut self, input: &SampleInput<'_>, budget: &mut u64) -> Decision {
+        let st = input.state;
+        let amax = self.model.actuator().angle_max;
+        let bound = 1.0 - self.params.epsilon;
+        let drv = input.delta_drv.clamp(-amax, amax);
+        match st.phase {
+            ContactPhase::RolledOver => return Decision::Driver,
+            ContactPhase::Tipping => {
+                // Beyond the model's validity (|R| = 1): eq. (13) with the
+                // four-wheel model, towards the inner boundary.
+                let target = st.tip_side * bound;
+                let inv = invariance_angle(&self.model, &st.chassis(), input.demand, target, drv);
+                return Decision::Override(inv.angle);
+            }
+            ContactPhase::FourWheel => {}
+        }
+        let chk = self.checker(input.demand);
+        let policy = chk.policy;
+        let dt = self.params.sample_period;
+        let max_step = policy.rate * dt;
+        // 1. One sample of the command in force now.
+        let in_force = match self.prev {
+            Decision::Driver => drv,
+            Decision::Override(a) => a,
+        };
+        let mut start = *st;
+        start.x[idx::THETA] = 0.0;
+        start.x[idx::THETA_DOT] = 0.0;
+        rk4_held(
+            &self.model,
+            &mut start,
+            dt,
+            input.demand,
+            in_force,
+            |t| chk.disturbance_at(t),
+            chk.robust_box,
+        );
+        *budget = budget.saturating_sub(1);
+
+        let prev_override = match self.prev {
+            Decision::Override(a) => Some(a),
+            Decision::Driver => None,
+        };
+        let Some(a) = prev_override else {
+            if chk.check(&start, drv, None, budget).safe {
+                return Decision::Driver;
+            }
+            // Entry: the backup's own next command, from δ^drv.
+            return self.recover(&chk, &start, drv, drv, budget);
+        };
+        // Hand-back test with δ^drv in force from now on (what the driver
+        // gets once handed back), so that the hand-back does not chatter.
+        let mut start_drv = *st;
+        start_drv.x[idx::THETA] = 0.0;
+        start_drv.x[idx::THETA_DOT] = 0.0;
+        rk4_held(
+            &self.model,
+            &mut start_drv,
+            dt,
+            input.demand,
+            drv,
+            |t| chk.disturbance_at(t),
+            chk.robust_box,
+        );
+        *budget = budget.saturating_sub(1);
+        let drv_safe = chk.check(&start_drv, drv, None, budget).safe;
+        let near = drv.clamp(a - max_step, a + max_step);
+        if drv_safe && (near == drv || self.since_jump >= MIN_SAMPLES_AFTER_JUMP) {
+            return Decision::Driver;
+        }
+        if near != drv && chk.check(&start, near, None, budget).safe {
+            return Decision::Override(near);
+        }
+        if drv_safe {
+            // δ^drv is safe but the RAC just jumped: it walks toward δ^drv.
+            return Decision::Override(near);
+        }
+        self.recover(&chk, &start, near, a, budget)
+    }
+
+    /// Override when `near` (the command nearest δ^drv within the rate
+    /// window) is not safe; `from` is the command the backup ramps from.
+    fn recover(
+        &self,
+        chk: &BackupChecker<'_>,
+        start: &VehicleState,
+        near: f64,
+        from: f64,
+        budget: &mut u64,
+    ) -> Decision {
+        let policy = chk.policy;
+        let b = policy.next(from, start, self.params.sample_period);
+        let cb = chk.check(start, b, Some(chk.bound + EMERGENCY_TOL), budget);
+        if cb.safe {
+            return Decision::Override(Self::bisect(chk, start, near, b, budget));
+        }
+        if cb.peak <= chk.bound + EMERGENCY_TOL && *budget > 0 {
+            // Marginal (the check at the last sample was at the boundary):
+            // the backup policy itself, at the rate limit.
+            return Decision::Override(b);
+        }
+        // The backup's own command is not safe: leave the rate window toward τ.
+        let tau = policy.target(start);
+        if (tau - b).abs() > COMMAND_TOL && chk.check(start, tau, None, budget).safe {
+            return Decision::Override(Self::bisect(chk, start, b, tau, budget));
+        }
+        // Nothing is safe: the lower peak of the two.
+        let pb = chk.check(start, b, Some(1.0), budget).peak;
+        let pt = chk.check(start, tau, Some(1.0), budget).peak;
+        Decision::Override(if pt < pb { tau } else { b })
+    }
+}
+
+impl SteeringController for RacBackup {
+    fn name(&self) -> &'static str {
+        "rac-backup"
+    }
+    fn sample_period(&self) -> f64 {
+        self.params.sample_period
+    }
+    fn epsilon(&self) -> f64 {
+        self.params.epsilon
+    }
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
+        let cap = self.params.max_steps_per_sample.max(1) as u64;
+        let mut budget = cap;
+        self.est
+            .update(&self.model, input, self.params.sample_period);
+        let d = self.decide(input, &mut budget);
+        let used = cap - budget;
+        self.stats.samples += 1;
+        self.stats.prediction_steps += used;
+        self.stats.worst_prediction_steps = self.stats.worst_prediction_steps.max(used);
+        let cmd = match d {
+            Decision::Driver => input.delta_drv,
+            Decision::Override(a) => a,
+        };
+        let max_step = self.model.actuator().rate_max * self.params.sample_period;
+        // Jumps of the RAC's making (the driver's own steering does not count).
+        let rac_involved = matches!(d, Decision::Override(_)) || matches!(self.prev, Decision::Override(_));
+        let jumped = rac_involved
+            && self
+                .prev_cmd
+                .is_some_and(|p| (cmd - p).abs() > max_step * (1.0 + 1e-9));
+        self.since_jump = if jumped {
+            1
+        } else {
+            self.since_jump.saturating_add(1)
+        };
+        self.prev_cmd = Some(cmd);
+        self.prev = d;
+        d
+    }
+    fn stats(&self) -> ControllerStats {
+        self.stats
+    }
+}

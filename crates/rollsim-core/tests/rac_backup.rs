@@ -1,0 +1,221 @@
+//! The backup-manoeuvre safety filter `rac-backup` (issue 10): safe on the
+//! adversarial suite (±10 %, ±20 %, one sample of delay), unobtrusive on the
+//! drives that need no protection, a high authority ceiling in a slow ramp,
+//! smooth commands, and the pylon course.
+//!
+//! Numbers are printed (`cargo test --test rac_backup -- --nocapture`).
+
+mod common;
+
+use rayon::prelude::*;
+use rollsim_core::control::adversarial::{
+    authority_ceiling, generate_suite, lifted_indices, run_case_timed, AdversarialCase, CaseRun,
+    ControllerChoice, SuiteConfig, SuiteReport,
+};
+use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
+use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
+use rollsim_core::vehicle::Preset;
+
+const BACKUP: ControllerChoice = ControllerChoice::Backup { epsilon: 0.1 };
+
+fn run_all(cases: &[AdversarialCase], choice: &ControllerChoice, cfg: &SuiteConfig) -> Vec<CaseRun> {
+    cases
+        .par_iter()
+        .map(|c| run_case_timed(c, choice, cfg))
+        .collect()
+}
+
+fn print(r: &SuiteReport) {
+    let st = &r.stats;
+    println!(
+        "{:<22} runs {:4}  lifts {:4}  rollovers {:4}  override {:5.1} % (drives that need none: {} of {})  RMS override {:6.1}°  max|R| {:.3}  steps/sample {:.1} (worst {})  sample {:.1} µs (worst {:.0} µs, dev profile)",
+        st.controller,
+        st.runs,
+        st.lifts,
+        st.rollovers,
+        100.0 * st.mean_override_fraction,
+        r.benign_override_fraction
+            .map(|f| format!("{:.2} %", 100.0 * f))
+            .unwrap_or_else(|| "-".into()),
+        r.benign_runs,
+        st.mean_rms_override_deg,
+        st.max_abs_r,
+        st.mean_prediction_steps,
+        st.worst_prediction_steps,
+        r.mean_sample_us,
+        r.worst_sample_us
+    );
+}
+
+/// Runs `n` cases of `cfg` without a controller and with rac-backup; returns
+/// (none, backup).
+fn suite(cfg: &SuiteConfig, n: usize) -> (SuiteReport, SuiteReport) {
+    let cases = generate_suite(cfg, n);
+    let none = run_all(&cases, &ControllerChoice::None, cfg);
+    let lifted = lifted_indices(&none);
+    let none = SuiteReport::from_runs("none".into(), &none, Some(&lifted));
+    let backup = run_all(&cases, &BACKUP, cfg);
+    let backup = SuiteReport::from_runs(BACKUP.label(), &backup, Some(&lifted));
+    println!(
+        "{n} drives, seed {}, ±{:.0} % plant errors, delay {} sample(s)",
+        cfg.seed,
+        100.0 * cfg.error_box,
+        cfg.delay_samples
+    );
+    print(&none);
+    print(&backup);
+    // The suite has teeth.
+    assert!(
+        none.stats.lifts * 10 >= none.stats.runs * 3,
+        "no controller lifts in only {}/{} runs",
+        none.stats.lifts,
+        none.stats.runs
+    );
+    assert!(none.benign_runs * 10 >= n, "too few drives that need no protection");
+    (none, backup)
+}
+
+fn assert_safe(r: &SuiteReport) {
+    assert_eq!(
+        r.stats.lifts, 0,
+        "{} lifted in runs {:?}",
+        r.stats.controller, r.stats.lifted
+    );
+    assert!(r.stats.max_abs_r < 1.0);
+    assert!(
+        r.stats.worst_prediction_steps <= RacBackupParams::default().max_steps_per_sample as u64
+    );
+}
+
+#[test]
+fn backup_rac_never_lifts_and_leaves_benign_drives_alone() {
+    let cfg = SuiteConfig::default();
+    let (_, backup) = suite(&cfg, 1200);
+    assert_safe(&backup);
+    let benign = backup.benign_override_fraction.unwrap();
+    assert!(
+        benign <= 0.02,
+        "overrides {:.2} % of the time on drives that never lift",
+        100.0 * benign
+    );
+    assert!(
+        backup.stats.mean_override_fraction > 0.01,
+        "the filter does act on the suite"
+    );
+}
+
+#[test]
+fn backup_rac_robust_to_20_percent_parameter_errors() {
+    let cfg = SuiteConfig {
+        error_box: 0.2,
+        seed: 5,
+        ..SuiteConfig::default()
+    };
+    let (_, backup) = suite(&cfg, 400);
+    assert_safe(&backup);
+}
+
+#[test]
+fn backup_rac_robust_to_one_sample_of_delay() {
+    let cfg = SuiteConfig {
+        delay_samples: 1,
+        seed: 3,
+        ..SuiteConfig::default()
+    };
+    let (_, backup) = suite(&cfg, 400);
+    assert_safe(&backup);
+}
+
+#[test]
+fn authority_ceiling_is_near_one_minus_epsilon() {
+    for preset in [Preset::Truck, Preset::TruckHighCg] {
+        let c = authority_ceiling(preset, &BACKUP);
+        println!("{preset:?}: rac-backup ceiling {c:?}");
+        assert!(!c.lifted);
+        assert!(c.first_override_t.is_some(), "the ramp reaches the bound");
+        assert!(
+            c.max_abs_r >= 0.88 && c.max_abs_r <= 0.9 + 1e-3,
+            "{preset:?}: first override at |R| = {:.3}",
+            c.max_abs_r
+        );
+    }
+}
+
+fn pylon_course(section: ControllerSection) -> (Summary, Vec<TelemetryRow>) {
+    let mut sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    sc.file.controller = section;
+    let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
+    sim.run_to_end();
+    (sim.summary(), sim.telemetry().to_vec())
+}
+
+/// The command at each controller sample (rows every 1 ms, samples every 10 ms).
+fn sampled_commands(rows: &[TelemetryRow], every: usize) -> Vec<(f64, bool)> {
+    rows.iter()
+        .step_by(every)
+        .map(|r| (r.delta_cmd, r.mode == SteeringMode::Override))
+        .collect()
+}
+
+#[test]
+fn backup_rac_on_the_pylon_course() {
+    let (d, _) = pylon_course(ControllerSection::RacDiscrete(RacDiscreteParams::default()));
+    let (b, rows) = pylon_course(ControllerSection::RacBackup(RacBackupParams::default()));
+    for s in [&d, &b] {
+        println!(
+            "{}: completed {}, lifts {}, max|R| {:.3}, override {:.2} % in {} episodes, RMS override {:.2}°",
+            s.controller,
+            s.completed,
+            s.wheel_lift_count,
+            s.max_abs_r,
+            100.0 * s.override_fraction,
+            s.override_episodes,
+            s.rms_override_deg
+        );
+    }
+    assert!(b.completed && !b.wheel_lift && !b.rolled_over);
+    assert!(
+        b.override_fraction <= d.override_fraction + 0.01,
+        "rac-backup overrides {:.2} %, rac-discrete {:.2} %",
+        100.0 * b.override_fraction,
+        100.0 * d.override_fraction
+    );
+    let p = RacBackupParams::default();
+    let every = (p.sample_period / 1e-3).round() as usize;
+    let max_step = rollsim_core::vehicle::Preset::TruckHighCg.params().xi_rate_max * p.sample_period;
+    let sm = command_smoothness(&sampled_commands(&rows, every), max_step);
+    assert!(sm.is_smooth(), "{sm:?}");
+}
+
+#[test]
+fn shipped_backup_scenario_is_the_pylon_course() {
+    let load = |f: &str| {
+        Scenario::load(&common::scenarios_dir().join(f)).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let b = load("pylon_course_rac_backup.toml");
+    assert_eq!(
+        b.file.controller,
+        ControllerSection::RacBackup(RacBackupParams::default())
+    );
+    let none = load("pylon_course.toml");
+    assert_eq!(b.file.vehicle, none.file.vehicle);
+    assert_eq!(b.file.road, none.file.road);
+    assert_eq!(b.file.pylons, none.file.pylons);
+    assert_eq!(b.file.initial, none.file.initial);
+    assert_eq!(b.file.driver, none.file.driver);
+}
+
+#[test]
+fn predictive_rac_commands_have_no_spike_on_the_pylon_course() {
+    let sc = Scenario::load(&common::scenarios_dir().join("pylon_course_rac_predictive.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = sc.build().unwrap();
+    sim.run_to_end();
+    let rows = sim.telemetry();
+    let max_step = Preset::TruckHighCg.params().xi_rate_max * 0.01;
+    let sm = command_smoothness(&sampled_commands(rows, 10), max_step);
+    println!("rac-predictive on the pylon course: {sm:?}");
+    assert!(sm.spikes.is_empty(), "spikes at samples {:?}", sm.spikes);
+}
