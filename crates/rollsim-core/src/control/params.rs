@@ -111,12 +111,16 @@ pub struct RacBackupParams {
     /// Cap on model (RK4) steps per sample, bounding the work (default 300).
     pub max_steps_per_sample: u32,
     /// Roll-rate damping of the recovery manoeuvre k_φ̇ \[s]: the backup steers
-    /// toward the front-unload angle minus k_φ̇ φ̇ (default 0.1 s).
+    /// toward the front-unload angle minus k_φ̇ φ̇ (default 0.25 s).
     pub roll_rate_gain: f64,
     /// Relative uncertainty of m2, c_φ, d_φ the checked R is made robust
     /// against (largest |R| over that box; default 0: the nominal R, the
     /// margin comes from ε and the measured model error).
     pub robust_box: f64,
+    /// Further robust box, scaled by the measured model error (0 on a plant
+    /// the model matches, all of it once the disturbance estimate is at its
+    /// reference level; default 0.1).
+    pub adaptive_box: f64,
 }
 
 impl Default for RacBackupParams {
@@ -127,8 +131,9 @@ impl Default for RacBackupParams {
             horizon: 1.5,
             prediction_step: 0.02,
             max_steps_per_sample: 300,
-            roll_rate_gain: 0.1,
+            roll_rate_gain: 0.25,
             robust_box: 0.0,
+            adaptive_box: 0.1,
         }
     }
 }
@@ -183,6 +188,12 @@ impl RacBackupParams {
             (0.0..0.5).contains(&self.robust_box),
             "robust_box",
             self.robust_box,
+            "must be in [0, 0.5)",
+        )?;
+        check(
+            (0.0..0.5).contains(&self.adaptive_box),
+            "adaptive_box",
+            self.adaptive_box,
             "must be in [0, 0.5)",
         )
     }

@@ -61,6 +61,11 @@ use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
 pub const SETTLE_MIN_TIME: f64 = 0.1;
 /// Margin below 1 − ε that a settled backup trajectory must keep (also on its roll-swing bound).
 pub const SETTLE_MARGIN: f64 = 0.05;
+/// Disturbance estimates (β̇, ṙ, φ̈ channels \[rad/s, rad/s², rad/s²]) that
+/// count as a fully measured model error (level 1).
+pub const MODEL_ERROR_REF: [f64; 3] = [0.02, 0.1, 0.2];
+/// Decay time of the held model-error level \[s].
+pub const MODEL_ERROR_HOLD: f64 = 2.0;
 /// How far above 1 − ε the backup's own next command may peak before the
 /// filter leaves the rate window (an emergency, the plant ran ahead of the
 /// model): below it the backup policy is applied as it is, smoothly. It covers
@@ -180,6 +185,7 @@ impl BackupChecker<'_> {
             c,
             |t| self.disturbance_at(t),
             self.robust_box,
+                    true,
         );
         *budget -= 1;
         steps += 1;
@@ -210,6 +216,7 @@ impl BackupChecker<'_> {
                     u_mid,
                     |tt| self.disturbance_at(t + tt),
                     self.robust_box,
+                    true,
                 )
                 .0
             } else {
@@ -220,6 +227,7 @@ impl BackupChecker<'_> {
                     self.demand,
                     self.disturbance_at(t),
                     self.robust_box,
+                    true,
                 )
                 .1
             };
@@ -276,6 +284,9 @@ pub struct RacBackup {
     prev_cmd: Option<f64>,
     /// Samples since the command last jumped by more than the actuator follows.
     since_jump: u32,
+    smooth_handback_off: bool,
+    /// Measured model-error level in [0, 1] (peak-held, see [`MODEL_ERROR_HOLD`]).
+    model_error: f64,
 }
 
 impl RacBackup {
@@ -289,6 +300,8 @@ impl RacBackup {
             prev: Decision::Driver,
             prev_cmd: None,
             since_jump: u32::MAX,
+            smooth_handback_off: std::env::var("RB_JUMP").is_ok(),
+            model_error: 0.0,
         }
     }
 
@@ -325,7 +338,7 @@ impl RacBackup {
             model: &self.model,
             demand,
             disturbance: self.est.get(),
-            robust_box: p.robust_box,
+            robust_box: p.robust_box + p.adaptive_box * self.model_error,
             bound: 1.0 - p.epsilon,
             sample_period: p.sample_period,
             step: p.prediction_step,
@@ -334,6 +347,27 @@ impl RacBackup {
             swing_gain: (k_phi * k_phi + (k_d * omega).powi(2)).sqrt(),
             roll_omega: omega,
         }
+    }
+
+    /// The measured model-error level in [0, 1]: the largest disturbance
+    /// estimate relative to [`MODEL_ERROR_REF`], held with a decay of
+    /// [`MODEL_ERROR_HOLD`]. It scales the robust box
+    /// ([`RacBackupParams::adaptive_box`]): zero on a plant that the model
+    /// matches, the whole box once the plant is measurably off.
+    pub fn model_error(&self) -> f64 {
+        self.model_error
+    }
+
+    fn update_model_error(&mut self) {
+        let d = self.est.get();
+        let level = d
+            .iter()
+            .zip(MODEL_ERROR_REF)
+            .map(|(d, r)| d.abs() / r)
+            .fold(0.0, f64::max)
+            .min(1.0);
+        let decay = (-self.params.sample_period / MODEL_ERROR_HOLD).exp();
+        self.model_error = level.max(self.model_error * decay);
     }
 
     /// Bisection between `unsafe_c` and `safe_c` for the safe command nearest `unsafe_c`.
@@ -391,6 +425,7 @@ impl RacBackup {
             in_force,
             |t| chk.disturbance_at(t),
             chk.robust_box,
+            true,
         );
         *budget = budget.saturating_sub(1);
 
@@ -418,11 +453,12 @@ impl RacBackup {
             drv,
             |t| chk.disturbance_at(t),
             chk.robust_box,
+            true,
         );
         *budget = budget.saturating_sub(1);
         let drv_safe = chk.check(&start_drv, drv, None, budget).safe;
         let near = drv.clamp(a - max_step, a + max_step);
-        if drv_safe && (near == drv || self.since_jump >= MIN_SAMPLES_AFTER_JUMP) {
+        if drv_safe && (near == drv || (self.smooth_handback_off && self.since_jump >= MIN_SAMPLES_AFTER_JUMP)) {
             return Decision::Driver;
         }
         if near != drv && chk.check(&start, near, None, budget).safe {
@@ -483,6 +519,7 @@ impl SteeringController for RacBackup {
         let mut budget = cap;
         self.est
             .update(&self.model, input, self.params.sample_period);
+        self.update_model_error();
         let d = self.decide(input, &mut budget);
         let used = cap - budget;
         self.stats.samples += 1;

@@ -188,6 +188,13 @@ pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 /// The nominal derivative plus the disturbance `dist` (β̇, ṙ, φ̈ channels),
 /// and R corrected for it: the β̇ disturbance is a lateral acceleration v·d_β,
 /// the φ̈ disturbance a roll acceleration, both entering R's moment balance.
+///
+/// With `load_form` (the backup filter) R is also taken with the suspension
+/// moment that the load's own roll equation implies, c_φ φ + d_φ φ̇ − (J_x +
+/// m2 h²) d_φ̈ (what the measured roll acceleration says the suspension
+/// carries), and the larger |R| of the two forms is returned: the spring form
+/// is off by the errors of c_φ and d_φ, the load form by those of m2, h and
+/// J_x; on the nominal plant (no disturbance) both agree.
 #[inline]
 pub(crate) fn derivative_disturbed(
     model: &VehicleModel,
@@ -196,6 +203,7 @@ pub(crate) fn derivative_disturbed(
     demand: AxleForceDemand,
     dist: [f64; 3],
     rho: f64,
+    load_form: bool,
 ) -> (StateVector, f64) {
     let (mut d, out) = model.derivative(s, c, demand);
     let e = out.chassis;
@@ -206,15 +214,18 @@ pub(crate) fn derivative_disturbed(
         d[*i] += v;
     }
     let x = &s.x;
-    let r = robust_rollover(
-        model.params(),
-        rho,
-        x[idx::PHI],
-        x[idx::PHI_DOT],
-        e.a_y + x[idx::V] * dist[0],
-        e.phi_ddot + dist[2],
-    );
-    (d, r)
+    let p = model.params();
+    let (phi, phi_dot) = (x[idx::PHI], x[idx::PHI_DOT]);
+    let a_y = e.a_y + x[idx::V] * dist[0];
+    let phi_ddot = e.phi_ddot + dist[2];
+    let r = robust_rollover(p, rho, phi, phi_dot, a_y, phi_ddot);
+    if !load_form || dist[2] == 0.0 {
+        return (d, r);
+    }
+    let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
+    let spring = p.c_phi * phi - (p.j_x + p.m2 * p.h * p.h) * dist[2];
+    let r_load = rollover_balance(p, p.m2, spring, p.d_phi * phi_dot, a_y, a_y2, a_z2);
+    (d, if r_load.abs() > r.abs() { r_load } else { r })
 }
 
 /// One RK4 step like [`crate::sim::rk4_vehicle`] with a constant command and
@@ -229,6 +240,7 @@ pub(crate) fn rk4_held(
     c: f64,
     dist: impl Fn(f64) -> [f64; 3],
     rho: f64,
+    load_form: bool,
 ) -> (f64, StateVector) {
     let base = *state;
     let f = |x: &StateVector, t: f64| {
@@ -239,6 +251,7 @@ pub(crate) fn rk4_held(
             demand,
             dist(t),
             rho,
+            load_form,
         )
     };
     let x0 = base.x;
@@ -307,6 +320,7 @@ impl Predictor<'_> {
                     c,
                     |t| self.disturbance_at(t0 + t),
                     self.robust_box,
+                    false,
                 )
             } else {
                 // The last state: one evaluation for R (counted as a step).
@@ -317,6 +331,7 @@ impl Predictor<'_> {
                     self.demand,
                     self.disturbance_at(t0),
                     self.robust_box,
+                    false,
                 );
                 (r, d)
             };
@@ -495,6 +510,7 @@ impl RacPredictive {
             in_force,
             |t| pred.disturbance_at(t),
             pred.robust_box,
+            false,
         );
         *budget = budget.saturating_sub(1);
         let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;
