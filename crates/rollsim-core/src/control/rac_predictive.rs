@@ -63,6 +63,9 @@ use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleSta
 
 /// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
 pub const COMMAND_TOL: f64 = 5e-4;
+/// How far above 1 − ε the last override's predicted peak may be for it to
+/// be held one more sample instead of searching anew.
+pub const HOLD_HYSTERESIS: f64 = 0.01;
 /// Look-ahead of the terminal condition \[s].
 pub const TERMINAL_LOOKAHEAD: f64 = 0.3;
 /// A prediction may end early as settled only after this time \[s].
@@ -522,8 +525,18 @@ impl RacPredictive {
         // 2. A known safe command: the last override, else the nearest safe grid point.
         let mut known: Option<f64> = None;
         if let Some(c) = self.prev_override {
-            if (c - drv).abs() > COMMAND_TOL && safe(c, budget) {
-                known = Some(c);
+            if (c - drv).abs() > COMMAND_TOL {
+                let p = pred.run(&start, c, Some(bound + HOLD_HYSTERESIS), budget);
+                if p.safe {
+                    known = Some(c);
+                } else if p.complete && p.peak <= bound + HOLD_HYSTERESIS {
+                    // The last override is only marginally above the bound
+                    // now: keep it rather than jump to a far grid point for
+                    // one sample (the 10 ms command drops of issue 10: the
+                    // grid search used up the budget before the bisection
+                    // from the far point converged).
+                    return Decision::Override(c);
+                }
             }
         }
         if known.is_none() {
