@@ -8,6 +8,10 @@
 //!
 //! Targets (issue 3): rac-discrete sample ≤ 10 µs median; rac-predictive
 //! ≤ 0.5 ms mean and ≤ 5 ms worst; a drive with rac-predictive ≥ 20× real time.
+//! Issue 10: rac-backup ≤ 50 µs mean per sample (criterion
+//! `rac_backup/sample_adversarial_drives`: the inputs of whole adversarial
+//! drives replayed in order, so the filter's own state evolves as in the
+//! drive) and ≤ 0.5 ms worst.
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -16,8 +20,8 @@ use rollsim::core::control::adversarial::{
     build_case, generate_case, ControllerChoice, SuiteConfig,
 };
 use rollsim::core::control::{
-    ControllerStats, Decision, Handback, RacDiscrete, RacDiscreteParams, RacPredictive,
-    RacPredictiveParams, SampleInput, SteeringController,
+    ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacDiscrete,
+    RacDiscreteParams, RacPredictive, RacPredictiveParams, SampleInput, SteeringController,
 };
 use rollsim::core::scenario::{ControllerSection, Scenario};
 use rollsim::core::sim::{Simulation, SteeringMode};
@@ -112,6 +116,10 @@ fn timing_report() {
             "pylon course, rac-predictive ε=0.1",
             ControllerSection::RacPredictive(RacPredictiveParams::default()),
         ),
+        (
+            "pylon course, rac-backup ε=0.1",
+            ControllerSection::RacBackup(RacBackupParams::default()),
+        ),
     ] {
         let mut sc = base.clone();
         sc.file.controller = section;
@@ -133,6 +141,7 @@ fn timing_report() {
             handback: Handback::State,
         },
         ControllerChoice::Predictive { epsilon: 0.1 },
+        ControllerChoice::Backup { epsilon: 0.1 },
     ] {
         let mut all = Vec::new();
         let (mut sim_time, mut wall, mut steps, mut samples, mut worst_steps, mut ovr) =
@@ -167,6 +176,57 @@ fn timing_report() {
             sim_time / wall
         );
     }
+}
+
+/// One recorded controller input.
+type Input = (f64, VehicleState, f64, AxleForceDemand);
+
+/// Wraps a controller and records every sample's input.
+struct Recorder {
+    inner: Box<dyn SteeringController>,
+    inputs: Arc<Mutex<Vec<Input>>>,
+}
+
+impl SteeringController for Recorder {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn sample_period(&self) -> f64 {
+        self.inner.sample_period()
+    }
+    fn epsilon(&self) -> f64 {
+        self.inner.epsilon()
+    }
+    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
+        self.inputs
+            .lock()
+            .unwrap()
+            .push((input.t, *input.state, input.delta_drv, input.demand));
+        self.inner.sample(input)
+    }
+}
+
+/// The inputs rac-backup sees in the first `n` adversarial drives (±10 %,
+/// seed 1, 2 ms steps as in the suite), per drive, with each drive's nominal model.
+fn adversarial_inputs(n: usize) -> Vec<(VehicleModel, Vec<Input>)> {
+    let cfg = SuiteConfig::default();
+    (0..n)
+        .map(|i| {
+            let case = generate_case(&cfg, i);
+            let mut sim = build_case(&case, &ControllerChoice::Backup { epsilon: 0.1 }, &cfg);
+            let inputs = Arc::new(Mutex::new(Vec::new()));
+            sim.wrap_controller(|inner| {
+                Box::new(Recorder {
+                    inner,
+                    inputs: inputs.clone(),
+                })
+            });
+            sim.run_to_end();
+            let model = VehicleModel::new(case.nominal_params()).unwrap();
+            let v = inputs.lock().unwrap().clone();
+            (model, v)
+        })
+        .collect()
 }
 
 /// States of the pylon course drive (every 10 ms from 12 s to 22 s), with the
@@ -247,6 +307,51 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+    let mut g = c.benchmark_group("rac_backup");
+    {
+        let mut ctl = RacBackup::new(RacBackupParams::default(), model.clone());
+        let mut i = 0usize;
+        g.bench_function("sample_course_states", |b| {
+            b.iter(|| {
+                let (st, drv, demand, t) = &states[i % states.len()];
+                i += 1;
+                std::hint::black_box(ctl.sample(&SampleInput {
+                    t: *t,
+                    state: st,
+                    delta_drv: *drv,
+                    demand: *demand,
+                }))
+            })
+        });
+    }
+    {
+        // Whole drives in order: a fresh filter per drive, inputs cycled.
+        let drives = adversarial_inputs(16);
+        let total: usize = drives.iter().map(|d| d.1.len()).sum();
+        println!("{total} rac-backup inputs from 16 adversarial drives");
+        let (mut d, mut k) = (0usize, 0usize);
+        let mut ctl = RacBackup::new(RacBackupParams::default(), drives[0].0.clone());
+        g.bench_function("sample_adversarial_drives", |b| {
+            b.iter(|| {
+                if k == drives[d].1.len() {
+                    d = (d + 1) % drives.len();
+                    k = 0;
+                    ctl = RacBackup::new(RacBackupParams::default(), drives[d].0.clone());
+                }
+                let (t, st, drv, demand) = &drives[d].1[k];
+                k += 1;
+                std::hint::black_box(ctl.sample(&SampleInput {
+                    t: *t,
+                    state: st,
+                    delta_drv: *drv,
+                    demand: *demand,
+                }))
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("rac_predictive");
     g.measurement_time(Duration::from_secs(20));
     g.sample_size(10);
     g.bench_function("drive_pylon_course_headless", |b| {

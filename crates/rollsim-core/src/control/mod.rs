@@ -58,11 +58,11 @@ pub trait SteeringController: Send {
 
 pub mod params;
 pub use params::*;
+pub mod rac_backup;
 pub mod rac_discrete;
 pub mod rac_predictive;
-pub mod rac_backup;
-pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
 pub use rac_backup::{BackupChecker, BackupPolicy, RacBackup};
+pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
 pub use rac_predictive::{Prediction, Predictor, RacPredictive};
 pub mod adversarial;
 pub mod design;

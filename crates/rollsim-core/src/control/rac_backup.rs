@@ -30,17 +30,28 @@
 //! actuator can follow.
 //!
 //! Decision:
-//! - δ^drv safe: pass it (hand-back as soon as it is safe again, unless the
-//!   RAC's command jumped less than [`MIN_SAMPLES_AFTER_JUMP`] samples ago:
-//!   then it walks toward δ^drv at the rate limit first, so that no command
-//!   returns within two samples);
+//! - δ^drv safe: pass it. While overriding, δ^drv must be safe with itself
+//!   in force from now on (what the driver gets once handed back, so the
+//!   hand-back does not chatter), and the RAC's command walks to within
+//!   ξ̇1,max Δt of δ^drv first: the hand-back never jumps;
 //! - otherwise the command nearest δ^drv within ±ξ̇1,max Δt of the last
 //!   override (or of δ^drv on entry) that is safe: bisection between that
 //!   nearest point and the backup's own next command;
-//! - the backup's own command is not safe either (the plant ran ahead of
-//!   the model): safety first, the rate window is left and the command
-//!   nearest it toward τ that is safe is taken (bisection), else whichever
-//!   of the two has the lower peak.
+//! - the backup's own command is not safe either: if it peaks at most
+//!   [`EMERGENCY_TOL`] above the bound (the sampling mismatch between the
+//!   checks of successive samples), it is applied as it is; beyond that (the
+//!   plant ran ahead of the model) safety comes first, the rate window is
+//!   left and the command nearest it toward τ that is safe is taken
+//!   (bisection), else whichever of the two has the lower peak.
+//!
+//! Robustness (docs/rac_backup.md): one sample of the command in force in
+//! every check (one sample of delay); the model-error estimate of the
+//! predictive RAC in the dynamics and in R; R taken as the larger of the
+//! spring form (c_φ φ + d_φ φ̇) and the load form (the suspension moment the
+//! measured roll acceleration implies), which disagree only when the plant
+//! does; and a robust box on m2, c_φ, d_φ scaled by the measured model error
+//! ([`RacBackup::model_error`], [`RacBackupParams::adaptive_box`]): none on
+//! a plant the model matches, so the driver's authority on it reaches 1 − ε.
 //!
 //! Work is bounded ([`super::RacBackupParams::max_steps_per_sample`]) and
 //! counted in [`ControllerStats`]; most checks end within a few steps
@@ -71,10 +82,6 @@ pub const MODEL_ERROR_HOLD: f64 = 2.0;
 /// model): below it the backup policy is applied as it is, smoothly. It covers
 /// the sampling mismatch between the checks of successive samples.
 pub const EMERGENCY_TOL: f64 = 0.02;
-/// After a command jump larger than the actuator follows in one sample, the
-/// RAC keeps the wheel this many samples (moving at the rate limit), so no
-/// command returns within two samples.
-pub const MIN_SAMPLES_AFTER_JUMP: u32 = 3;
 
 /// The fixed recovery manoeuvre π_b: ramp the command at `rate` toward
 /// τ(x) = δ_unload(x) − k_φ̇ φ̇.
@@ -185,7 +192,7 @@ impl BackupChecker<'_> {
             c,
             |t| self.disturbance_at(t),
             self.robust_box,
-                    true,
+            true,
         );
         *budget -= 1;
         steps += 1;
@@ -280,11 +287,6 @@ pub struct RacBackup {
     est: DisturbanceEstimator,
     /// The decision in force since the last sample.
     prev: Decision,
-    /// The command sent at the last sample (driver's or RAC's) \[rad].
-    prev_cmd: Option<f64>,
-    /// Samples since the command last jumped by more than the actuator follows.
-    since_jump: u32,
-    smooth_handback_off: bool,
     /// Measured model-error level in [0, 1] (peak-held, see [`MODEL_ERROR_HOLD`]).
     model_error: f64,
 }
@@ -298,9 +300,6 @@ impl RacBackup {
             stats: ControllerStats::default(),
             est: DisturbanceEstimator::default(),
             prev: Decision::Driver,
-            prev_cmd: None,
-            since_jump: u32::MAX,
-            smooth_handback_off: std::env::var("RB_JUMP").is_ok(),
             model_error: 0.0,
         }
     }
@@ -458,14 +457,16 @@ impl RacBackup {
         *budget = budget.saturating_sub(1);
         let drv_safe = chk.check(&start_drv, drv, None, budget).safe;
         let near = drv.clamp(a - max_step, a + max_step);
-        if drv_safe && (near == drv || (self.smooth_handback_off && self.since_jump >= MIN_SAMPLES_AFTER_JUMP)) {
+        // Hand-back only once the RAC's command has walked to within one
+        // rate step of δ^drv: no jump at the hand-back.
+        if drv_safe && near == drv {
             return Decision::Driver;
         }
         if near != drv && chk.check(&start, near, None, budget).safe {
             return Decision::Override(near);
         }
         if drv_safe {
-            // δ^drv is safe but the RAC just jumped: it walks toward δ^drv.
+            // δ^drv is safe but out of reach: walk toward it at the rate limit.
             return Decision::Override(near);
         }
         self.recover(&chk, &start, near, a, budget)
@@ -525,23 +526,6 @@ impl SteeringController for RacBackup {
         self.stats.samples += 1;
         self.stats.prediction_steps += used;
         self.stats.worst_prediction_steps = self.stats.worst_prediction_steps.max(used);
-        let cmd = match d {
-            Decision::Driver => input.delta_drv,
-            Decision::Override(a) => a,
-        };
-        let max_step = self.model.actuator().rate_max * self.params.sample_period;
-        // Jumps of the RAC's making (the driver's own steering does not count).
-        let rac_involved = matches!(d, Decision::Override(_)) || matches!(self.prev, Decision::Override(_));
-        let jumped = rac_involved
-            && self
-                .prev_cmd
-                .is_some_and(|p| (cmd - p).abs() > max_step * (1.0 + 1e-9));
-        self.since_jump = if jumped {
-            1
-        } else {
-            self.since_jump.saturating_add(1)
-        };
-        self.prev_cmd = Some(cmd);
         self.prev = d;
         d
     }
