@@ -6,18 +6,21 @@
 use std::path::Path;
 
 use rollsim::core::scenario::Scenario;
+use rollsim::core::vehicle::Preset;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
     let mut scenario = Scenario::load(&path)?;
-    for preset in ["truck-high-cg", "truck"] {
-        scenario.file.vehicle.preset = Some(preset.into());
+    for preset in [Preset::TruckHighCg, Preset::Truck] {
+        scenario.file.vehicle.preset = Some(preset);
         let mut sim = scenario.build()?;
         sim.run_to_end();
         let s = sim.summary();
         println!(
-            "{preset:>14}: max |R| = {:.3}, wheel lift: {}, rolled over: {}, pylons hit: {}, completed: {} ({} steps)",
-            s.max_abs_r, s.wheel_lift, s.rolled_over, s.pylons_hit, s.completed, s.steps
+            "{:>14}: max |R| = {:.3}, wheel lift: {}, rolled over: {}, pylons hit: {}, completed: {} ({} steps)",
+            format!("{preset:?}"),
+            s.max_abs_r,
+            s.wheel_lift, s.rolled_over, s.pylons_hit, s.completed, s.steps
         );
         for e in s.events.iter().take(6) {
             println!("                {e:?}");

@@ -57,15 +57,29 @@ fn shipped_scenarios_telemetry_is_unchanged() {
         return;
     }
     let recorded = std::fs::read_to_string(&table).expect("tests/telemetry_checksums.txt exists");
-    let diff: Vec<String> = recorded
-        .lines()
-        .zip(text.lines())
-        .filter(|(a, b)| a != b)
-        .map(|(a, b)| format!("recorded `{a}`, now `{b}`"))
-        .collect();
+    let parse = |t: &str| -> BTreeMap<String, String> {
+        t.lines()
+            .filter_map(|l| l.split_once(' '))
+            .map(|(n, rest)| (n.to_string(), rest.to_string()))
+            .collect()
+    };
+    let (was, is) = (parse(&recorded), parse(&text));
+    let mut diff: Vec<String> = Vec::new();
+    for name in was
+        .keys()
+        .chain(is.keys())
+        .collect::<std::collections::BTreeSet<_>>()
+    {
+        match (was.get(name), is.get(name)) {
+            (Some(a), Some(b)) if a != b => diff.push(format!("{name}: recorded {a}, now {b}")),
+            (Some(_), None) => diff.push(format!("{name}: recorded, no longer shipped")),
+            (None, Some(b)) => diff.push(format!("{name}: new scenario ({b}), not recorded")),
+            _ => {}
+        }
+    }
     assert!(
-        diff.is_empty() && recorded.lines().count() == text.lines().count(),
-        "shipped scenarios' telemetry changed (regenerate only for a deliberate change):\n{}\nnow:\n{text}",
+        diff.is_empty(),
+        "shipped scenarios' telemetry changed (regenerate only for a deliberate change):\n{}",
         diff.join("\n")
     );
 }

@@ -93,6 +93,51 @@ impl Default for RacPredictiveParams {
     }
 }
 
+/// Parameters of rollsim's backup-manoeuvre safety filter
+/// (`controller.kind = "rac-backup"`, model.md §4.5, docs/rac_backup.md).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RacBackupParams {
+    /// Boundary-layer width ε: the robust |R| along every checked backup
+    /// trajectory must stay ≤ 1 − ε (default 0.1).
+    pub epsilon: f64,
+    /// Sample period Δt \[s] (default 10 ms).
+    pub sample_period: f64,
+    /// Longest backup trajectory checked H \[s] (default 1.5 s; most end
+    /// earlier, once the recovery has settled).
+    pub horizon: f64,
+    /// Integration step of the backup trajectory h_b \[s] (default 20 ms).
+    pub prediction_step: f64,
+    /// Cap on model (RK4) steps per sample, bounding the work (default 300).
+    pub max_steps_per_sample: u32,
+    /// Roll-rate damping of the recovery manoeuvre k_φ̇ \[s]: the backup steers
+    /// toward the front-unload angle minus k_φ̇ φ̇ (default 0.25 s).
+    pub roll_rate_gain: f64,
+    /// Relative uncertainty of m2, c_φ, d_φ the checked R is made robust
+    /// against (largest |R| over that box; default 0: the nominal R, the
+    /// margin comes from ε and the measured model error).
+    pub robust_box: f64,
+    /// Further robust box, scaled by the measured model error (0 on a plant
+    /// the model matches, all of it once the disturbance estimate is at its
+    /// reference level; default 0.1).
+    pub adaptive_box: f64,
+}
+
+impl Default for RacBackupParams {
+    fn default() -> Self {
+        Self {
+            epsilon: 0.1,
+            sample_period: 0.01,
+            horizon: 1.5,
+            prediction_step: 0.02,
+            max_steps_per_sample: 300,
+            roll_rate_gain: 0.25,
+            robust_box: 0.0,
+            adaptive_box: 0.1,
+        }
+    }
+}
+
 /// A controller parameter outside its admissible range.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("controller parameter `{field}` = {}: {allowed}", crate::numfmt::Short(*.value))]
@@ -190,6 +235,59 @@ impl RacPredictiveParams {
             (0.0..0.5).contains(&self.robust_box),
             "robust_box",
             self.robust_box,
+            "must be in [0, 0.5)",
+        )
+    }
+}
+
+impl RacBackupParams {
+    /// Checks ε ∈ (0, 1), Δt ∈ (0, 0.1] s, H ∈ (0, 5] s, h_b ∈ \[1e-4 s, min(H, 0.05 s)],
+    /// `max_steps_per_sample` ∈ \[10, 100000], `roll_rate_gain` ∈ \[0, 1] s and
+    /// both boxes ∈ \[0, 0.5): the work of one sample is bounded by
+    /// `max_steps_per_sample` model steps.
+    pub fn validate(&self) -> Result<(), ControlParamError> {
+        check_sample_period(self.sample_period)?;
+        check(
+            self.epsilon > 0.0 && self.epsilon < 1.0,
+            "epsilon",
+            self.epsilon,
+            "must be in (0, 1)",
+        )?;
+        check(
+            self.horizon > 0.0 && self.horizon <= MAX_HORIZON,
+            "horizon",
+            self.horizon,
+            "must be in (0, 5] s",
+        )?;
+        check(
+            self.prediction_step >= MIN_PREDICTION_STEP
+                && self.prediction_step <= self.horizon.min(0.05),
+            "prediction_step",
+            self.prediction_step,
+            "must be ≥ 1e-4 s and ≤ min(horizon, 0.05 s)",
+        )?;
+        check(
+            STEPS_PER_SAMPLE_RANGE.contains(&self.max_steps_per_sample),
+            "max_steps_per_sample",
+            self.max_steps_per_sample as f64,
+            "must be in [10, 100000]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&self.roll_rate_gain),
+            "roll_rate_gain",
+            self.roll_rate_gain,
+            "must be in [0, 1] s",
+        )?;
+        check(
+            (0.0..0.5).contains(&self.robust_box),
+            "robust_box",
+            self.robust_box,
+            "must be in [0, 0.5)",
+        )?;
+        check(
+            (0.0..0.5).contains(&self.adaptive_box),
+            "adaptive_box",
+            self.adaptive_box,
             "must be in [0, 0.5)",
         )
     }

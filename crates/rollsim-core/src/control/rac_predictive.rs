@@ -63,6 +63,9 @@ use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleSta
 
 /// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
 pub const COMMAND_TOL: f64 = 5e-4;
+/// How far above 1 − ε the last override's predicted peak may be for it to
+/// be held one more sample instead of searching anew.
+pub const HOLD_HYSTERESIS: f64 = 0.01;
 /// Look-ahead of the terminal condition \[s].
 pub const TERMINAL_LOOKAHEAD: f64 = 0.3;
 /// A prediction may end early as settled only after this time \[s].
@@ -162,20 +165,48 @@ pub fn robust_rollover(
     }
 }
 
+/// The peak of |R| between prediction steps: where the middle one of three
+/// consecutive values `r2, r1, r` (oldest first) is a local maximum of
+/// sgn(r1)·R, the vertex of the parabola through them; otherwise 0 (also
+/// while `r2` or `r1` is still NaN, i.e. not yet predicted).
+#[inline]
+pub fn interpolated_peak(r2: f64, r1: f64, r: f64) -> f64 {
+    if r1.is_finite() && r2.is_finite() {
+        let sg = r1.signum();
+        let (y0, y1, y2) = (sg * r2, sg * r1, sg * r);
+        if y1 >= y0 && y1 >= y2 {
+            let den = y0 - 2.0 * y1 + y2;
+            if den < 0.0 {
+                let p = 0.5 * (y0 - y2) / den;
+                return y1 - 0.25 * (y0 - y2) * p;
+            }
+        }
+    }
+    0.0
+}
+
 /// The state channels that get a disturbance estimate: β̇, ṙ, φ̈.
 pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 
 /// The nominal derivative plus the disturbance `dist` (β̇, ṙ, φ̈ channels),
 /// and R corrected for it: the β̇ disturbance is a lateral acceleration v·d_β,
 /// the φ̈ disturbance a roll acceleration, both entering R's moment balance.
+///
+/// With `load_form` (the backup filter) R is also taken with the suspension
+/// moment that the load's own roll equation implies, c_φ φ + d_φ φ̇ − (J_x +
+/// m2 h²) d_φ̈ (what the measured roll acceleration says the suspension
+/// carries), and the larger |R| of the two forms is returned: the spring form
+/// is off by the errors of c_φ and d_φ, the load form by those of m2, h and
+/// J_x; on the nominal plant (no disturbance) both agree.
 #[inline]
-fn derivative_disturbed(
+pub(crate) fn derivative_disturbed(
     model: &VehicleModel,
     s: &VehicleState,
     c: f64,
     demand: AxleForceDemand,
     dist: [f64; 3],
     rho: f64,
+    load_form: bool,
 ) -> (StateVector, f64) {
     let (mut d, out) = model.derivative(s, c, demand);
     let e = out.chassis;
@@ -186,22 +217,25 @@ fn derivative_disturbed(
         d[*i] += v;
     }
     let x = &s.x;
-    let r = robust_rollover(
-        model.params(),
-        rho,
-        x[idx::PHI],
-        x[idx::PHI_DOT],
-        e.a_y + x[idx::V] * dist[0],
-        e.phi_ddot + dist[2],
-    );
-    (d, r)
+    let p = model.params();
+    let (phi, phi_dot) = (x[idx::PHI], x[idx::PHI_DOT]);
+    let a_y = e.a_y + x[idx::V] * dist[0];
+    let phi_ddot = e.phi_ddot + dist[2];
+    let r = robust_rollover(p, rho, phi, phi_dot, a_y, phi_ddot);
+    if !load_form || dist[2] == 0.0 {
+        return (d, r);
+    }
+    let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
+    let spring = p.c_phi * phi - (p.j_x + p.m2 * p.h * p.h) * dist[2];
+    let r_load = rollover_balance(p, p.m2, spring, p.d_phi * phi_dot, a_y, a_y2, a_z2);
+    (d, if r_load.abs() > r.abs() { r_load } else { r })
 }
 
 /// One RK4 step like [`crate::sim::rk4_vehicle`] with a constant command and
 /// the disturbance `dist(t)` (t from the start of the step), returning R and the
 /// derivative at the start of the step.
 #[inline]
-fn rk4_held(
+pub(crate) fn rk4_held(
     model: &VehicleModel,
     state: &mut VehicleState,
     h: f64,
@@ -209,6 +243,7 @@ fn rk4_held(
     c: f64,
     dist: impl Fn(f64) -> [f64; 3],
     rho: f64,
+    load_form: bool,
 ) -> (f64, StateVector) {
     let base = *state;
     let f = |x: &StateVector, t: f64| {
@@ -219,6 +254,7 @@ fn rk4_held(
             demand,
             dist(t),
             rho,
+            load_form,
         )
     };
     let x0 = base.x;
@@ -287,6 +323,7 @@ impl Predictor<'_> {
                     c,
                     |t| self.disturbance_at(t0 + t),
                     self.robust_box,
+                    false,
                 )
             } else {
                 // The last state: one evaluation for R (counted as a step).
@@ -297,6 +334,7 @@ impl Predictor<'_> {
                     self.demand,
                     self.disturbance_at(t0),
                     self.robust_box,
+                    false,
                 );
                 (r, d)
             };
@@ -304,18 +342,7 @@ impl Predictor<'_> {
             *budget -= 1;
             steps += 1;
             peak = peak.max(r.abs());
-            // Interpolated peak between samples: parabola through r2, r1, r.
-            if r1.is_finite() && r2.is_finite() {
-                let sg = r1.signum();
-                let (y0, y1, y2) = (sg * r2, sg * r1, sg * r);
-                if y1 >= y0 && y1 >= y2 {
-                    let den = y0 - 2.0 * y1 + y2;
-                    if den < 0.0 {
-                        let p = 0.5 * (y0 - y2) / den;
-                        peak = peak.max(y1 - 0.25 * (y0 - y2) * p);
-                    }
-                }
-            }
+            peak = peak.max(interpolated_peak(r2, r1, r));
             if peak > exit || peak >= 1.0 {
                 return stop(peak, steps, false, false, sum_abs);
             }
@@ -347,6 +374,49 @@ impl Predictor<'_> {
     }
 }
 
+/// The model-error (disturbance) estimate of the predictive controllers: the
+/// difference between the measured change of β, r, φ̇ over the last sample
+/// and what the nominal model says (trapezoidal average of its derivative at
+/// both ends), low-pass filtered with [`DISTURBANCE_FILTER_TAU`]
+/// (β̇, ṙ, φ̈ channels, \[rad/s², rad/s², rad/s²]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbanceEstimator {
+    dist: [f64; 3],
+    prev_meas: Option<(f64, StateVector, StateVector)>,
+}
+
+impl DisturbanceEstimator {
+    /// The current estimate (β̇, ṙ, φ̈ channels).
+    pub fn get(&self) -> [f64; 3] {
+        self.dist
+    }
+
+    /// Updates the estimate from the measured state of a sample, `dt` \[s]
+    /// after the last one (reset when the samples are not `dt` apart or the
+    /// plant is not on four wheels).
+    pub fn update(&mut self, model: &VehicleModel, input: &SampleInput<'_>, dt: f64) {
+        let st = input.state;
+        if st.phase != ContactPhase::FourWheel {
+            self.dist = [0.0; 3];
+            self.prev_meas = None;
+            return;
+        }
+        let (f_now, _) = model.derivative(st, input.delta_drv, input.demand);
+        if let Some((t_prev, x_prev, f_prev)) = self.prev_meas {
+            if (input.t - t_prev - dt).abs() < 1e-6 {
+                let alpha = dt / (dt + DISTURBANCE_FILTER_TAU);
+                for (d, &i) in self.dist.iter_mut().zip(DISTURBED.iter()) {
+                    let raw = (st.x[i] - x_prev[i]) / dt - 0.5 * (f_now[i] + f_prev[i]);
+                    *d += alpha * (raw - *d);
+                }
+            } else {
+                self.dist = [0.0; 3];
+            }
+        }
+        self.prev_meas = Some((input.t, st.x, f_now));
+    }
+}
+
 /// Predictive safety filter with a backup policy.
 pub struct RacPredictive {
     params: RacPredictiveParams,
@@ -357,9 +427,8 @@ pub struct RacPredictive {
     /// The last commanded override angle and how much it moved at the last sample.
     prev_override: Option<f64>,
     gallop: f64,
-    /// Disturbance estimate (β̇, ṙ, φ̈ channels) and the last measurement for it.
-    dist: [f64; 3],
-    prev_meas: Option<(f64, StateVector, StateVector)>,
+    /// Disturbance estimate (β̇, ṙ, φ̈ channels).
+    est: DisturbanceEstimator,
 }
 
 /// Time constant of the disturbance estimate's low-pass filter \[s].
@@ -377,8 +446,7 @@ impl RacPredictive {
             prev: Decision::Driver,
             prev_override: None,
             gallop: 4.0 * COMMAND_TOL,
-            dist: [0.0; 3],
-            prev_meas: None,
+            est: DisturbanceEstimator::default(),
         }
     }
 
@@ -401,7 +469,7 @@ impl RacPredictive {
             step: p.prediction_step,
             n_steps: (p.horizon / p.prediction_step).ceil().max(1.0) as usize,
             bound: 1.0 - p.epsilon,
-            disturbance: self.dist,
+            disturbance: self.est.get(),
             disturbance_tau: DISTURBANCE_DECAY_TAU,
             robust_box: p.robust_box,
         }
@@ -409,34 +477,7 @@ impl RacPredictive {
 
     /// The current disturbance estimate (β̇, ṙ, φ̈ channels).
     pub fn disturbance(&self) -> [f64; 3] {
-        self.dist
-    }
-
-    /// Updates the disturbance estimate from the measured state: the
-    /// difference between the measured change of β, r, φ̇ over the last sample
-    /// and what the nominal model says (trapezoidal average of its derivative
-    /// at both ends), low-pass filtered.
-    fn estimate_disturbance(&mut self, input: &SampleInput<'_>) {
-        let st = input.state;
-        if st.phase != ContactPhase::FourWheel {
-            self.dist = [0.0; 3];
-            self.prev_meas = None;
-            return;
-        }
-        let (f_now, _) = self.model.derivative(st, input.delta_drv, input.demand);
-        let dt = self.params.sample_period;
-        if let Some((t_prev, x_prev, f_prev)) = self.prev_meas {
-            if (input.t - t_prev - dt).abs() < 1e-6 {
-                let alpha = dt / (dt + DISTURBANCE_FILTER_TAU);
-                for (d, &i) in self.dist.iter_mut().zip(DISTURBED.iter()) {
-                    let raw = (st.x[i] - x_prev[i]) / dt - 0.5 * (f_now[i] + f_prev[i]);
-                    *d += alpha * (raw - *d);
-                }
-            } else {
-                self.dist = [0.0; 3];
-            }
-        }
-        self.prev_meas = Some((input.t, st.x, f_now));
+        self.est.get()
     }
 
     fn decide(&mut self, input: &SampleInput<'_>, budget: &mut u64) -> Decision {
@@ -472,6 +513,7 @@ impl RacPredictive {
             in_force,
             |t| pred.disturbance_at(t),
             pred.robust_box,
+            false,
         );
         *budget = budget.saturating_sub(1);
         let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;
@@ -483,8 +525,18 @@ impl RacPredictive {
         // 2. A known safe command: the last override, else the nearest safe grid point.
         let mut known: Option<f64> = None;
         if let Some(c) = self.prev_override {
-            if (c - drv).abs() > COMMAND_TOL && safe(c, budget) {
-                known = Some(c);
+            if (c - drv).abs() > COMMAND_TOL {
+                let p = pred.run(&start, c, Some(bound + HOLD_HYSTERESIS), budget);
+                if p.safe {
+                    known = Some(c);
+                } else if p.complete && p.peak <= bound + HOLD_HYSTERESIS {
+                    // The last override is only marginally above the bound
+                    // now: keep it rather than jump to a far grid point for
+                    // one sample (the 10 ms command drops of issue 10: the
+                    // grid search used up the budget before the bisection
+                    // from the far point converged).
+                    return Decision::Override(c);
+                }
             }
         }
         if known.is_none() {
@@ -617,7 +669,8 @@ impl SteeringController for RacPredictive {
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
         let cap = self.params.max_steps_per_sample.max(1) as u64;
         let mut budget = cap;
-        self.estimate_disturbance(input);
+        self.est
+            .update(&self.model, input, self.params.sample_period);
         let d = self.decide(input, &mut budget);
         let used = cap - budget;
         self.stats.samples += 1;

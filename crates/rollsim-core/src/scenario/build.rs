@@ -6,7 +6,7 @@ use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
 use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError};
 use crate::control::MIN_PREDICTION_STEP;
-use crate::control::{EpsilonSpec, RacDiscrete, RacPredictive, SteeringController};
+use crate::control::{EpsilonSpec, RacBackup, RacDiscrete, RacPredictive, SteeringController};
 use crate::driver::{
     Driver, DriverVehicleKnowledge, Fishhook, JTurn, OpenLoopManoeuvre, PathFollower,
     PathFollowerParams, ProfileDriver, RampSteer, SineWithDwell, SteeringProfile, StraightDriver,
@@ -606,6 +606,9 @@ impl Scenario {
             }
             ControllerSection::RacPredictive(p) => {
                 Some(Box::new(RacPredictive::new(p.clone(), model.clone())))
+            }
+            ControllerSection::RacBackup(p) => {
+                Some(Box::new(RacBackup::new(p.clone(), model.clone())))
             }
         })
     }

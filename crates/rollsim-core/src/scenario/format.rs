@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlParamError, RacDiscreteParams, RacPredictiveParams};
+use crate::control::{ControlParamError, RacBackupParams, RacDiscreteParams, RacPredictiveParams};
 use crate::driver::PathFollowerParams;
 use crate::vehicle::Preset;
 
@@ -307,7 +307,7 @@ impl Default for DriverSection {
     }
 }
 
-/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive"` and its keys.
+/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup"` and its keys.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ControllerSection {
@@ -318,6 +318,8 @@ pub enum ControllerSection {
     RacDiscrete(RacDiscreteParams),
     /// rollsim's predictive safety filter.
     RacPredictive(RacPredictiveParams),
+    /// rollsim's backup-manoeuvre safety filter.
+    RacBackup(RacBackupParams),
 }
 
 impl ControllerSection {
@@ -328,6 +330,7 @@ impl ControllerSection {
             Self::None => Ok(()),
             Self::RacDiscrete(p) => p.validate(),
             Self::RacPredictive(p) => p.validate(),
+            Self::RacBackup(p) => p.validate(),
         }
     }
 
@@ -337,6 +340,7 @@ impl ControllerSection {
             Self::None => "none",
             Self::RacDiscrete(_) => "rac-discrete",
             Self::RacPredictive(_) => "rac-predictive",
+            Self::RacBackup(_) => "rac-backup",
         }
     }
 }
