@@ -1,0 +1,234 @@
+"""Gymnasium environment: keep the truck's wheels on the ground, and the driver in charge.
+
+:class:`RolloverAvoidance` (registered as ``rollsim/RolloverAvoidance-v0``)
+puts the agent where the rollover avoidance controller sits, between the
+driver and the steer-by-wire actuator. Every step is one controller sample
+(10 ms): the agent sees the vehicle state and the driver's road-wheel command
+and decides the command sent to the actuator.
+
+* Driver: a drive of the seeded adversarial suite (open-loop steering built to
+  lift the wheels, with plant parameter errors), picked at every reset from
+  the environment's RNG, or the scripted driver of a scenario file
+  (``scenario="scenarios/pylon_course.toml"``).
+* Observation (float64, 10): ``v`` [m/s], ``beta`` [rad], ``r`` [rad/s],
+  ``phi`` [rad], ``phi_dot`` [rad/s], ``delta_wheel`` (ξ1) [rad], ``xi2``
+  [rad/s], ``xi3`` [rad/s²], ``R`` (rollover coefficient, eq. 3),
+  ``delta_drv`` (driver's road-wheel command of the last physics step) [rad].
+* Action (float32): ``action_type="angle"``: one value in [−1, 1], the
+  road-wheel command as a fraction of the actuator's angle limit ξ1,max;
+  ``action_type="override"``: ``[flag, angle]``, flag > 0 overrides the driver
+  with ``angle`` · ξ1,max, otherwise the driver's command passes.
+* Reward per step: ``1 − min(1, |δ_cmd − δ_drv| / authority_scale)`` (driver
+  authority kept) minus ``lift_penalty`` at a wheel lift. An episode ends
+  (terminated) at a wheel lift (``terminate_on_lift``) or a rollover, and is
+  truncated at the end of the drive.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional, Sequence, Union
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+import rollsim
+
+OBSERVATION_NAMES = (
+    "v",
+    "beta",
+    "r",
+    "phi",
+    "phi_dot",
+    "delta_wheel",
+    "xi2",
+    "xi3",
+    "R",
+    "delta_drv",
+)
+"""The observation vector's entries, in order."""
+
+
+class _AgentController:
+    """The agent in the controller slot: returns the command the agent chose."""
+
+    name = "agent"
+    epsilon = None
+
+    def __init__(self, sample_period: float) -> None:
+        self.sample_period = sample_period
+        self.command: Optional[float] = None
+
+    def __call__(self, state: rollsim.State, delta_drv: float) -> Optional[float]:
+        return self.command
+
+
+class RolloverAvoidance(gymnasium.Env):
+    """Rollover avoidance as a Gymnasium environment (see the module docstring).
+
+    Args:
+        render_mode: ``None`` or ``"rgb_array"`` (needs a rollsim built with
+            the off-screen renderer; ``rollsim.HAS_RENDER``).
+        scenario: a scenario (path or :class:`rollsim.Scenario`) whose scripted
+            driver steers; ``None`` uses the adversarial suite.
+        suite_size: number of adversarial drives to pick from.
+        suite_seed: seed of the adversarial suite (the episode's drive is
+            picked with the environment's own RNG, seeded by ``reset(seed=)``).
+        error_box: plant parameter errors of the suite (relative).
+        duration: length of an adversarial drive [s].
+        action_type: ``"angle"`` or ``"override"``.
+        sample_period: controller sample period [s] (one environment step).
+        authority_scale: |δ_cmd − δ_drv| [rad] at which a step's authority reward reaches 0.
+        lift_penalty: penalty of a wheel lift.
+        terminate_on_lift: end the episode at the first wheel lift.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        render_mode: Optional[str] = None,
+        scenario: Union[None, str, rollsim.Scenario] = None,
+        suite_size: int = 64,
+        suite_seed: int = 1,
+        error_box: float = 0.1,
+        duration: float = 5.0,
+        action_type: str = "angle",
+        sample_period: float = 0.01,
+        authority_scale: float = 0.05,
+        lift_penalty: float = 100.0,
+        terminate_on_lift: bool = True,
+    ) -> None:
+        super().__init__()
+        if render_mode is not None:
+            if render_mode not in self.metadata["render_modes"]:
+                raise ValueError(
+                    f"render_mode={render_mode!r}: allowed are None and 'rgb_array'"
+                )
+            if not rollsim.HAS_RENDER:
+                raise NotImplementedError(
+                    "render_mode='rgb_array' needs rollsim's off-screen renderer (wgpu), "
+                    "and this build of rollsim has none (rollsim.HAS_RENDER is False): "
+                    "the Python package is the core only. Render recorded runs with "
+                    "`rollsim render SCENARIO --at T` from the CLI instead."
+                )
+        if action_type not in ("angle", "override"):
+            raise ValueError(f"action_type={action_type!r}: allowed are 'angle' and 'override'")
+        self.render_mode = render_mode
+        self.action_type = action_type
+        self.authority_scale = float(authority_scale)
+        self.lift_penalty = float(lift_penalty)
+        self.terminate_on_lift = bool(terminate_on_lift)
+        self.sample_period = float(sample_period)
+        if scenario is None:
+            self._drives: Sequence[rollsim.Scenario] = rollsim.adversarial_suite(
+                suite_size, suite_seed, error_box=error_box, duration=duration
+            )
+        elif isinstance(scenario, rollsim.Scenario):
+            self._drives = [scenario]
+        else:
+            self._drives = [rollsim.Scenario.load(scenario)]
+        model = self._drives[0].nominal_model()
+        self.angle_max = model.angle_max
+        self.observation_space = spaces.Box(
+            -np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64
+        )
+        n_act = 1 if action_type == "angle" else 2
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
+        self._controller = _AgentController(self.sample_period)
+        self._sim: Optional[rollsim.Simulation] = None
+        self._steps_per_sample = 1
+        self._drive_index = 0
+
+    # -- helpers -------------------------------------------------------
+    def _observation(self) -> np.ndarray:
+        assert self._sim is not None
+        s = self._sim.snapshot()
+        st = self._sim.state
+        return np.array(
+            [
+                st.v,
+                st.beta,
+                st.r,
+                st.phi,
+                st.phi_dot,
+                st.delta_wheel,
+                st.xi2,
+                st.xi3,
+                s["rollover_coefficient"],
+                s["delta_drv"],
+            ],
+            dtype=np.float64,
+        )
+
+    def _command(self, action: np.ndarray) -> Optional[float]:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if self.action_type == "angle":
+            return float(np.clip(a[0], -1.0, 1.0)) * self.angle_max
+        if a[0] > 0.0:
+            return float(np.clip(a[1], -1.0, 1.0)) * self.angle_max
+        return None
+
+    # -- Gymnasium API -------------------------------------------------
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode on a drive picked by the RNG (``options={"drive": i}`` picks one)."""
+        super().reset(seed=seed)
+        if options and "drive" in options:
+            self._drive_index = int(options["drive"]) % len(self._drives)
+        else:
+            self._drive_index = int(self.np_random.integers(len(self._drives)))
+        self._controller.command = None
+        self._sim = rollsim.Simulation(
+            self._drives[self._drive_index], controller=self._controller, record=False
+        )
+        self._steps_per_sample = self._sim.steps_per_sample
+        return self._observation(), self._info()
+
+    def _info(self) -> dict[str, Any]:
+        assert self._sim is not None
+        return {
+            "drive": self._drive_index,
+            "scenario": self._drives[self._drive_index].name,
+            "t": self._sim.time,
+        }
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._sim is None:
+            raise RuntimeError("call reset() before step()")
+        was_on_wheels = self._sim.state.phase == "four-wheel"
+        self._controller.command = self._command(action)
+        finished = self._sim.step(steps=self._steps_per_sample)
+        snap = self._sim.snapshot()
+        phase = self._sim.state.phase
+        lifted = was_on_wheels and phase != "four-wheel"
+        deviation = abs(snap["delta_cmd"] - snap["delta_drv"])
+        reward = 1.0 - min(1.0, deviation / self.authority_scale)
+        if lifted:
+            reward -= self.lift_penalty
+        terminated = bool(snap["rolled_over"] or (lifted and self.terminate_on_lift))
+        truncated = bool(finished and not terminated)
+        info = self._info()
+        info.update(
+            {"delta_cmd": snap["delta_cmd"], "delta_drv": snap["delta_drv"], "lifted": lifted}
+        )
+        return self._observation(), float(reward), terminated, truncated, info
+
+    def render(self) -> Optional[np.ndarray]:
+        if self.render_mode is None:
+            return None
+        raise NotImplementedError("no off-screen renderer in this build (rollsim.HAS_RENDER)")
+
+    def close(self) -> None:
+        self._sim = None
+
+
+__all__ = ["OBSERVATION_NAMES", "RolloverAvoidance"]
+
+# Registered here too, for `gymnasium.make("rollsim.gym:rollsim/RolloverAvoidance-v0")`.
+if rollsim.ENV_ID not in gymnasium.registry:  # pragma: no cover
+    gymnasium.register(id=rollsim.ENV_ID, entry_point="rollsim.gym:RolloverAvoidance")
+

@@ -1,0 +1,625 @@
+//! Simulations and runs: `Simulation` steps the core, `run`/`run_many` run
+//! scenarios to their end with the GIL released, `Run` holds the results.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use numpy::IntoPyArray;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use rollsim_core::control::adversarial::{
+    generate_suite, open_road, run_case, ControllerChoice, SuiteConfig,
+};
+use rollsim_core::control::Handback;
+use rollsim_core::driver::{DriverCommand, ProfileDriver};
+use rollsim_core::sim::{write_csv, Simulation, TelemetryRow, TELEMETRY_HEADER};
+use rollsim_core::vehicle::{VehicleParams, VehicleState};
+
+use crate::controller::{ErrorSlot, PyController};
+use crate::errors::scenario_error;
+use crate::scenario::{scenario_arg, PyScenario};
+use crate::state::{apply_params, model_from, phase_name, PyState, PyVehicleModel};
+
+/// A built simulation with the error slot of its Python controller.
+pub struct Built {
+    sim: Simulation,
+    errors: Option<Arc<ErrorSlot>>,
+}
+
+/// The plant argument: `None` (the scenario's, with a drive's errors), a
+/// dict of parameters by name over the nominal ones, or a `VehicleModel`.
+fn plant_arg(
+    py: Python<'_>,
+    sc: &PyScenario,
+    plant: Option<&Bound<'_, PyAny>>,
+) -> PyResult<VehicleParams> {
+    match plant {
+        None => sc.default_plant(py),
+        Some(p) if p.is_none() => sc.default_plant(py),
+        Some(p) => {
+            if let Ok(m) = p.cast::<PyVehicleModel>() {
+                return Ok(m.get().model.params().clone());
+            }
+            if let Ok(d) = p.cast::<PyDict>() {
+                let mut params = sc.nominal_params(py)?;
+                apply_params(&mut params, d)?;
+                return Ok(params);
+            }
+            Err(PyTypeError::new_err(
+                "plant must be None, a dict of vehicle parameters or a rollsim.VehicleModel",
+            ))
+        }
+    }
+}
+
+/// Builds `sc` through the core's scenario builder (controllers from the
+/// core's factory), with `plant` parameters and optionally a Python controller
+/// in place of the scenario's.
+pub fn build(
+    py: Python<'_>,
+    sc: &PyScenario,
+    controller: Option<&Bound<'_, PyAny>>,
+    plant: Option<&Bound<'_, PyAny>>,
+    sample_period: Option<f64>,
+) -> PyResult<Built> {
+    let controller = controller.filter(|c| !c.is_none());
+    let plant = plant_arg(py, sc, plant)?;
+    let errors = controller.map(|_| Arc::new(ErrorSlot::default()));
+    let py_ctrl = match (controller, &errors) {
+        (Some(c), Some(slot)) => Some(PyController::new(c, sample_period, slot.clone())?),
+        _ => None,
+    };
+    let mut sim = if let Some(drive) = &sc.drive {
+        // The drive's open-loop profile on the open road, as the core's
+        // `adversarial::build_case` builds it, with the scenario's vehicle
+        // as nominal model and its controller from the core's factory.
+        let nominal = model_from(sc.nominal_params(py)?)?;
+        let plant = model_from(plant)?;
+        let controller = match py_ctrl {
+            Some(c) => Some(Box::new(c) as Box<dyn rollsim_core::control::SteeringController>),
+            None => sc
+                .inner
+                .controller(&nominal)
+                .map_err(|e| scenario_error(py, &e))?,
+        };
+        let mut config = sc.inner.sim_config();
+        if sc.inner.file.end.x_end.is_none() {
+            config.x_end = f64::INFINITY;
+        }
+        return Ok(Built {
+            sim: Simulation::new(
+                sc.inner.name(),
+                plant,
+                VehicleState::new(0.0, 0.0, sc.inner.initial_speed()),
+                open_road(),
+                Box::new(ProfileDriver {
+                    profile: drive.case.profile.clone(),
+                }),
+                controller,
+                config,
+            ),
+            errors,
+        });
+    } else if let Some(c) = py_ctrl {
+        // The core's builder, with a placeholder controller slot that the
+        // Python controller then takes (the scenario's own controller, if
+        // any, is dropped).
+        let base = if sc.inner.file.controller.name() == "none" {
+            let d = PyDict::new(py);
+            d.set_item("kind", "rac-discrete")?;
+            sc.with_set(py, "controller", &d)?
+        } else {
+            sc.clone()
+        };
+        let mut sim = base
+            .inner
+            .build_with_plant(plant)
+            .map_err(|e| scenario_error(py, &e))?;
+        let mut c = Some(c);
+        sim.wrap_controller(|_| Box::new(c.take().expect("wrapped once")));
+        sim
+    } else {
+        sc.inner
+            .build_with_plant(plant)
+            .map_err(|e| scenario_error(py, &e))?
+    };
+    sim.reserve_telemetry(0);
+    Ok(Built { sim, errors })
+}
+
+/// Steps `sim` `steps` times (until its end for `None`), with `command`
+/// (driver's road-wheel angle, rad) in place of the scenario's driver if
+/// given; the GIL is released. Stops early when the Python controller
+/// raised, and re-raises it. Returns the wall time [s].
+fn advance(
+    py: Python<'_>,
+    sim: &mut Simulation,
+    errors: &Option<Arc<ErrorSlot>>,
+    steps: Option<u64>,
+    command: Option<f64>,
+) -> PyResult<f64> {
+    let i_s = sim.model().params().steering_ratio;
+    let start = Instant::now();
+    py.detach(|| {
+        let mut n = 0u64;
+        loop {
+            match steps {
+                Some(k) if n >= k => break,
+                None if sim.is_finished() => break,
+                _ => {}
+            }
+            match command {
+                Some(d) => sim.step_with(DriverCommand::steer(d * i_s)),
+                None => sim.step(),
+            }
+            n += 1;
+            if errors.as_ref().is_some_and(|e| e.raised()) {
+                break;
+            }
+        }
+    });
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(e) = errors.as_ref().and_then(|e| e.take()) {
+        return Err(e);
+    }
+    Ok(wall)
+}
+
+/// The results of a run: telemetry, summary (as `summary.json`) and the course.
+#[pyclass(name = "Run", module = "rollsim", frozen)]
+pub struct PyRun {
+    rows: Vec<TelemetryRow>,
+    summary_json: String,
+    course_json: String,
+}
+
+impl PyRun {
+    fn from_sim(sim: &Simulation, wall: f64) -> PyResult<Self> {
+        let mut summary = sim.summary();
+        summary.wall_time_s = wall;
+        let err = |e: serde_json::Error| PyRuntimeError::new_err(e.to_string());
+        Ok(Self {
+            rows: sim.telemetry().to_vec(),
+            summary_json: serde_json::to_string_pretty(&summary).map_err(err)?,
+            course_json: serde_json::to_string(sim.course()).map_err(err)?,
+        })
+    }
+}
+
+/// Telemetry rows as a dict of numpy arrays, one per CSV column (`mode` as uint8).
+fn telemetry_dict<'py>(py: Python<'py>, rows: &[TelemetryRow]) -> PyResult<Bound<'py, PyDict>> {
+    let names: Vec<&str> = TELEMETRY_HEADER.split(',').collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); names.len() - 1];
+    let mut mode = Vec::with_capacity(rows.len());
+    for r in rows {
+        let v = r.values();
+        for (c, x) in cols.iter_mut().zip(v.iter()) {
+            c.push(*x);
+        }
+        mode.push(r.mode.as_index());
+    }
+    let d = PyDict::new(py);
+    for (name, c) in names.iter().zip(cols) {
+        d.set_item(name, c.into_pyarray(py))?;
+    }
+    d.set_item(names[names.len() - 1], mode.into_pyarray(py))?;
+    Ok(d)
+}
+
+fn json_loads<'py>(py: Python<'py>, s: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (s,))
+}
+
+fn csv_bytes(rows: &[TelemetryRow]) -> PyResult<Vec<u8>> {
+    let mut buf = Vec::with_capacity(rows.len() * 300 + 256);
+    write_csv(&mut buf, rows).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(buf)
+}
+
+#[pymethods]
+impl PyRun {
+    /// Telemetry as a dict of numpy arrays, one per `telemetry.csv` column
+    /// (SI units, radians; `mode` uint8, 0 driver / 1 override). A new dict per access.
+    #[getter]
+    fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        telemetry_dict(py, &self.rows)
+    }
+    /// The summary as a dict, equal to the CLI's `summary.json` (but `wall_time_s`,
+    /// the wall time of the simulation here).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_loads(py, &self.summary_json)
+    }
+    /// `summary.json` as the CLI writes it.
+    fn summary_json(&self) -> String {
+        self.summary_json.clone()
+    }
+    /// The course (road, pylons, reference path) as a dict, as `scene.json`.
+    #[getter]
+    fn course<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_loads(py, &self.course_json)
+    }
+    /// `telemetry.csv` as the CLI writes it (bytes, byte for byte).
+    fn telemetry_csv<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &csv_bytes(&self.rows)?))
+    }
+    /// Writes `telemetry.csv`, `summary.json` and `scene.json` into `out` (created if missing).
+    fn write(&self, out: PathBuf) -> PyResult<()> {
+        let io = |e: std::io::Error| PyRuntimeError::new_err(format!("{}: {e}", out.display()));
+        std::fs::create_dir_all(&out).map_err(io)?;
+        std::fs::write(out.join("telemetry.csv"), csv_bytes(&self.rows)?).map_err(io)?;
+        std::fs::write(out.join("summary.json"), &self.summary_json).map_err(io)?;
+        let course: serde_json::Value = serde_json::from_str(&self.course_json)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let pretty = serde_json::to_string_pretty(&course)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        std::fs::write(out.join("scene.json"), pretty).map_err(io)?;
+        Ok(())
+    }
+    /// The telemetry as a `pandas.DataFrame` (needs pandas).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = py.import("pandas").map_err(|_| {
+            pyo3::exceptions::PyImportError::new_err(
+                "Run.to_pandas() needs pandas: pip install pandas",
+            )
+        })?;
+        pd.call_method1("DataFrame", (telemetry_dict(py, &self.rows)?,))
+    }
+    /// Number of telemetry rows.
+    fn __len__(&self) -> usize {
+        self.rows.len()
+    }
+    fn __repr__(&self) -> String {
+        format!("Run(rows={})", self.rows.len())
+    }
+}
+
+/// A simulation stepped from Python: plant, driver, controller and course of a scenario.
+///
+/// `controller`: `None` keeps the scenario's controller; a callable
+/// `controller(state, delta_drv) -> float | None` replaces it and is called
+/// every sample period (its `sample_period` attribute or argument, default
+/// 0.01 s) with the measured `State` and the driver's road-wheel command [rad];
+/// a float overrides the driver with that road-wheel angle [rad] until the
+/// next sample, `None` leaves the driver in charge. Optional attributes `name`
+/// and `epsilon` appear in the summary. An exception in the callable stops the
+/// stepping and is raised from `step`/`run_to_end`.
+///
+/// `plant`: `None` (the scenario's vehicle; a drive's plant errors), a dict of
+/// parameters by name over the nominal ones, or a `VehicleModel`; the driver
+/// and controller keep the scenario's nominal model.
+#[pyclass(name = "Simulation", module = "rollsim")]
+pub struct PySimulation {
+    sim: Mutex<Simulation>,
+    errors: Option<Arc<ErrorSlot>>,
+}
+
+impl PySimulation {
+    fn with<T>(&self, f: impl FnOnce(&mut Simulation) -> PyResult<T>) -> PyResult<T> {
+        let mut g = self.sim.try_lock().map_err(|_| {
+            PyRuntimeError::new_err(
+                "the simulation is stepping (a controller cannot use the Simulation it runs in)",
+            )
+        })?;
+        f(&mut g)
+    }
+}
+
+#[pymethods]
+impl PySimulation {
+    #[new]
+    #[pyo3(signature = (scenario, controller = None, plant = None, *, sample_period = None, record = true))]
+    fn new(
+        py: Python<'_>,
+        scenario: &Bound<'_, PyAny>,
+        controller: Option<&Bound<'_, PyAny>>,
+        plant: Option<&Bound<'_, PyAny>>,
+        sample_period: Option<f64>,
+        record: bool,
+    ) -> PyResult<Self> {
+        let sc = scenario_arg(py, scenario)?;
+        let mut b = build(py, &sc, controller, plant, sample_period)?;
+        b.sim.set_recording(record);
+        Ok(Self {
+            sim: Mutex::new(b.sim),
+            errors: b.errors,
+        })
+    }
+    /// Advances `steps` physics steps (default 1). `command`: the driver's
+    /// road-wheel angle [rad] in place of the scenario's driver (cruise
+    /// control holds the speed); `None` lets the scenario's driver steer.
+    /// Returns whether the run has ended.
+    #[pyo3(signature = (command = None, steps = 1))]
+    fn step(&self, py: Python<'_>, command: Option<f64>, steps: u64) -> PyResult<bool> {
+        if let Some(c) = command {
+            if !c.is_finite() {
+                return Err(PyValueError::new_err(
+                    "command must be a finite angle [rad]",
+                ));
+            }
+        }
+        self.with(|sim| {
+            advance(py, sim, &self.errors, Some(steps), command)?;
+            Ok(sim.is_finished())
+        })
+    }
+    /// Runs to the end of the scenario (GIL released) and returns the `Run`.
+    fn run_to_end(&self, py: Python<'_>) -> PyResult<PyRun> {
+        self.with(|sim| {
+            let wall = advance(py, sim, &self.errors, None, None)?;
+            PyRun::from_sim(sim, wall)
+        })
+    }
+    /// The results so far as a `Run`.
+    fn result(&self) -> PyResult<PyRun> {
+        self.with(|sim| PyRun::from_sim(sim, 0.0))
+    }
+    /// The plant state now.
+    #[getter]
+    fn state(&self) -> PyResult<PyState> {
+        self.with(|sim| {
+            Ok(PyState {
+                state: *sim.state(),
+                demand: Default::default(),
+                t: sim.time(),
+            })
+        })
+    }
+    /// The rollover coefficient R of the last step (paper eq. 3, clamped to ±1).
+    #[getter]
+    fn rollover_coefficient(&self) -> PyResult<f64> {
+        self.with(|sim| Ok(sim.snapshot().rollover_coefficient))
+    }
+    /// Simulation time [s].
+    #[getter]
+    fn time(&self) -> PyResult<f64> {
+        self.with(|sim| Ok(sim.time()))
+    }
+    /// Physics step [s].
+    #[getter]
+    fn dt(&self) -> PyResult<f64> {
+        self.with(|sim| Ok(sim.dt()))
+    }
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> PyResult<u64> {
+        self.with(|sim| Ok(sim.steps()))
+    }
+    /// Whether the run reached an end condition.
+    #[getter]
+    fn finished(&self) -> PyResult<bool> {
+        self.with(|sim| Ok(sim.is_finished()))
+    }
+    /// Physics steps per controller sample (1 without a controller).
+    #[getter]
+    fn steps_per_sample(&self) -> PyResult<u64> {
+        self.with(|sim| {
+            let dt = sim.dt();
+            let mut period = None;
+            sim.wrap_controller(|c| {
+                period = Some(c.sample_period());
+                c
+            });
+            Ok(period
+                .map(|p| ((p / dt).round() as u64).max(1))
+                .unwrap_or(1))
+        })
+    }
+    /// The state of the last step as a dict (the renderer's `Snapshot`:
+    /// pose, rates, R, steering angles, mode, events so far).
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.with(|sim| Ok(sim.snapshot()))?;
+        let d = PyDict::new(py);
+        d.set_item("t", s.t)?;
+        d.set_item("x", s.x)?;
+        d.set_item("y", s.y)?;
+        d.set_item("psi", s.psi)?;
+        d.set_item("v", s.v)?;
+        d.set_item("beta", s.beta)?;
+        d.set_item("r", s.r)?;
+        d.set_item("phi", s.phi)?;
+        d.set_item("phi_dot", s.phi_dot)?;
+        d.set_item("a_y", s.a_y)?;
+        d.set_item("a_x", s.a_x)?;
+        d.set_item("rollover_coefficient", s.rollover_coefficient)?;
+        d.set_item("tip_angle", s.tip_angle)?;
+        d.set_item("phase", phase_name(s.phase))?;
+        d.set_item("steering_wheel_driver", s.steering_wheel_driver)?;
+        d.set_item("steering_wheel_command", s.steering_wheel_command)?;
+        d.set_item("delta_drv", s.delta_drv)?;
+        d.set_item("delta_cmd", s.delta_cmd)?;
+        d.set_item("delta_wheel", s.delta_wheel)?;
+        d.set_item("throttle", s.throttle)?;
+        d.set_item("brake", s.brake)?;
+        d.set_item("mode", s.mode.as_index())?;
+        d.set_item("controller_active", s.controller_active)?;
+        d.set_item("epsilon", s.epsilon)?;
+        d.set_item("pylons_hit", s.pylons_hit)?;
+        d.set_item("wheel_lift", s.wheel_lift)?;
+        d.set_item("rolled_over", s.rolled_over)?;
+        d.set_item("left_road", s.left_road)?;
+        d.set_item("finished", s.finished)?;
+        Ok(d)
+    }
+    /// The summary so far as a dict (as `summary.json`, `wall_time_s` 0).
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = self.with(|sim| {
+            serde_json::to_string(&sim.summary())
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        })?;
+        json_loads(py, &s)
+    }
+    /// Telemetry so far as a dict of numpy arrays.
+    fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let rows = self.with(|sim| Ok(sim.telemetry().to_vec()))?;
+        telemetry_dict(py, &rows)
+    }
+    /// The plant model (may differ from the nominal one).
+    #[getter]
+    fn plant_model(&self) -> PyResult<PyVehicleModel> {
+        self.with(|sim| {
+            Ok(PyVehicleModel {
+                model: sim.model().clone(),
+            })
+        })
+    }
+    /// Turns the controller on or off (RAC on/off).
+    fn set_controller_enabled(&self, on: bool) -> PyResult<()> {
+        self.with(|sim| {
+            sim.set_controller_enabled(on);
+            Ok(())
+        })
+    }
+    fn __repr__(&self) -> String {
+        match self.sim.try_lock() {
+            Ok(s) => format!("Simulation(t={:.3}, steps={})", s.time(), s.steps()),
+            Err(_) => "Simulation(<stepping>)".into(),
+        }
+    }
+}
+
+/// Runs `scenario` (a `Scenario` or a path) to its end and returns the `Run`.
+///
+/// `overrides` set scenario keys, `__` separating the parts of a dotted key:
+/// `run("scenarios/pylon_course.toml", vehicle__h=2.0, controller__kind="rac-discrete")`.
+/// `controller` and `plant` as for `Simulation`. The GIL is released while
+/// the core simulates (a Python controller takes it for its calls only).
+#[pyfunction]
+#[pyo3(signature = (scenario, *, controller = None, plant = None, sample_period = None, **overrides))]
+pub fn run(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    controller: Option<&Bound<'_, PyAny>>,
+    plant: Option<&Bound<'_, PyAny>>,
+    sample_period: Option<f64>,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyRun> {
+    let sc = scenario_arg(py, scenario)?.with_overrides(py, overrides)?;
+    let Built { mut sim, errors } = build(py, &sc, controller, plant, sample_period)?;
+    let wall = advance(py, &mut sim, &errors, None, None)?;
+    PyRun::from_sim(&sim, wall)
+}
+
+/// Runs many scenarios in parallel in Rust (`workers` threads, default: the
+/// CPU count) with the same `overrides`, returning their `Run`s in order.
+/// Every scenario is built before any runs, so a bad one raises at once.
+#[pyfunction]
+#[pyo3(signature = (scenarios, *, workers = None, plant = None, **overrides))]
+pub fn run_many(
+    py: Python<'_>,
+    scenarios: &Bound<'_, PyAny>,
+    workers: Option<usize>,
+    plant: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<PyRun>> {
+    let mut sims = Vec::new();
+    for obj in scenarios.try_iter()? {
+        let sc = scenario_arg(py, &obj?)?.with_overrides(py, overrides)?;
+        sims.push(Mutex::new((build(py, &sc, None, plant, None)?.sim, 0.0)));
+    }
+    let n = sims.len();
+    let workers = workers
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |w| w.get()))
+        .clamp(1, n.max(1));
+    let next = AtomicUsize::new(0);
+    py.detach(|| {
+        std::thread::scope(|s| {
+            for _ in 0..workers {
+                s.spawn(|| loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let mut g = sims[i].lock().unwrap_or_else(|p| p.into_inner());
+                    let start = Instant::now();
+                    g.0.run_to_end();
+                    g.1 = start.elapsed().as_secs_f64();
+                });
+            }
+        })
+    });
+    sims.into_iter()
+        .map(|m| {
+            let (sim, wall) = m.into_inner().unwrap_or_else(|p| p.into_inner());
+            PyRun::from_sim(&sim, wall)
+        })
+        .collect()
+}
+
+fn suite_config(
+    seed: u64,
+    error_box: f64,
+    duration: f64,
+    dt: f64,
+    delay_samples: u32,
+) -> SuiteConfig {
+    SuiteConfig {
+        seed,
+        error_box,
+        duration,
+        dt,
+        delay_samples,
+        ..SuiteConfig::default()
+    }
+}
+
+/// The first `n` drives of the seeded adversarial suite (the one `rollsim
+/// design --adversarial` and the core's tests run) as `Scenario`s: random
+/// steering, bang-bang, fishhooks and sine sweeps at 50–90 km/h on both
+/// presets, with plant parameter errors uniform in ±`error_box`. They have no
+/// controller: set one (`scenario.set("controller.kind", "rac-discrete")`) or pass a callable.
+#[pyfunction]
+#[pyo3(signature = (n, seed = 1, *, error_box = 0.1, duration = 5.0, dt = 0.002, delay_samples = 0))]
+pub fn adversarial_suite(
+    py: Python<'_>,
+    n: usize,
+    seed: u64,
+    error_box: f64,
+    duration: f64,
+    dt: f64,
+    delay_samples: u32,
+) -> PyResult<Vec<PyScenario>> {
+    if !(0.0..0.5).contains(&error_box) {
+        return Err(PyValueError::new_err("error_box must be in [0, 0.5)"));
+    }
+    let cfg = suite_config(seed, error_box, duration, dt, delay_samples);
+    generate_suite(&cfg, n)
+        .into_iter()
+        .map(|case| PyScenario::from_drive(py, case, cfg.clone()))
+        .collect()
+}
+
+/// Reference for the tests: the core's own `adversarial::run_case` of drives
+/// `0..n` with `rac-discrete` at `epsilon` (state hand-back), or without a
+/// controller for `epsilon = None`; summaries as dicts.
+#[pyfunction]
+#[pyo3(signature = (n, seed = 1, epsilon = None))]
+pub fn _reference_adversarial<'py>(
+    py: Python<'py>,
+    n: usize,
+    seed: u64,
+    epsilon: Option<f64>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let cfg = SuiteConfig {
+        seed,
+        ..SuiteConfig::default()
+    };
+    let choice = match epsilon {
+        Some(epsilon) => ControllerChoice::Discrete {
+            epsilon,
+            handback: Handback::State,
+        },
+        None => ControllerChoice::None,
+    };
+    let cases = generate_suite(&cfg, n);
+    let jsons: Vec<String> = py.detach(|| {
+        cases
+            .iter()
+            .map(|c| serde_json::to_string(&run_case(c, &choice, &cfg)).unwrap_or_default())
+            .collect()
+    });
+    jsons.iter().map(|s| json_loads(py, s)).collect()
+}
