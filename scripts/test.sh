@@ -15,3 +15,4 @@ if [[ -z "${DISPLAY:-}" ]]; then
   sleep 1
 fi
 cargo test --workspace --all-targets --locked "$@"
+scripts/test-python.sh  # the Python package (crates/rollsim-py): venv, maturin, pytest

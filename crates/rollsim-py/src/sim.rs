@@ -9,7 +9,7 @@ use std::time::Instant;
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict, PyString};
 use rollsim_core::control::adversarial::{
     generate_suite, open_road, run_case, ControllerChoice, SuiteConfig,
 };
@@ -66,6 +66,20 @@ pub fn build(
     sample_period: Option<f64>,
 ) -> PyResult<Built> {
     let controller = controller.filter(|c| !c.is_none());
+    // A kind or a `[controller]` table: the core's factory builds it.
+    let by_name =
+        controller.filter(|c| c.is_instance_of::<PyString>() || c.is_instance_of::<PyDict>());
+    if let Some(c) = by_name {
+        let section = if c.is_instance_of::<PyString>() {
+            let d = PyDict::new(py);
+            d.set_item("kind", c)?;
+            d.into_any()
+        } else {
+            c.clone()
+        };
+        let sc = sc.with_set(py, "controller", &section)?;
+        return build(py, &sc, None, plant, sample_period);
+    }
     let plant = plant_arg(py, sc, plant)?;
     let errors = controller.map(|_| Arc::new(ErrorSlot::default()));
     let py_ctrl = match (controller, &errors) {
@@ -279,7 +293,10 @@ impl PyRun {
 
 /// A simulation stepped from Python: plant, driver, controller and course of a scenario.
 ///
-/// `controller`: `None` keeps the scenario's controller; a callable
+/// `controller`: `None` keeps the scenario's controller; a kind
+/// (`"rac-discrete"`) or a `[controller]` table as a dict
+/// (`{"kind": "rac-discrete", "epsilon": 0.2}`) replaces it through the core's
+/// controller factory (validated like the file); a callable
 /// `controller(state, delta_drv) -> float | None` replaces it and is called
 /// every sample period (its `sample_period` attribute or argument, default
 /// 0.01 s) with the measured `State` and the driver's road-wheel command [rad];

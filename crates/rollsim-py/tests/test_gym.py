@@ -1,0 +1,62 @@
+"""The Gymnasium environment."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import rollsim  # noqa: E402
+from rollsim.gym import OBSERVATION_NAMES, RolloverAvoidance  # noqa: E402
+from conftest import SCENARIOS  # noqa: E402
+
+
+def test_check_env_passes():
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(RolloverAvoidance(suite_size=8), skip_render_check=True)
+    check_env(RolloverAvoidance(suite_size=8, action_type="override"), skip_render_check=True)
+    env = gymnasium.make(rollsim.ENV_ID, suite_size=4)
+    assert isinstance(env.unwrapped, RolloverAvoidance)
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_driver_passthrough_keeps_authority_and_lifts():
+    """Passing the driver's command through is full authority, until the adversarial drive lifts a wheel."""
+    env = RolloverAvoidance(suite_size=16, action_type="override")
+    total, lifted = 0.0, 0
+    for drive in range(16):
+        obs, info = env.reset(seed=0, options={"drive": drive})
+        assert obs.shape == (len(OBSERVATION_NAMES),)
+        done = False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(np.array([-1.0, 0.0], dtype=np.float32))
+            done = terminated or truncated
+            if info["lifted"]:
+                lifted += 1
+                assert reward == 1.0 - env.lift_penalty and terminated
+            else:
+                assert reward == 1.0
+    assert lifted >= 4  # the suite is adversarial
+
+
+def test_holding_straight_costs_authority():
+    env = RolloverAvoidance(scenario=SCENARIOS / "pylon_course.toml")
+    obs, _ = env.reset(seed=1)
+    rewards = []
+    for _ in range(2000):
+        obs, r, term, trunc, info = env.step(np.array([0.0], dtype=np.float32))
+        rewards.append(r)
+        if term or trunc:
+            break
+    assert min(rewards) < 1.0 and info["delta_cmd"] == 0.0
+
+
+def test_rgb_array_is_refused_without_the_renderer():
+    if rollsim.HAS_RENDER:
+        pytest.skip("built with the renderer")
+    with pytest.raises(NotImplementedError, match="off-screen renderer"):
+        RolloverAvoidance(render_mode="rgb_array")
+    with pytest.raises(ValueError):
+        RolloverAvoidance(render_mode="human")
