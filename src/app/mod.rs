@@ -3,6 +3,8 @@
 //! force-feedback thread. Data flows one way: input → [`CommandCell`] →
 //! physics → [`SnapshotCell`] → render and force feedback.
 pub mod cells;
+pub mod compare;
+pub mod compare_window;
 pub mod controller_choice;
 pub mod input_thread;
 pub mod physics;
@@ -13,9 +15,10 @@ pub mod stats;
 pub mod window;
 
 pub use cells::{CommandCell, Published, SnapshotCell};
+pub use compare::{CompareHistory, CompareReplay};
 pub use controller_choice::{choose_controller, ControllerChoice};
 pub use physics::{spawn_physics, PhysicsConfig, PhysicsHandle, PhysicsMsg, PhysicsResult};
 pub use present::{FrameLimit, PresentPath};
-pub use recording::{RacReplay, Recording};
+pub use recording::{RacReplay, Recording, ReplayRun};
 pub use stats::{LatencyStats, PhysicsStats};
 pub use window::{drive, DriveOptions};

@@ -80,8 +80,17 @@ impl Recording {
 
     /// Replays the recording to its recorded length; returns the simulation.
     pub fn replay(&self, rac: RacReplay) -> anyhow::Result<Simulation> {
-        let sc = self.scenario()?;
-        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut run = self.start(rac, self.scenario()?)?;
+        while run.active() {
+            run.step();
+        }
+        Ok(run.sim)
+    }
+
+    /// A replay of this recording on `scenario` (normally [`Self::scenario`];
+    /// a compare replay may swap the controller), ready to step.
+    pub fn start(&self, rac: RacReplay, scenario: Scenario) -> anyhow::Result<ReplayRun> {
+        let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
         sim.set_driver(Box::new(ReplayDriver {
             stream: self.stream.clone(),
         }));
@@ -91,20 +100,78 @@ impl Recording {
             RacReplay::Off => false,
         };
         sim.set_controller_enabled(initially);
-        let mut toggles = self.rac_toggles.iter().peekable();
-        while sim.steps() < self.steps && !sim.is_finished() {
-            if rac == RacReplay::AsRecorded {
-                while let Some(&&(step, on)) = toggles.peek() {
-                    if step > sim.steps() {
-                        break;
-                    }
-                    sim.set_controller_enabled(on);
-                    toggles.next();
-                }
-            }
-            sim.step();
+        let toggles = if rac == RacReplay::AsRecorded {
+            self.rac_toggles.clone()
+        } else {
+            Vec::new()
+        };
+        Ok(ReplayRun {
+            sim,
+            steps: self.steps,
+            toggles,
+            next_toggle: 0,
+        })
+    }
+
+    /// A recording of `scenario` driven by its own (scripted) driver with the
+    /// controller `controller` (`None`: the scenario's): the driver's command
+    /// of every step, so a replay with the RAC on reproduces the run bit for
+    /// bit and one with it off shows the same inputs without it.
+    pub fn from_scripted(
+        scenario: &Scenario,
+        controller: Option<ControllerSection>,
+    ) -> anyhow::Result<Self> {
+        let mut sc = scenario.clone();
+        if let Some(c) = &controller {
+            sc.file.controller = c.clone();
         }
-        Ok(sim)
+        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        sim.set_recording(false);
+        let mut stream = CommandStream::default();
+        while !sim.is_finished() {
+            let step = sim.steps();
+            sim.step();
+            stream.push(step, sim.last_command());
+        }
+        Ok(Recording {
+            scenario_path: scenario.path.clone(),
+            scenario_text: scenario.text.clone(),
+            steps: sim.steps(),
+            rac_initially: true,
+            rac_toggles: Vec::new(),
+            stream,
+            controller,
+        })
+    }
+}
+
+/// A replay in progress: [`Self::step`] while [`Self::active`]. The loop
+/// condition of every replay (the separate ones and the compare view's).
+pub struct ReplayRun {
+    /// The simulation.
+    pub sim: Simulation,
+    steps: u64,
+    toggles: Vec<(u64, bool)>,
+    next_toggle: usize,
+}
+
+impl ReplayRun {
+    /// Whether the replay has steps left: the recorded length is not reached
+    /// and the run has not ended.
+    pub fn active(&self) -> bool {
+        self.sim.steps() < self.steps && !self.sim.is_finished()
+    }
+
+    /// One step, with the recorded RAC switches that fall due.
+    pub fn step(&mut self) {
+        while let Some(&(step, on)) = self.toggles.get(self.next_toggle) {
+            if step > self.sim.steps() {
+                break;
+            }
+            self.sim.set_controller_enabled(on);
+            self.next_toggle += 1;
+        }
+        self.sim.step();
     }
 }
 

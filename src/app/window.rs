@@ -90,16 +90,131 @@ fn map_key(code: KeyCode) -> Option<Key> {
     })
 }
 
-struct Gpu {
-    window: Arc<Window>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    presenter: Presenter,
-    renderer: Renderer,
-    adapter: String,
+/// A window with its GPU device, presenter and renderer.
+pub(crate) struct Gpu {
+    pub(crate) window: Arc<Window>,
+    pub(crate) device: wgpu::Device,
+    pub(crate) queue: wgpu::Queue,
+    pub(crate) presenter: Presenter,
+    pub(crate) renderer: Renderer,
+    /// Adapter and present path, in words (two lines).
+    pub(crate) adapter: String,
     /// Frames are paced to this period (see [`FrameLimit`]).
-    frame_period: Option<Duration>,
-    next_frame: Instant,
+    pub(crate) frame_period: Option<Duration>,
+    pub(crate) next_frame: Instant,
+}
+
+impl Gpu {
+    /// Asks for the next redraw when the frame pacing allows it (call from
+    /// `about_to_wait`): frame k at t0 + k·period, so the mean rate is the
+    /// target whenever the renderer keeps up; more than a period behind, it
+    /// starts afresh instead of bursting.
+    pub(crate) fn pace(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(period) = self.frame_period else {
+            self.window.request_redraw();
+            return;
+        };
+        let now = Instant::now();
+        if now >= self.next_frame {
+            self.next_frame += period;
+            if self.next_frame + period < now {
+                self.next_frame = now + period;
+            }
+            self.window.request_redraw();
+        }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(self.next_frame));
+    }
+}
+
+/// Opens a window of `size` titled `title` and the GPU device, presenter and
+/// renderer that draw into it (the present path from `present`, frames paced
+/// by `max_fps`).
+pub(crate) fn open_gpu(
+    event_loop: &ActiveEventLoop,
+    title: &str,
+    size: [u32; 2],
+    present: PresentPath,
+    max_fps: FrameLimit,
+) -> anyhow::Result<Gpu> {
+    let attrs = Window::default_attributes()
+        .with_title(title)
+        .with_inner_size(winit::dpi::PhysicalSize::new(size[0], size[1]));
+    let window = Arc::new(
+        event_loop
+            .create_window(attrs)
+            .context("cannot open a window")?,
+    );
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let power_preference =
+        wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
+    // Which adapter would serve us? Its kind decides the present path
+    // (see `present`): a CPU rasteriser presents through shared memory.
+    let probe = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+    let path = present.resolve(probe.get_info().device_type);
+    let size = window.inner_size();
+    let size = [size.width.max(1), size.height.max(1)];
+    let (adapter, surface) = match path {
+        PresentPath::Shm => (probe, None),
+        _ => {
+            drop(probe);
+            let surface = instance
+                .create_surface(window.clone())
+                .context("cannot create a wgpu surface for the window")?;
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference,
+                    force_fallback_adapter: false,
+                    compatible_surface: Some(&surface),
+                    apply_limit_buckets: false,
+                }))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+            (adapter, Some(surface))
+        }
+    };
+    let info = adapter.get_info();
+    let (device, queue) = rollsim_render::offscreen::request_device(&adapter, "rollsim window")
+        .context("cannot open the GPU device")?;
+    let presenter = match surface {
+        Some(surface) => {
+            Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)
+        }
+        None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
+    };
+    let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
+    let refresh = window
+        .current_monitor()
+        .and_then(|m| m.refresh_rate_millihertz())
+        .unwrap_or(0);
+    let frame_period = max_fps.period(presenter.path(), refresh);
+    let adapter = format!(
+        "{} ({:?}, {:?})\npresent: {}, {}",
+        info.name,
+        info.device_type,
+        info.backend,
+        presenter.path().name(),
+        match frame_period {
+            Some(p) => format!("paced to {:.1} Hz", 1.0 / p.as_secs_f64()),
+            None if presenter.path() == PresentPath::Swapchain => "vsync".to_owned(),
+            None => "unpaced".to_owned(),
+        }
+    );
+    Ok(Gpu {
+        window,
+        device,
+        queue,
+        presenter,
+        renderer,
+        adapter,
+        frame_period,
+        next_frame: Instant::now(),
+    })
 }
 
 struct App {
@@ -131,91 +246,15 @@ struct App {
 
 impl App {
     fn init_gpu(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let attrs = Window::default_attributes()
-            .with_title(format!("rollsim — {}", self.scene.name))
-            .with_inner_size(winit::dpi::PhysicalSize::new(
-                self.opts.size[0],
-                self.opts.size[1],
-            ));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .context("cannot open a window")?,
-        );
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let power_preference =
-            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
-        // Which adapter would serve us? Its kind decides the present path
-        // (see `present`): a CPU rasteriser presents through shared memory.
-        let probe = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
-        let path = self.opts.present.resolve(probe.get_info().device_type);
-        let size = window.inner_size();
-        let size = [size.width.max(1), size.height.max(1)];
-        let (adapter, surface) = match path {
-            PresentPath::Shm => (probe, None),
-            _ => {
-                drop(probe);
-                let surface = instance
-                    .create_surface(window.clone())
-                    .context("cannot create a wgpu surface for the window")?;
-                let adapter =
-                    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                        power_preference,
-                        force_fallback_adapter: false,
-                        compatible_surface: Some(&surface),
-                        apply_limit_buckets: false,
-                    }))
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
-                (adapter, Some(surface))
-            }
-        };
-        let info = adapter.get_info();
-        let (device, queue) = rollsim_render::offscreen::request_device(&adapter, "rollsim window")
-            .context("cannot open the GPU device")?;
-        let presenter = match surface {
-            Some(surface) => {
-                Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)
-            }
-            None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
-        };
-        let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
-        let refresh = window
-            .current_monitor()
-            .and_then(|m| m.refresh_rate_millihertz())
-            .unwrap_or(0);
-        let frame_period = self.opts.max_fps.period(presenter.path(), refresh);
-        let adapter = format!(
-            "{} ({:?}, {:?})\npresent: {}, {}",
-            info.name,
-            info.device_type,
-            info.backend,
-            presenter.path().name(),
-            match frame_period {
-                Some(p) => format!("paced to {:.1} Hz", 1.0 / p.as_secs_f64()),
-                None if presenter.path() == PresentPath::Swapchain => "vsync".to_owned(),
-                None => "unpaced".to_owned(),
-            }
-        );
-        if std::env::var_os("ROLLSIM_DEBUG").is_some() {
-            eprintln!("rollsim drive: adapter {adapter}");
-        }
-        self.gpu = Some(Gpu {
-            window,
-            device,
-            queue,
-            presenter,
-            renderer,
-            adapter,
-            frame_period,
-            next_frame: Instant::now(),
-        });
+        let gpu = open_gpu(
+            event_loop,
+            &format!("rollsim — {}", self.scene.name),
+            self.opts.size,
+            self.opts.present,
+            self.opts.max_fps,
+        )?;
+        println!("rollsim drive: adapter {}", gpu.adapter.replace('\n', "; "));
+        self.gpu = Some(gpu);
         Ok(())
     }
 
@@ -529,23 +568,9 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(g) = self.gpu.as_mut() else { return };
-        let Some(period) = g.frame_period else {
-            g.window.request_redraw();
-            return;
-        };
-        // Deadline pacing: frame k at t0 + k·period, so the mean rate is the
-        // target whenever the renderer keeps up; more than a period behind,
-        // it starts afresh instead of bursting.
-        let now = Instant::now();
-        if now >= g.next_frame {
-            g.next_frame += period;
-            if g.next_frame + period < now {
-                g.next_frame = now + period;
-            }
-            g.window.request_redraw();
+        if let Some(g) = self.gpu.as_mut() {
+            g.pace(event_loop);
         }
-        event_loop.set_control_flow(ControlFlow::WaitUntil(g.next_frame));
     }
 }
 
@@ -653,7 +678,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
 }
 
 /// Raises the nice value of the calling thread (Linux: per thread) by 5.
-fn lower_render_priority() {
+pub(crate) fn lower_render_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on the calling thread (who = 0) has no memory effects.
     unsafe {

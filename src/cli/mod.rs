@@ -2,6 +2,7 @@
 pub mod calibrate;
 pub mod design;
 pub mod drive;
+pub mod moments;
 pub mod plot;
 pub mod render;
 pub mod replay;

@@ -185,7 +185,8 @@ fn color_for(controller: &str, i: usize) -> RGBColor {
     }
 }
 
-fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+/// The range of `values` (finite ones) widened by `pad` of its span on each side.
+pub fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
         lo = lo.min(v);
@@ -201,16 +202,17 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - p, hi + p)
 }
 
-fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+/// A plotters error as an `anyhow` error.
+pub fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow::anyhow!("plotting failed: {e}")
 }
 
 /// A chart with f64 axes on a PNG bitmap.
-type Chart<'a, 'b> =
+pub type Chart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The grid, tick labels and axis descriptions, in the figures' style.
-fn draw_axes(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -> anyhow::Result<()> {
+pub fn draw_axes(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -> anyhow::Result<()> {
     chart
         .configure_mesh()
         .x_desc(x_desc)
@@ -222,7 +224,7 @@ fn draw_axes(chart: &mut Chart<'_, '_>, x_desc: &str, y_desc: &str) -> anyhow::R
 }
 
 /// The legend box, upper left, with labels of `font_size` px.
-fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, font_size: u32) -> anyhow::Result<()> {
+pub fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, font_size: u32) -> anyhow::Result<()> {
     chart
         .configure_series_labels()
         .label_font(("sans-serif", font_size))
@@ -234,7 +236,7 @@ fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, font_size: u32) -> anyhow:
 }
 
 /// One run's curve, 2 px wide in its colour, with a legend entry.
-fn draw_run_line(
+pub fn draw_run_line(
     chart: &mut Chart<'_, '_>,
     points: impl IntoIterator<Item = (f64, f64)>,
     color: RGBColor,

@@ -1,9 +1,21 @@
 //! `rollsim replay DIR [--rac as-recorded|on|off] [--out DIR]`: replays a
 //! recorded drive bit-exactly, optionally with the RAC switched on or off.
+//!
+//! `rollsim replay DIR --compare [--controller KIND]`: the same driver inputs
+//! twice in lockstep, with the RAC (solid truck) and without it (translucent
+//! ghost), in a window; with `--out OUT`, headless: frames of the compare
+//! view at the interesting moments, the comparison figures and `compare.json`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use rollsim::app::{RacReplay, Recording};
+use anyhow::Context as _;
+use plotters::prelude::*;
+use rollsim::app::compare::CompareHistory;
+use rollsim::app::{CompareReplay, RacReplay, Recording};
+use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
+
+use super::moments::{parse_moment, EventName, Moment};
+use super::plot::{self, RunData};
 
 /// Arguments of `rollsim replay`.
 #[derive(clap::Args, Debug)]
@@ -13,13 +25,47 @@ pub struct Args {
     /// The RAC during the replay: as-recorded, on or off.
     #[arg(long, default_value = "as-recorded")]
     pub rac: String,
-    /// Output folder (default: <recording>/replay-<rac>/).
+    /// Output folder (default: <recording>/replay-<rac>/). With --compare:
+    /// render the compare view headless into this folder instead of a window.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replay twice in lockstep: with the RAC (solid truck) and without (ghost).
+    #[arg(long)]
+    pub compare: bool,
+    /// --compare: the controlled truck's RAC: auto (the recording's, or the
+    /// paper's rac-discrete where it has none), rac-discrete, rac-predictive.
+    #[arg(long, default_value = "auto")]
+    pub controller: String,
+    /// --compare --out: more frames, at times [s] or events (override,
+    /// wheel-lift, rollover), comma separated; the first override, the
+    /// ghost's wheel lift and its rollover are always rendered.
+    #[arg(long, value_delimiter = ',', value_parser = parse_moment)]
+    pub at: Vec<Moment>,
+    /// --compare: camera, chase or driver.
+    #[arg(long, default_value = "chase")]
+    pub camera: String,
+    /// --compare: image or window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// --compare window: how frames reach it (auto, swapchain, shm).
+    #[arg(long, default_value = "auto")]
+    pub present: String,
+    /// --compare window: frame-rate limit (display, unlimited, HZ).
+    #[arg(long, default_value = "display")]
+    pub max_fps: String,
+    /// --compare window: measure the frame rate for SECONDS, print it and exit.
+    #[arg(long, value_name = "SECONDS")]
+    pub bench: Option<f64>,
+    /// --compare window: exit after SECONDS (smoke tests).
+    #[arg(long, value_name = "SECONDS")]
+    pub exit_after: Option<f64>,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.compare {
+        return compare(args);
+    }
     let rac = match args.rac.as_str() {
         "as-recorded" => RacReplay::AsRecorded,
         "on" => RacReplay::On,
@@ -45,4 +91,332 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     super::run::write_outputs(&sim, &summary, &out)?;
     println!("{}", super::run::describe(&summary, &out));
     Ok(())
+}
+
+fn compare(args: Args) -> anyhow::Result<()> {
+    if args.rac != "as-recorded" {
+        anyhow::bail!(
+            "--rac and --compare exclude each other: --compare replays with the RAC on and off"
+        );
+    }
+    let camera: CameraKind = args
+        .camera
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--camera: {e}"))?;
+    let size = super::drive::parse_size(&args.size)?;
+    let rec = Recording::load(&args.recording)?;
+    let replay = CompareReplay::new(&rec, &args.controller)?;
+    println!("rollsim replay --compare: {}", replay.controller_note);
+    match &args.out {
+        Some(out) => {
+            let (history, on_sim, off_sim) = replay.run_to_end();
+            headless(&history, [&on_sim, &off_sim], &args.at, camera, size, out)
+        }
+        None => {
+            if !args.at.is_empty() {
+                anyhow::bail!("--at needs --out (frames are written headless)");
+            }
+            if let Some(b) = args.bench {
+                if !(b > 0.0 && b.is_finite()) {
+                    anyhow::bail!("--bench {b}: must be a positive number of seconds");
+                }
+            }
+            rollsim::app::compare_window::run(rollsim::app::compare_window::CompareOptions {
+                replay,
+                size,
+                camera,
+                present: args
+                    .present
+                    .parse()
+                    .map_err(|e: String| anyhow::anyhow!("--present: {e}"))?,
+                max_fps: args
+                    .max_fps
+                    .parse()
+                    .map_err(|e: String| anyhow::anyhow!("--max-fps {e}"))?,
+                bench_seconds: args.bench,
+                exit_after: args.exit_after,
+            })
+        }
+    }
+}
+
+/// A frame to render: when and why.
+#[derive(Clone, Debug, PartialEq)]
+struct Shot {
+    t: f64,
+    why: Option<EventName>,
+}
+
+/// The frames of a headless compare: the first override, the ghost's first
+/// wheel lift and its rollover (where they happen), then `at`.
+fn shots(h: &CompareHistory, at: &[Moment]) -> anyhow::Result<Vec<Shot>> {
+    let event = |e: EventName| match e {
+        EventName::Override => e.time_in(&h.on),
+        EventName::WheelLift | EventName::Rollover => e.time_in(&h.off),
+    };
+    let mut out = Vec::new();
+    for e in [
+        EventName::Override,
+        EventName::WheelLift,
+        EventName::Rollover,
+    ] {
+        if let Some(t) = event(e) {
+            out.push(Shot { t, why: Some(e) });
+        }
+    }
+    for m in at {
+        match *m {
+            Moment::Time(t) => out.push(Shot { t, why: None }),
+            Moment::Event(e) => {
+                if event(e).is_none() {
+                    anyhow::bail!("--at {}: no such event in this replay", e.name());
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| a.t.total_cmp(&b.t));
+    out.dedup();
+    Ok(out)
+}
+
+/// File name of a compare frame, e.g. `compare_chase_0019.120_wheel-lift.png`.
+pub fn compare_frame_name(camera: CameraKind, t: f64, why: Option<&str>) -> String {
+    let cam = match camera {
+        CameraKind::Driver => "driver",
+        CameraKind::Chase => "chase",
+    };
+    match why {
+        Some(w) => format!("compare_{cam}_{:08.3}_{w}.png", t.max(0.0)),
+        None => format!("compare_{cam}_{:08.3}.png", t.max(0.0)),
+    }
+}
+
+/// The compare view's frame `k` (the controlled truck solid).
+pub fn render_compare(
+    r: &mut OffscreenRenderer,
+    h: &CompareHistory,
+    k: usize,
+    camera: CameraKind,
+) -> anyhow::Result<rollsim::render::image::RgbaImage> {
+    let hud: CompareHud = h.hud(k, true);
+    let solid = hud.controlled;
+    let frame = Frame {
+        camera: Some(Camera::for_kind(camera, &h.scene, &solid)),
+        hud: HudOptions {
+            compare: Some(&hud),
+            ..Default::default()
+        },
+        egui_input: None,
+    };
+    Ok(r.render_frame(&h.scene, &solid, frame)?)
+}
+
+fn headless(
+    h: &CompareHistory,
+    sims: [&rollsim::core::sim::Simulation; 2],
+    at: &[Moment],
+    camera: CameraKind,
+    size: [u32; 2],
+    out: &Path,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let [on_sim, off_sim] = sims;
+    for (sim, summary, dir) in [(on_sim, &h.on, "rac-on"), (off_sim, &h.off, "rac-off")] {
+        super::run::write_outputs(sim, summary, &out.join(dir))?;
+    }
+    let mut report = serde_json::to_value(h.report())?;
+    let figures = figures(h, on_sim, off_sim, out)?;
+    let mut renderer = OffscreenRenderer::new(size[0], size[1])?;
+    let info = renderer.adapter_info();
+    eprintln!(
+        "rendering the compare view at {}x{} on {} ({:?})",
+        size[0], size[1], info.name, info.backend
+    );
+    let mut frames = Vec::new();
+    for shot in shots(h, at)? {
+        let k = h.index_at(shot.t);
+        let img = render_compare(&mut renderer, h, k, camera)?;
+        let name = compare_frame_name(camera, shot.t, shot.why.map(EventName::name));
+        let path = out.join(&name);
+        super::render::write_png(&path, &img)?;
+        println!("{}", path.display());
+        frames.push(serde_json::json!({
+            "file": name,
+            "t": k as f64 * h.dt,
+            "event": shot.why.map(EventName::name),
+        }));
+    }
+    report["frames"] = frames.into();
+    report["figures"] = figures.into();
+    let json = out.join("compare.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&report)?)
+        .with_context(|| format!("cannot write {}", json.display()))?;
+    println!("{}", describe(h, &json));
+    Ok(())
+}
+
+/// Two lines for the terminal: what each truck did.
+fn describe(h: &CompareHistory, json: &Path) -> String {
+    let r = h.report();
+    let one = |name: &str, f: &rollsim::app::compare::RunFigures| {
+        let outcome = if f.rolled_over {
+            format!(
+                "ROLLED OVER at {:.2} s",
+                f.rollover_t.unwrap_or(f.sim_time_s)
+            )
+        } else if f.wheel_lift {
+            "lifted its wheels, stayed upright".to_owned()
+        } else if f.completed {
+            "completed, all wheels down".to_owned()
+        } else {
+            "stayed upright".to_owned()
+        };
+        format!(
+            "{name}: {outcome}; max |R| {:.3}, {} pylon(s), override {:.1} % in {} episode(s), RMS {:.1}°",
+            f.max_abs_r,
+            f.pylons_hit,
+            100.0 * f.override_fraction,
+            f.override_episodes,
+            f.rms_override_deg
+        )
+    };
+    format!(
+        "{}\n{}\nwrote {}",
+        one("RAC on ", &r.rac_on),
+        one("RAC off", &r.rac_off),
+        json.display()
+    )
+}
+
+/// Telemetry of a simulation as the figures' run data.
+fn run_data(
+    sim: &rollsim::core::sim::Simulation,
+    label: &str,
+    controller: &str,
+    epsilon: Option<f64>,
+) -> RunData {
+    let rows = sim.telemetry();
+    let ratio = sim.model().params().steering_ratio;
+    RunData {
+        label: label.to_owned(),
+        controller: controller.to_owned(),
+        epsilon,
+        steering_ratio: ratio,
+        t: rows.iter().map(|r| r.t).collect(),
+        x: rows.iter().map(|r| r.x).collect(),
+        y: rows.iter().map(|r| r.y).collect(),
+        r: rows.iter().map(|r| r.rollover_coefficient).collect(),
+        delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
+        delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
+        course: Some(sim.course().clone()),
+    }
+}
+
+/// The comparison figures: both trajectories on the road with the pylons,
+/// both R curves with ±(1 − ε) and the steering (as Fig. 6), and δ^drv
+/// against δ^cmd with the override intervals shaded. Returns the file names.
+fn figures(
+    h: &CompareHistory,
+    on_sim: &rollsim::core::sim::Simulation,
+    off_sim: &rollsim::core::sim::Simulation,
+    out: &Path,
+) -> anyhow::Result<Vec<String>> {
+    let on = run_data(
+        on_sim,
+        &format!("RAC on ({})", h.on.controller),
+        &h.on.controller,
+        h.on.epsilon,
+    );
+    let off = run_data(off_sim, "RAC off (same inputs)", "none", None);
+    let runs = [on, off];
+    let size = (1400, 700);
+    let names = [
+        "compare_trajectory.png",
+        "compare_rollover.png",
+        "compare_steering.png",
+    ];
+    plot::draw_trajectory(&runs, &out.join(names[0]), size)?;
+    plot::draw_rollover(&runs, &out.join(names[1]), size)?;
+    draw_steering(&runs[0], &h.timeline.overrides, &out.join(names[2]), size)?;
+    Ok(names.iter().map(|n| n.to_string()).collect())
+}
+
+/// δ^drv (the driver) against δ^cmd (what reached the actuator) of the
+/// controlled run at the steering wheel, with the override intervals shaded.
+fn draw_steering(
+    run: &RunData,
+    overrides: &[(f64, f64)],
+    path: &Path,
+    size: (u32, u32),
+) -> anyhow::Result<()> {
+    let deg = |v: f64| (v * run.steering_ratio).to_degrees();
+    let (t0, t1) = plot::range(run.t.iter().copied(), 0.0);
+    let (a0, a1) = plot::range(
+        run.delta_drv
+            .iter()
+            .chain(run.delta_cmd.iter())
+            .map(|&v| deg(v)),
+        0.08,
+    );
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(plot::err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Driver's steering against the RAC's command",
+            ("sans-serif", 26),
+        )
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, a0..a1)
+        .map_err(plot::err)?;
+    plot::draw_axes(&mut chart, "time t [s]", "steering-wheel angle [deg]")?;
+    let shade = RGBColor(255, 140, 0).mix(0.25).filled();
+    chart
+        .draw_series(
+            overrides
+                .iter()
+                .map(|&(a, b)| Rectangle::new([(a, a0), (b, a1)], shade)),
+        )
+        .map_err(plot::err)?
+        .label("RAC override")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], shade));
+    plot::draw_run_line(
+        &mut chart,
+        run.t
+            .iter()
+            .copied()
+            .zip(run.delta_drv.iter().map(|&v| deg(v))),
+        RGBColor(30, 90, 200),
+        "δ^drv (driver)".to_owned(),
+    )?;
+    plot::draw_run_line(
+        &mut chart,
+        run.t
+            .iter()
+            .copied()
+            .zip(run.delta_cmd.iter().map(|&v| deg(v))),
+        RGBColor(230, 110, 0),
+        "δ^cmd (to the actuator)".to_owned(),
+    )?;
+    plot::draw_legend(&mut chart, 15)?;
+    root.present().map_err(plot::err)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compare_frame_names_carry_camera_time_and_event() {
+        assert_eq!(
+            compare_frame_name(CameraKind::Chase, 19.12, Some("wheel-lift")),
+            "compare_chase_0019.120_wheel-lift.png"
+        );
+        assert_eq!(
+            compare_frame_name(CameraKind::Driver, 3.0, None),
+            "compare_driver_0003.000.png"
+        );
+    }
 }

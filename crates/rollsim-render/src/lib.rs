@@ -44,7 +44,7 @@ pub mod shaders;
 
 pub use camera::{Camera, CameraKind};
 pub use error::{RenderError, NO_ADAPTER_HELP};
-pub use hud::HudOptions;
+pub use hud::{CompareHud, HudOptions, Timeline};
 pub use offscreen::{OffscreenRenderer, OFFSCREEN_FORMAT};
 pub use renderer::{Frame, Renderer, RendererOptions};
 pub use rollsim_core::sim::{SceneInfo, Snapshot};

@@ -58,6 +58,7 @@ pub struct Renderer {
     world: Option<WorldGeometry>,
     instances: InstanceBuffer,
     draw_list: DrawList,
+    ghost_list: DrawList,
     targets: Targets,
     overlay: Overlay,
     plates: Vec<Plate>,
@@ -102,6 +103,7 @@ impl Renderer {
             world: None,
             instances: InstanceBuffer::new(device, 512),
             draw_list: DrawList::default(),
+            ghost_list: DrawList::default(),
             targets: Targets::new(device, size, target_format, samples),
             overlay: Overlay::new(device, target_format),
             plates: Vec::new(),
@@ -159,10 +161,20 @@ impl Renderer {
         self.draw_list.clear();
         scene::frame_instances(&mut self.draw_list, scene, snapshot, camera.show_vehicle);
         self.draw_list.sky.push(scene::sky_instance(&camera));
+        self.ghost_list.clear();
+        if let (Some(c), true) = (frame.hud.compare, camera.show_vehicle) {
+            scene::push_ghost(
+                &mut self.ghost_list,
+                &mut self.draw_list,
+                scene,
+                c.translucent(),
+            );
+        }
         self.instances.upload(
             &self.device,
             &self.queue,
             &[&world.statics, &self.draw_list],
+            &self.ghost_list,
         );
         let size = self.targets.size;
         let aspect = size[0].max(1) as f32 / size[1].max(1) as f32;
@@ -175,10 +187,19 @@ impl Renderer {
             .pixels_per_point
             .unwrap_or_else(|| auto_pixels_per_point(size))
             .max(0.1);
-        let layout = HudLayout::new([size[0] as f32 / ppp, size[1] as f32 / ppp]);
+        let points = [size[0] as f32 / ppp, size[1] as f32 / ppp];
+        // The HUD shows the controlled truck in the compare view, whichever is solid.
+        let hud_snapshot = frame.hud.compare.map_or(*snapshot, |c| c.controlled);
+        let layout = match frame.hud.compare {
+            Some(_) => HudLayout::compare(points),
+            None => HudLayout::new(points),
+        };
         self.plates.clear();
         if frame.hud.enabled {
-            plates::plates(&layout, snapshot, &mut self.plates);
+            plates::plates(&layout, &hud_snapshot, &mut self.plates);
+            if let Some(c) = frame.hud.compare {
+                plates::compare_plates(&layout, c, &mut self.plates);
+            }
         }
         self.plate_instances.clear();
         self.plate_instances
@@ -205,7 +226,7 @@ impl Renderer {
             target,
             size,
             scene,
-            snapshot,
+            &hud_snapshot,
             &hud,
             frame.egui_input,
         );
@@ -281,6 +302,15 @@ impl Renderer {
         // Sky, only where nothing was drawn (depth still at the far plane).
         pass.set_pipeline(&p.sky);
         self.draw_kind(&mut pass, MeshKind::Sky);
+        // The translucent truck over the finished scene.
+        pass.set_pipeline(&p.ghost);
+        for kind in [MeshKind::Box, MeshKind::Wheel] {
+            let instances = self.instances.ghost_range(kind);
+            if !instances.is_empty() {
+                let mesh = self.library.range(kind);
+                pass.draw_indexed(mesh.indices, mesh.base_vertex, instances);
+            }
+        }
         // HUD plates over everything; egui adds text and lines in its own pass.
         if !self.plate_buffer.is_empty() {
             pass.set_pipeline(&p.plates);

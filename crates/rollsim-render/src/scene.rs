@@ -506,6 +506,27 @@ pub fn frame_instances(out: &mut DrawList, scene: &SceneInfo, s: &Snapshot, show
     }
 }
 
+/// Opacity of the compare view's translucent truck.
+pub const GHOST_ALPHA: f32 = 0.42;
+/// Tint of the translucent truck (a cool white, so it reads as "what if").
+pub const GHOST_TINT: [f32; 3] = [0.80, 0.90, 1.0];
+
+/// Adds the compare view's translucent truck in snapshot `s` to `ghost`
+/// (boxes and wheels, tinted, with alpha [`GHOST_ALPHA`]) and its shadow to
+/// `solid` (the shadow is a ground decal like the solid truck's).
+pub fn push_ghost(ghost: &mut DrawList, solid: &mut DrawList, scene: &SceneInfo, s: &Snapshot) {
+    let layout = TruckLayout::new(&scene.vehicle);
+    let pose = VehiclePose::new(&layout, s);
+    push_truck(ghost, &layout, &pose);
+    for i in ghost.boxes.iter_mut().chain(ghost.wheels.iter_mut()) {
+        for (c, t) in i.tint.iter_mut().zip(GHOST_TINT) {
+            *c *= t;
+        }
+        i.tint[3] *= GHOST_ALPHA;
+    }
+    solid.shadows.append(&mut ghost.shadows);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -652,6 +673,27 @@ mod tests {
         // Shadow under the truck.
         let sh = d.shadows[0].position();
         assert!(sh.z == 0.0 && (sh.y).abs() < 1e-4);
+    }
+
+    #[test]
+    fn ghost_truck_is_translucent_and_casts_a_shadow() {
+        let scene = crate::fixtures::paper_scene();
+        let s = Snapshot {
+            x: 50.0,
+            tip_angle: 0.4,
+            ..Default::default()
+        };
+        let (mut ghost, mut solid) = (DrawList::default(), DrawList::default());
+        push_ghost(&mut ghost, &mut solid, &scene, &s);
+        assert_eq!(ghost.wheels.len(), 4);
+        assert!(ghost.shadows.is_empty() && solid.shadows.len() == 1);
+        assert!(ghost
+            .boxes
+            .iter()
+            .chain(&ghost.wheels)
+            .all(|i| i.tint[3] > 0.0 && i.tint[3] <= GHOST_ALPHA));
+        // It tips where its snapshot says: the inner wheels are in the air.
+        assert!(ghost.wheels.iter().any(|w| w.position().z > 1.0));
     }
 
     #[test]

@@ -20,6 +20,7 @@ pub struct InstanceBuffer {
     buffer: GrowableBuffer<Instance>,
     staging: Vec<Instance>,
     ranges: [Range<u32>; 6],
+    ghost: [Range<u32>; 6],
 }
 
 fn identity() -> Instance {
@@ -34,12 +35,19 @@ impl InstanceBuffer {
             buffer: GrowableBuffer::new(device, "rollsim instances", capacity),
             staging: Vec::with_capacity(capacity),
             ranges: Default::default(),
+            ghost: Default::default(),
         }
     }
 
     /// Uploads the identity instance followed by `lists` (concatenated per
-    /// mesh kind in [`KINDS`] order).
-    pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, lists: &[&DrawList]) {
+    /// mesh kind in [`KINDS`] order), then the translucent `ghost` list.
+    pub fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        lists: &[&DrawList],
+        ghost: &DrawList,
+    ) {
         self.staging.clear();
         self.staging.push(identity());
         for (k, kind) in KINDS.iter().enumerate() {
@@ -49,7 +57,18 @@ impl InstanceBuffer {
             }
             self.ranges[k] = start..self.staging.len() as u32;
         }
+        for (k, kind) in KINDS.iter().enumerate() {
+            let start = self.staging.len() as u32;
+            self.staging.extend_from_slice(ghost.of(*kind));
+            self.ghost[k] = start..self.staging.len() as u32;
+        }
         self.buffer.upload(device, queue, &self.staging);
+    }
+
+    /// Instance range of the translucent `kind` from the last upload.
+    pub fn ghost_range(&self, kind: MeshKind) -> Range<u32> {
+        let k = KINDS.iter().position(|k| *k == kind).unwrap_or(0);
+        self.ghost[k].clone()
     }
 
     /// The buffer to bind at vertex slot 1.

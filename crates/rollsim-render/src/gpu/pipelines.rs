@@ -20,6 +20,9 @@ pub struct ScenePipelines {
     pub decal: wgpu::RenderPipeline,
     /// Opaque meshes with depth test and back-face culling.
     pub solid: wgpu::RenderPipeline,
+    /// Translucent meshes (the compare view's ghost truck): alpha-blended,
+    /// depth-tested against the scene, no depth write; drawn after the sky.
+    pub ghost: wgpu::RenderPipeline,
     /// Vertex-coloured sky dome near the far plane, drawn after the scene so
     /// only pixels nothing else covers are shaded.
     pub sky: wgpu::RenderPipeline,
@@ -201,6 +204,16 @@ impl ScenePipelines {
             depth_compare: wgpu::CompareFunction::Less,
             blend: None,
         });
+        let ghost = make(PipelineSpec {
+            label: "rollsim ghost",
+            vs: "vs_mesh",
+            fs: "fs_flat",
+            buffers: &buffers,
+            cull: Some(wgpu::Face::Back),
+            depth_write: false,
+            depth_compare: wgpu::CompareFunction::Less,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+        });
         let sky = make(PipelineSpec {
             label: "rollsim sky",
             vs: "vs_unlit",
@@ -230,6 +243,7 @@ impl ScenePipelines {
             ground,
             decal,
             solid,
+            ghost,
             sky,
             plates,
             globals,

@@ -125,6 +125,8 @@ pub fn format_time(t: f64) -> String {
 
 /// Screen margin of the HUD \[points].
 pub const MARGIN: f32 = 16.0;
+/// Height of the compare view's R panel with its two bars \[points].
+pub const COMPARE_PANEL_HEIGHT: f32 = 148.0;
 /// Radius of the steering-wheel graphic \[points].
 pub const WHEEL_RADIUS: f32 = 54.0;
 
@@ -153,6 +155,12 @@ pub struct HudLayout {
     pub wheel_centre: egui::Pos2,
     /// ROLLOVER / WHEEL LIFT banner, below the R bar.
     pub banner: egui::Rect,
+    /// Compare view: the second (uncontrolled truck's) R bar under [`Self::bar`].
+    pub bar2: Option<egui::Rect>,
+    /// Compare view: the timeline panel along the bottom.
+    pub timeline: Option<egui::Rect>,
+    /// Compare view: the time axis inside [`Self::timeline`] (t = 0 at its left edge).
+    pub track: Option<egui::Rect>,
 }
 
 impl HudLayout {
@@ -207,7 +215,49 @@ impl HudLayout {
             wheel_panel,
             wheel_centre,
             banner,
+            bar2: None,
+            timeline: None,
+            track: None,
         }
+    }
+
+    /// The compare view's layout: the R panel holds two labelled bars (the
+    /// banner moves below it) and a timeline strip runs along the bottom
+    /// between the speed and steering-wheel panels.
+    pub fn compare(size: [f32; 2]) -> Self {
+        use egui::{pos2, vec2, Rect};
+        let mut l = Self::new(size);
+        let top = MARGIN;
+        l.r_panel = Rect::from_min_size(
+            pos2(l.r_panel.left(), top),
+            vec2(l.r_panel.width(), COMPARE_PANEL_HEIGHT),
+        );
+        l.bar = Rect::from_min_size(pos2(l.bar.left(), top + 32.0), l.bar.size());
+        l.bar2 = Some(l.bar.translate(vec2(0.0, 64.0)));
+        l.banner = l
+            .banner
+            .translate(vec2(0.0, l.r_panel.bottom() + 14.0 - l.banner.top()));
+        let panel = Rect::from_min_max(
+            pos2(l.speed.right() + MARGIN, l.screen.bottom() - MARGIN - 66.0),
+            pos2(l.wheel_panel.left() - MARGIN, l.screen.bottom() - MARGIN),
+        );
+        l.timeline = Some(panel);
+        l.track = Some(Rect::from_min_max(
+            pos2(panel.left() + 12.0, panel.top() + 28.0),
+            pos2(panel.right() - 12.0, panel.top() + 46.0),
+        ));
+        l
+    }
+
+    /// The x of time `t` on the timeline's track for a strip ending at `end` \[s].
+    pub fn track_x(&self, t: f64, end: f64) -> Option<f32> {
+        let track = self.track?;
+        let f = if end > 0.0 && t.is_finite() {
+            (t / end).clamp(0.0, 1.0) as f32
+        } else {
+            0.0
+        };
+        Some(track.left() + f * track.width())
     }
 
     /// The x of R = `v` on the bar.
@@ -333,6 +383,42 @@ mod tests {
             assert_eq!(l.bar_x(-1.0), l.bar.left());
             assert_eq!(l.bar_x(1.0), l.bar.right());
             assert!((l.bar_x(0.0) - l.bar.center().x).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn compare_layout_keeps_elements_apart_and_on_screen() {
+        for size in [[1280.0, 720.0], [1067.0, 600.0], [1920.0, 1080.0]] {
+            let l = HudLayout::compare(size);
+            let (bar2, panel, track) = (l.bar2.unwrap(), l.timeline.unwrap(), l.track.unwrap());
+            let rects = [
+                l.badge,
+                l.status,
+                l.time,
+                l.r_panel,
+                l.speed,
+                l.wheel_panel,
+                l.banner,
+                panel,
+            ];
+            for (i, a) in rects.iter().enumerate() {
+                assert!(l.screen.contains_rect(*a), "{size:?}: {a:?} off screen");
+                for b in &rects[i + 1..] {
+                    let overlap = a.intersect(*b);
+                    let apart = overlap.width() <= 0.0 || overlap.height() <= 0.0;
+                    assert!(apart, "{size:?}: {a:?} overlaps {b:?}");
+                }
+            }
+            assert!(l.r_panel.contains_rect(l.bar) && l.r_panel.contains_rect(bar2));
+            assert!(
+                bar2.top() > l.bar.bottom() + 30.0,
+                "room for the second label"
+            );
+            assert!(panel.contains_rect(track) && track.width() > 300.0);
+            assert_eq!(l.track_x(0.0, 30.0), Some(track.left()));
+            assert_eq!(l.track_x(30.0, 30.0), Some(track.right()));
+            assert_eq!(l.track_x(99.0, 30.0), Some(track.right()));
+            assert_eq!(HudLayout::new(size).track_x(1.0, 2.0), None);
         }
     }
 

@@ -30,6 +30,52 @@ pub struct HudOptions<'a> {
     pub messages: &'a [String],
     /// Extra egui content drawn after the HUD (debug overlay, menus).
     pub extra: Option<&'a dyn Fn(&egui::Context)>,
+    /// The compare view (RAC on beside RAC off): both R bars, the timeline
+    /// and the translucent second truck; `None` for the normal HUD.
+    pub compare: Option<&'a CompareHud>,
+}
+
+/// The override timeline of a compare replay (times in seconds).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timeline {
+    /// End of the strip (the strip starts at t = 0).
+    pub end: f64,
+    /// (start, end) of every RAC override of the controlled truck.
+    pub overrides: Vec<(f64, f64)>,
+    /// The uncontrolled truck's first wheel lift.
+    pub ghost_lift: Option<f64>,
+    /// The uncontrolled truck's rollover.
+    pub ghost_rollover: Option<f64>,
+}
+
+/// What the compare view shows besides the solid truck's snapshot: the same
+/// drive with the RAC on (`controlled`) and off (`uncontrolled`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CompareHud {
+    /// The truck with the RAC: its badge, steering wheel and speed are shown.
+    pub controlled: Snapshot,
+    /// The same driver inputs without the RAC.
+    pub uncontrolled: Snapshot,
+    /// Whether the controlled truck is the solid one (the renderer's snapshot);
+    /// the other is drawn translucent.
+    pub solid_is_controlled: bool,
+    /// Label of the controlled truck's R bar.
+    pub controlled_label: String,
+    /// Label of the uncontrolled truck's R bar.
+    pub uncontrolled_label: String,
+    /// The timeline strip.
+    pub timeline: Timeline,
+}
+
+impl CompareHud {
+    /// The truck drawn translucent.
+    pub fn translucent(&self) -> &Snapshot {
+        if self.solid_is_controlled {
+            &self.uncontrolled
+        } else {
+            &self.controlled
+        }
+    }
 }
 
 impl Default for HudOptions<'_> {
@@ -39,6 +85,7 @@ impl Default for HudOptions<'_> {
             pixels_per_point: None,
             messages: &[],
             extra: None,
+            compare: None,
         }
     }
 }
@@ -50,6 +97,7 @@ impl std::fmt::Debug for HudOptions<'_> {
             .field("pixels_per_point", &self.pixels_per_point)
             .field("messages", &self.messages)
             .field("extra", &self.extra.is_some())
+            .field("compare", &self.compare)
             .finish()
     }
 }
@@ -109,7 +157,13 @@ pub fn draw(
     time_and_pylons(&p, l, scene, s);
     messages(&p, l, opts.messages);
     speed(&p, l, s);
-    r_bar(&p, l, s);
+    match opts.compare {
+        Some(c) => {
+            compare_bars(&p, l, c);
+            timeline(&p, l, c);
+        }
+        None => r_bar(&p, l, s),
+    }
     steering_wheel(&p, l, s);
     if let Some((title, _)) = plates::banner(s) {
         let ink = if s.phase == ContactPhase::Tipping && !s.rolled_over {
@@ -270,6 +324,114 @@ fn r_bar(p: &Painter, l: &HudLayout, s: &Snapshot) {
             colour,
         );
     }
+}
+
+/// Labels of the compare view's two R bars: who, the value, and a tag when
+/// that truck lifts or rolls over.
+fn compare_bars(p: &Painter, l: &HudLayout, c: &CompareHud) {
+    let (Some(bar2), eps) = (l.bar2, c.controlled.epsilon) else {
+        return;
+    };
+    let rows = [
+        (l.bar, &c.controlled, c.controlled_label.as_str()),
+        (bar2, &c.uncontrolled, c.uncontrolled_label.as_str()),
+    ];
+    for (bar, s, label) in rows {
+        let r = s.rollover_coefficient;
+        let top = bar.top() - 26.0;
+        p.text(
+            Pos2::new(bar.left(), top),
+            Align2::LEFT_TOP,
+            label,
+            bold(18.0),
+            TEXT,
+        );
+        let value = p.text(
+            Pos2::new(bar.right(), top - 3.0),
+            Align2::RIGHT_TOP,
+            format!("R {}", format_r(r)),
+            bold(24.0),
+            rgb(ramp_colour(warn_level(r, eps))),
+        );
+        if let Some((tag, colour)) = plates::banner(s) {
+            p.text(
+                Pos2::new(value.left() - 14.0, top),
+                Align2::RIGHT_TOP,
+                tag,
+                bold(18.0),
+                rgb(colour),
+            );
+        }
+    }
+    let y = bar2.bottom() + 10.0;
+    let x = |v: f32| bar_x(bar2.left(), bar2.right(), v);
+    for (v, label) in [(-1.0, "\u{2212}1"), (0.0, "0"), (1.0, "+1")] {
+        p.text(
+            Pos2::new(x(v), y),
+            Align2::CENTER_TOP,
+            label,
+            font(14.0),
+            DIM,
+        );
+    }
+    if let Some((_, hi)) = thresholds(eps) {
+        p.text(
+            Pos2::new(x(hi) - 6.0, y),
+            Align2::RIGHT_TOP,
+            "1\u{2212}\u{3b5}",
+            font(14.0),
+            rgb(plates::THRESHOLD),
+        );
+    }
+}
+
+/// Labels of the timeline strip: title, legend, start and end times.
+fn timeline(p: &Painter, l: &HudLayout, c: &CompareHud) {
+    let (Some(panel), Some(track)) = (l.timeline, l.track) else {
+        return;
+    };
+    let top = panel.top() + 5.0;
+    let mut x = panel.left() + 10.0;
+    let title = p.text(
+        Pos2::new(x, top),
+        Align2::LEFT_TOP,
+        "TIMELINE",
+        bold(14.0),
+        DIM,
+    );
+    x = title.right() + 18.0;
+    for (label, colour) in [
+        ("RAC override", plates::RAC_ORANGE),
+        ("ghost wheel lift", plates::LIFT_YELLOW),
+        ("ghost rollover", plates::ROLLOVER_RED),
+    ] {
+        // Three small swatches: egui fills, as only egui knows the text widths.
+        let swatch = Rect::from_min_size(Pos2::new(x, top + 2.0), Vec2::splat(plates::SWATCH));
+        p.rect_filled(swatch, 0.0, rgb(colour));
+        let r = p.text(
+            Pos2::new(x + plates::SWATCH + 6.0, top),
+            Align2::LEFT_TOP,
+            label,
+            font(14.0),
+            TEXT,
+        );
+        x = r.right() + 16.0;
+    }
+    let y = track.bottom() + 3.0;
+    p.text(
+        Pos2::new(track.left(), y),
+        Align2::LEFT_TOP,
+        "0 s",
+        font(14.0),
+        DIM,
+    );
+    p.text(
+        Pos2::new(track.right(), y),
+        Align2::RIGHT_TOP,
+        format!("{:.0} s", c.timeline.end),
+        font(14.0),
+        DIM,
+    );
 }
 
 /// A steering wheel turned by the driver's angle; a second marking shows the

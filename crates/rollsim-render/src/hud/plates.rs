@@ -5,7 +5,7 @@
 
 use rollsim_core::sim::{ContactPhase, Snapshot, SteeringMode};
 
-use super::layout::{bar_fill, ramp_colour, thresholds, warn_level, HudLayout, AMBER};
+use super::layout::{bar_fill, bar_x, ramp_colour, thresholds, warn_level, HudLayout, AMBER};
 
 /// An opaque, axis-aligned rectangle in points with an sRGB colour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,16 +65,21 @@ pub fn plates(l: &HudLayout, s: &Snapshot, out: &mut Vec<Plate>) {
     push(out, l.speed, PANEL);
     push(out, l.wheel_panel, PANEL);
     push(out, l.r_panel, PANEL);
-    framed(out, l.bar.expand(2.0), 2.0, WHITE, BAR_BACK);
-    let r = bar_fill(s.rollover_coefficient);
-    let (x0, x1) = (l.bar_x(0.0), l.bar_x(r));
+    r_bar(out, l.bar, s.rollover_coefficient, s.epsilon);
+    if let Some((_, colour)) = banner(s) {
+        framed(out, l.banner, 3.0, WHITE, colour);
+    }
+}
+
+/// One R bar in `bar`: frame, fill from the centre to `r` in the warning
+/// colour, ticks at −1, −½, 0, ½, 1 and the ±(1 − ε) marks when ε is known.
+fn r_bar(out: &mut Vec<Plate>, bar: egui::Rect, r: f64, epsilon: Option<f64>) {
+    let x = |v: f32| bar_x(bar.left(), bar.right(), v);
+    framed(out, bar.expand(2.0), 2.0, WHITE, BAR_BACK);
+    let (x0, x1) = (x(0.0), x(bar_fill(r)));
     if (x1 - x0).abs() > 0.0 {
-        let fill = egui::Rect::from_x_y_ranges(x0.min(x1)..=x0.max(x1), l.bar.y_range());
-        push(
-            out,
-            fill,
-            ramp_colour(warn_level(s.rollover_coefficient, s.epsilon)),
-        );
+        let fill = egui::Rect::from_x_y_ranges(x0.min(x1)..=x0.max(x1), bar.y_range());
+        push(out, fill, ramp_colour(warn_level(r, epsilon)));
     }
     for (v, long) in [
         (-1.0, true),
@@ -83,27 +88,76 @@ pub fn plates(l: &HudLayout, s: &Snapshot, out: &mut Vec<Plate>) {
         (0.5, false),
         (1.0, true),
     ] {
-        let x = l.bar_x(v);
         let h = if long { 10.0 } else { 6.0 };
         let tick = egui::Rect::from_min_max(
-            egui::pos2(x - 1.0, l.bar.bottom()),
-            egui::pos2(x + 1.0, l.bar.bottom() + h),
+            egui::pos2(x(v) - 1.0, bar.bottom()),
+            egui::pos2(x(v) + 1.0, bar.bottom() + h),
         );
         push(out, tick, WHITE);
     }
-    if let Some((lo, hi)) = thresholds(s.epsilon) {
+    if let Some((lo, hi)) = thresholds(epsilon) {
         for t in [lo, hi] {
-            let x = l.bar_x(t);
             let mark = egui::Rect::from_min_max(
-                egui::pos2(x - 2.0, l.bar.top() - 6.0),
-                egui::pos2(x + 2.0, l.bar.bottom() + 6.0),
+                egui::pos2(x(t) - 2.0, bar.top() - 6.0),
+                egui::pos2(x(t) + 2.0, bar.bottom() + 6.0),
             );
             push(out, mark, THRESHOLD);
         }
     }
-    if let Some((_, colour)) = banner(s) {
-        framed(out, l.banner, 3.0, WHITE, colour);
+}
+
+/// Side of a legend swatch of the timeline \[points].
+pub const SWATCH: f32 = 12.0;
+/// The timeline's track.
+pub const TRACK: [u8; 3] = [70, 74, 84];
+/// The uncontrolled truck's wheel-lift mark on the timeline (yellow, apart
+/// from the override orange).
+pub const LIFT_YELLOW: [u8; 3] = [255, 230, 40];
+/// The current-time cursor of the timeline.
+pub const CURSOR: [u8; 3] = [80, 200, 255];
+
+/// The compare view's extra plates (after [`plates`] with the compare
+/// layout): the uncontrolled truck's R bar (with the controlled truck's
+/// thresholds, for comparison), and the timeline panel with the override
+/// intervals shaded, the ghost's first wheel lift and its rollover marked,
+/// and a cursor at the current time.
+pub fn compare_plates(l: &HudLayout, c: &super::CompareHud, out: &mut Vec<Plate>) {
+    let eps = c.controlled.epsilon;
+    if let Some(bar2) = l.bar2 {
+        r_bar(out, bar2, c.uncontrolled.rollover_coefficient, eps);
     }
+    let (Some(panel), Some(track)) = (l.timeline, l.track) else {
+        return;
+    };
+    push(out, panel, PANEL);
+    push(out, track, TRACK);
+    let tl = &c.timeline;
+    let x = |t: f64| l.track_x(t, tl.end).unwrap_or(track.left());
+    for &(a, b) in &tl.overrides {
+        let (x0, x1) = (x(a), x(b).max(x(a) + 2.0));
+        push(
+            out,
+            egui::Rect::from_x_y_ranges(x0..=x1, track.y_range()),
+            RAC_ORANGE,
+        );
+    }
+    let mark = |out: &mut Vec<Plate>, t: Option<f64>, colour| {
+        if let Some(t) = t {
+            let r = egui::Rect::from_min_max(
+                egui::pos2(x(t) - 2.0, track.top() - 5.0),
+                egui::pos2(x(t) + 2.0, track.bottom() + 5.0),
+            );
+            push(out, r, colour);
+        }
+    };
+    mark(out, tl.ghost_lift, LIFT_YELLOW);
+    mark(out, tl.ghost_rollover, ROLLOVER_RED);
+    let now = c.controlled.t;
+    let cursor = egui::Rect::from_min_max(
+        egui::pos2(x(now) - 1.5, track.top() - 8.0),
+        egui::pos2(x(now) + 1.5, track.bottom() + 8.0),
+    );
+    push(out, cursor, CURSOR);
 }
 
 /// A plate as an instance for the GPU: NDC rectangle (x0, y0, x1, y1) with
