@@ -147,12 +147,18 @@ struct Shot {
     why: Option<EventName>,
 }
 
+/// Seconds after the ghost's rollover (the CG passing over its wheels) its
+/// frame is taken: by then it lies on its side.
+pub const ROLLOVER_FRAME_DELAY: f64 = 1.0;
+
 /// The frames of a headless compare: the first override, the ghost's first
-/// wheel lift and its rollover (where they happen), then `at`.
+/// wheel lift and its rollover (where they happen; the rollover
+/// [`ROLLOVER_FRAME_DELAY`] later), then `at`.
 fn shots(h: &CompareHistory, at: &[Moment]) -> anyhow::Result<Vec<Shot>> {
     let event = |e: EventName| match e {
         EventName::Override => e.time_in(&h.on),
-        EventName::WheelLift | EventName::Rollover => e.time_in(&h.off),
+        EventName::WheelLift => e.time_in(&h.off),
+        EventName::Rollover => e.time_in(&h.off).map(|t| t + ROLLOVER_FRAME_DELAY),
     };
     let mut out = Vec::new();
     for e in [
@@ -386,18 +392,18 @@ fn draw_steering(
         run.t
             .iter()
             .copied()
-            .zip(run.delta_drv.iter().map(|&v| deg(v))),
-        RGBColor(30, 90, 200),
-        "δ^drv (driver)".to_owned(),
+            .zip(run.delta_cmd.iter().map(|&v| deg(v))),
+        RGBColor(230, 110, 0),
+        "δ^cmd (to the actuator)".to_owned(),
     )?;
     plot::draw_run_line(
         &mut chart,
         run.t
             .iter()
             .copied()
-            .zip(run.delta_cmd.iter().map(|&v| deg(v))),
-        RGBColor(230, 110, 0),
-        "δ^cmd (to the actuator)".to_owned(),
+            .zip(run.delta_drv.iter().map(|&v| deg(v))),
+        RGBColor(30, 90, 200),
+        "δ^drv (driver)".to_owned(),
     )?;
     plot::draw_legend(&mut chart, 15)?;
     root.present().map_err(plot::err)?;
