@@ -26,7 +26,8 @@ use std::path::PathBuf;
 
 use rollsim_core::sim::{ContactPhase, SceneInfo, Snapshot, SteeringMode};
 use rollsim_render::{
-    egui, wgpu, Camera, CameraKind, Frame, HudOptions, OffscreenRenderer, RendererOptions,
+    egui, wgpu, Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer,
+    RendererOptions, Timeline,
 };
 
 /// Largest accepted mean FLIP error.
@@ -352,4 +353,56 @@ fn wheel_lift_chase() {
 #[test]
 fn rolled_over_chase() {
     check("rolled_over_chase", CameraKind::Chase, rolled_over());
+}
+
+/// The compare view: the controlled truck (RAC overriding, |R| held at the
+/// threshold) solid, the same inputs without the RAC as a translucent ghost
+/// tipping over beside it, both R bars labelled, and the timeline strip with
+/// three override intervals, the ghost's wheel lift and its rollover.
+fn compare_view() -> (Snapshot, CompareHud) {
+    let controlled = Snapshot {
+        psi: deg(-3.0),
+        phi: deg(-6.5),
+        a_y: -4.2,
+        rollover_coefficient: -0.9,
+        mode: SteeringMode::Override,
+        ..base(19.6, 424.0, 0.9)
+    };
+    let controlled = steer(controlled, deg(-58.0), deg(-12.0));
+    let ghost = Snapshot {
+        psi: deg(-9.0),
+        phi: deg(-9.0),
+        tip_angle: deg(-24.0),
+        rollover_coefficient: -1.0,
+        phase: ContactPhase::Tipping,
+        wheel_lift: true,
+        controller_active: false,
+        epsilon: None,
+        ..base(19.6, 423.0, 0.2)
+    };
+    let ghost = steer(ghost, deg(-58.0), deg(-58.0));
+    let hud = CompareHud {
+        controlled,
+        uncontrolled: ghost,
+        solid_is_controlled: true,
+        controlled_label: "RAC ON, rac-discrete".into(),
+        uncontrolled_label: "RAC OFF (ghost)".into(),
+        timeline: Timeline {
+            end: 29.7,
+            overrides: vec![(18.93, 19.12), (19.46, 19.85), (20.0, 20.03)],
+            ghost_lift: Some(19.15),
+            ghost_rollover: Some(20.47),
+        },
+    };
+    (controlled, hud)
+}
+
+#[test]
+fn compare_view_chase() {
+    let (solid, hud) = compare_view();
+    let options = HudOptions {
+        compare: Some(&hud),
+        ..Default::default()
+    };
+    check_with("compare_view_chase", CameraKind::Chase, solid, options);
 }

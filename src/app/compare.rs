@@ -169,7 +169,7 @@ impl CompareHistory {
             uncontrolled: off,
             solid_is_controlled,
             controlled_label: format!("RAC ON, {}{on_label}", self.on.controller),
-            uncontrolled_label: format!("RAC OFF, same inputs{off_label}"),
+            uncontrolled_label: format!("RAC OFF{off_label}"),
             timeline: self.timeline.clone(),
         }
     }

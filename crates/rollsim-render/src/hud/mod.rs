@@ -339,7 +339,7 @@ fn compare_bars(p: &Painter, l: &HudLayout, c: &CompareHud) {
     for (bar, s, label) in rows {
         let r = s.rollover_coefficient;
         let top = bar.top() - 26.0;
-        p.text(
+        let name = p.text(
             Pos2::new(bar.left(), top),
             Align2::LEFT_TOP,
             label,
@@ -354,13 +354,12 @@ fn compare_bars(p: &Painter, l: &HudLayout, c: &CompareHud) {
             rgb(ramp_colour(warn_level(r, eps))),
         );
         if let Some((tag, colour)) = plates::banner(s) {
-            p.text(
-                Pos2::new(value.left() - 14.0, top),
-                Align2::RIGHT_TOP,
-                tag,
-                bold(18.0),
-                rgb(colour),
-            );
+            // Between the label and the value; left out where they leave no room.
+            let galley = p.layout_no_wrap(tag.to_owned(), bold(18.0), rgb(colour));
+            let left = value.left() - 14.0 - galley.size().x;
+            if left > name.right() + 8.0 {
+                p.galley(Pos2::new(left, top), galley, rgb(colour));
+            }
         }
     }
     let y = bar2.bottom() + 10.0;
