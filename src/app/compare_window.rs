@@ -47,6 +47,36 @@ pub struct CompareOptions {
     pub bench_seconds: Option<f64>,
     /// Exit after this many seconds (smoke tests).
     pub exit_after: Option<f64>,
+    /// Where playback starts.
+    pub start: StartAt,
+    /// Start paused.
+    pub paused: bool,
+}
+
+/// Where the compare view's playback starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StartAt {
+    /// At this time \[s].
+    Time(f64),
+    /// At the first RAC override of the controlled truck.
+    Override,
+    /// At the ghost's first wheel lift.
+    GhostLift,
+    /// At the ghost's rollover.
+    GhostRollover,
+}
+
+impl StartAt {
+    /// The start time in `h` (0 where the event does not happen).
+    pub fn time(self, h: &CompareHistory) -> f64 {
+        match self {
+            StartAt::Time(t) => Some(t),
+            StartAt::Override => h.timeline.overrides.first().map(|o| o.0),
+            StartAt::GhostLift => h.timeline.ghost_lift,
+            StartAt::GhostRollover => h.timeline.ghost_rollover,
+        }
+        .unwrap_or(0.0)
+    }
 }
 
 /// Messages to the playback (physics) thread.
@@ -135,6 +165,8 @@ impl Clock {
 /// back, then plays it back, publishing the step to show into `state`.
 fn spawn_playback(
     replay: CompareReplay,
+    start: StartAt,
+    paused: bool,
     state: Arc<PlaybackState>,
     rx: Receiver<PlaybackMsg>,
     history_tx: Sender<Arc<CompareHistory>>,
@@ -144,6 +176,8 @@ fn spawn_playback(
         .spawn(move || {
             let history = Arc::new(replay.run_to_end().0);
             let mut clock = Clock::new(history.duration());
+            clock.t = start.time(&history).clamp(0.0, clock.end);
+            clock.paused = paused;
             let publish = |c: &Clock| {
                 state.step.store(history.index_at(c.t), Ordering::Relaxed);
                 state
@@ -431,7 +465,7 @@ pub fn run(opts: CompareOptions) -> anyhow::Result<()> {
     let state = Arc::new(PlaybackState::default());
     let (tx, rx) = std::sync::mpsc::channel();
     let (htx, hrx) = std::sync::mpsc::channel();
-    let physics = spawn_playback(opts.replay, state.clone(), rx, htx)?;
+    let physics = spawn_playback(opts.replay, opts.start, opts.paused, state.clone(), rx, htx)?;
     let history = hrx
         .recv()
         .context("the compare physics thread ended before the replay was done")?;

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use plotters::prelude::*;
 use rollsim::app::compare::CompareHistory;
+use rollsim::app::compare_window::StartAt;
 use rollsim::app::{CompareReplay, RacReplay, Recording};
 use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
 
@@ -56,6 +57,13 @@ pub struct Args {
     /// --compare window: measure the frame rate for SECONDS, print it and exit.
     #[arg(long, value_name = "SECONDS")]
     pub bench: Option<f64>,
+    /// --compare window: start at this time [s] or event (override,
+    /// wheel-lift: the ghost's, rollover: the ghost's).
+    #[arg(long, value_parser = parse_moment)]
+    pub start: Option<Moment>,
+    /// --compare window: start paused.
+    #[arg(long)]
+    pub paused: bool,
     /// --compare window: exit after SECONDS (smoke tests).
     #[arg(long, value_name = "SECONDS")]
     pub exit_after: Option<f64>,
@@ -135,6 +143,14 @@ fn compare(args: Args) -> anyhow::Result<()> {
                     .map_err(|e: String| anyhow::anyhow!("--max-fps {e}"))?,
                 bench_seconds: args.bench,
                 exit_after: args.exit_after,
+                start: match args.start {
+                    None => StartAt::Time(0.0),
+                    Some(Moment::Time(t)) => StartAt::Time(t),
+                    Some(Moment::Event(EventName::Override)) => StartAt::Override,
+                    Some(Moment::Event(EventName::WheelLift)) => StartAt::GhostLift,
+                    Some(Moment::Event(EventName::Rollover)) => StartAt::GhostRollover,
+                },
+                paused: args.paused,
             })
         }
     }

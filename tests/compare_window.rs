@@ -1,0 +1,194 @@
+//! The windowed compare view under Xvfb (started by scripts/test.sh): it
+//! opens, draws the frame the headless compare view draws (both trucks, both
+//! bars, the timeline), and exits 0 when Esc is pressed.
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// The moment shown: 1 s after the ghost's rollover in the demo recording
+/// (the controlled truck drives on, the ghost lies on its side beside it).
+const AT: &str = "21.5";
+
+/// Reads an XWD screenshot (ZPixmap, 24/32 bits per pixel) into RGB pixels.
+fn parse_xwd(data: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
+    let be = |i: usize| u32::from_be_bytes(data[4 * i..4 * i + 4].try_into().unwrap());
+    let header = be(0) as usize;
+    let (w, h) = (be(4), be(5));
+    let byte_order = be(7);
+    let bpp = be(11) as usize;
+    let bpl = be(12) as usize;
+    let ncolors = be(19) as usize;
+    assert!(bpp == 32 || bpp == 24, "unexpected XWD depth {bpp}");
+    let start = header + 12 * ncolors;
+    let mut px = Vec::with_capacity((w * h) as usize);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let o = start + y * bpl + x * bpp / 8;
+            let b = &data[o..o + 3];
+            px.push(if byte_order == 0 {
+                [b[2], b[1], b[0]]
+            } else {
+                [b[0], b[1], b[2]]
+            });
+        }
+    }
+    (w, h, px)
+}
+
+/// Presses and releases Esc through XTEST with the pointer over the window
+/// (Xvfb has no window manager: focus follows the pointer).
+fn press_escape(display: &str) {
+    use x11_dl::{keysym, xlib, xtest};
+    let xl = xlib::Xlib::open().expect("libX11");
+    let xt = xtest::Xf86vmode::open().expect("libXtst (package libxtst6)");
+    let name = std::ffi::CString::new(display).unwrap();
+    // SAFETY: plain Xlib calls on a display this function opens and closes.
+    unsafe {
+        let d = (xl.XOpenDisplay)(name.as_ptr());
+        assert!(!d.is_null(), "cannot open display {display}");
+        (xt.XTestFakeMotionEvent)(d, 0, 320, 180, 0);
+        // Give the keyboard focus to the window titled "rollsim …".
+        let root = (xl.XDefaultRootWindow)(d);
+        let (mut r, mut parent) = (0, 0);
+        let mut children: *mut xlib::Window = std::ptr::null_mut();
+        let mut n = 0u32;
+        (xl.XQueryTree)(d, root, &mut r, &mut parent, &mut children, &mut n);
+        for i in 0..n as usize {
+            let win = *children.add(i);
+            let mut title: *mut std::os::raw::c_char = std::ptr::null_mut();
+            if (xl.XFetchName)(d, win, &mut title) != 0 && !title.is_null() {
+                if std::ffi::CStr::from_ptr(title)
+                    .to_string_lossy()
+                    .starts_with("rollsim")
+                {
+                    (xl.XSetInputFocus)(d, win, xlib::RevertToParent, xlib::CurrentTime);
+                }
+                (xl.XFree)(title.cast());
+            }
+        }
+        if !children.is_null() {
+            (xl.XFree)(children.cast());
+        }
+        (xl.XSync)(d, 0);
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        let code = (xl.XKeysymToKeycode)(d, keysym::XK_Escape as u64) as u32;
+        (xt.XTestFakeKeyEvent)(d, code, 1, 0);
+        (xt.XTestFakeKeyEvent)(d, code, 0, 30);
+        (xl.XFlush)(d);
+        (xl.XCloseDisplay)(d);
+    }
+}
+
+#[test]
+fn windowed_compare_view_under_xvfb() {
+    let display = std::env::var("DISPLAY").unwrap_or_default();
+    assert!(
+        !display.is_empty(),
+        "no DISPLAY: run the tests with scripts/test.sh, which starts Xvfb (package xvfb)"
+    );
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bin = env!("CARGO_BIN_EXE_rollsim");
+    // The same frame headless, for reference.
+    let tmp = std::env::temp_dir().join(format!("rollsim-cmpwin-{}", std::process::id()));
+    let out = std::process::Command::new(bin)
+        .args([
+            "replay",
+            "examples/demo_drive",
+            "--compare",
+            "--size",
+            "640x360",
+            "--at",
+            AT,
+        ])
+        .arg("--out")
+        .arg(&tmp)
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let reference = image::open(tmp.join(format!("compare_chase_00{AT}00.png")))
+        .expect("headless reference frame")
+        .into_rgb8();
+    let mut child = std::process::Command::new(bin)
+        .args([
+            "replay",
+            "examples/demo_drive",
+            "--compare",
+            "--size",
+            "640x360",
+            "--present",
+            "shm",
+            "--start",
+            AT,
+            "--paused",
+            "--exit-after",
+            "60",
+        ])
+        .current_dir(root)
+        .spawn()
+        .expect("cannot start rollsim replay --compare");
+    std::thread::sleep(Duration::from_secs(6));
+    let shot = std::process::Command::new("xwd")
+        .args(["-root", "-silent", "-display", &display])
+        .output()
+        .expect("cannot run xwd (package x11-apps)");
+    press_escape(&display);
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("rollsim replay --compare did not exit on Esc");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(status.success(), "exited with {status}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(10),
+        "it exited on --exit-after, not on Esc"
+    );
+    assert!(shot.status.success(), "xwd failed");
+    let (w, _, px) = parse_xwd(&shot.stdout);
+    // The window sits at the root's top-left corner (no window manager).
+    // Outside the caller-message corner (the window says REPLAY/PAUSED there)
+    // it must show the headless frame: both trucks, both bars, the timeline.
+    let (mut compared, mut close, mut sum) = (0usize, 0usize, 0u64);
+    let (mut sky, mut grass) = (0usize, 0usize);
+    for y in 0..360u32 {
+        for x in 0..640u32 {
+            let p = px[(y * w + x) as usize].map(|c| c as i32);
+            if p[2] > p[0] + 40 && p[2] > p[1] {
+                sky += 1;
+            }
+            if p[1] > p[0] + 20 && p[1] > p[2] + 20 {
+                grass += 1;
+            }
+            if x >= 480 && (40..110).contains(&y) {
+                continue;
+            }
+            let q = reference.get_pixel(x, y).0.map(|c| c as i32);
+            let d = (0..3).map(|i| (p[i] - q[i]).abs()).max().unwrap();
+            compared += 1;
+            sum += d as u64;
+            if d <= 8 {
+                close += 1;
+            }
+        }
+    }
+    let n = 640 * 360;
+    assert!(
+        sky > n / 20 && grass > n / 20,
+        "not the scene's colours: {sky} sky, {grass} grass"
+    );
+    let mean = sum as f64 / compared as f64;
+    assert!(
+        close as f64 > 0.99 * compared as f64 && mean < 2.0,
+        "the window differs from the headless compare frame: {close} of {compared} pixels within 8 levels, mean difference {mean:.2}"
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}
