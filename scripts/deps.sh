@@ -24,10 +24,25 @@ if ((${#missing[@]})); then
   fi
 fi
 command -v cargo >/dev/null || { echo "rollsim: cargo not found: install Rust (rustup) 1.85 or newer" >&2; exit 1; }
-# Pin Mesa's lavapipe when no other Vulkan driver is requested (CPU rendering, deterministic).
-if [[ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ]]; then
-  for icd in /usr/share/vulkan/icd.d/lvp_icd.*.json; do
-    [[ -e "$icd" ]] && { [[ -n "${ROLLSIM_REAL_GPU:-}" ]] || echo "export VK_DRIVER_FILES=$icd"; }
-    break
+# Mesa's lavapipe (CPU Vulkan): the tests render their goldens on it
+# (scripts/test.sh sets VK_DRIVER_FILES=$ROLLSIM_TEST_VK_ICD). Every other
+# command uses the machine's GPU (wgpu asks for the high-performance adapter,
+# and `drive` / `render` print the one they got); lavapipe is pinned for them
+# only where the machine has no GPU device node (/dev/dri/renderD*, /dev/nvidia*:
+# Mesa's ICD files for GPUs are installed even without the hardware), or with
+# ROLLSIM_LAVAPIPE=1. ROLLSIM_REAL_GPU=1 never pins it.
+lvp=""
+for icd in /usr/share/vulkan/icd.d/lvp_icd.*.json; do
+  [[ -e "$icd" ]] && { lvp="$icd"; break; }
+done
+if [[ -n "$lvp" ]]; then
+  echo "export ROLLSIM_TEST_VK_ICD=$lvp"
+  gpu=""
+  for node in /dev/dri/renderD* /dev/nvidia[0-9]*; do
+    [[ -e "$node" ]] && { gpu="$node"; break; }
   done
+  if [[ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}${ROLLSIM_REAL_GPU:-}" ]] &&
+     [[ -z "$gpu" || -n "${ROLLSIM_LAVAPIPE:-}" ]]; then
+    echo "export VK_DRIVER_FILES=$lvp"
+  fi
 fi

@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 deps_env=$(scripts/deps.sh --window)  # fails here when packages are missing
 eval "$deps_env"
+# The goldens are made on lavapipe: the tests render there whatever GPU the machine has.
+if [[ -n "${ROLLSIM_TEST_VK_ICD:-}" ]]; then export VK_DRIVER_FILES="$ROLLSIM_TEST_VK_ICD"; fi
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"; chmod 700 "$XDG_RUNTIME_DIR"
 xvfb_pid=""
 if [[ -z "${DISPLAY:-}" ]]; then

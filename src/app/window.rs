@@ -240,8 +240,12 @@ struct App {
     frames: u64,
     /// Instant and frame count at the start of the `--bench` measurement.
     bench_start: Option<(Instant, u64)>,
+    /// Force-feedback updates at the start of the `--bench` measurement.
+    ffb_at_start: u64,
     steal_at_start: Option<f64>,
     report: Option<String>,
+    /// V was pressed: replay this drive with the RAC off beside it.
+    compare_requested: bool,
 }
 
 impl App {
@@ -392,6 +396,9 @@ impl App {
         if published.paused {
             messages.push("PAUSED (P to resume)".into());
         }
+        if published.current.finished || published.paused {
+            messages.push(COMPARE_OFFER.into());
+        }
         let has_rac = !matches!(
             self.opts.scenario.file.controller,
             rollsim_core::scenario::ControllerSection::None
@@ -474,6 +481,7 @@ impl App {
             if self.bench_start.is_none() && elapsed >= 1.0 {
                 self.bench_start = Some((now, self.frames));
                 self.steal_at_start = super::realtime::steal_seconds();
+                self.ffb_at_start = self.ffb.as_ref().map_or(0, |f| f.updates());
                 self.frame_times = LatencyStats::default();
                 self.latency = LatencyStats::default();
                 if let Some(p) = &self.physics {
@@ -498,7 +506,7 @@ impl App {
                         "rollsim drive --bench {secs} ({}; physics thread: {}, oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
-                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}",
+                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}; {}",
                         self.gpu.as_ref().map(|g| g.adapter.replace('\n', ", ")).unwrap_or_else(|| "no adapter".to_owned()),
                         self.physics.as_ref().and_then(|p| p.stats.realtime.get().cloned()).unwrap_or_default(),
                         self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
@@ -516,6 +524,14 @@ impl App {
                         match (self.steal_at_start, super::realtime::steal_seconds()) {
                             (Some(a), Some(b)) => format!("hypervisor steal {:.2} s of CPU time", b - a),
                             _ => "hypervisor steal unknown".to_owned(),
+                        },
+                        match &self.ffb {
+                            Some(f) => format!(
+                                "force feedback {:.0} Hz (nominal {:.0})",
+                                (f.updates() - self.ffb_at_start) as f64 / span,
+                                f.rate_hz()
+                            ),
+                            None => "force feedback off".to_owned(),
                         },
                     ));
                     event_loop.exit();
@@ -556,6 +572,13 @@ impl ApplicationHandler for App {
                 if event.repeat {
                     return;
                 }
+                if event.physical_key == PhysicalKey::Code(COMPARE_KEY)
+                    && event.state == ElementState::Pressed
+                {
+                    self.compare_requested = true;
+                    event_loop.exit();
+                    return;
+                }
                 if let PhysicalKey::Code(code) = event.physical_key {
                     if let (Some(k), Some(input)) = (map_key(code), self.input.as_ref()) {
                         let _ = input.keys.send((k, event.state == ElementState::Pressed));
@@ -589,7 +612,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         opts.scenario.name(),
         opts.controller_note
     );
-    println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, Esc quit");
+    println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, V replay with the RAC off beside it, Esc quit");
     let event_loop = EventLoop::new().map_err(|e| {
         anyhow::anyhow!("cannot connect to the display: {e}. Use `rollsim run` or `rollsim render` without a display.")
     })?;
@@ -662,10 +685,17 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         latency: LatencyStats::default(),
         frames: 0,
         bench_start: None,
+        ffb_at_start: 0,
         steal_at_start: None,
         report: None,
+        compare_requested: false,
     };
     let run = event_loop.run_app(&mut app);
+    if app.compare_requested && app.opts.record_dir.is_none() {
+        // The compare view replays the recording: keep one even with --no-record.
+        let dir = std::env::temp_dir().join(format!("rollsim-drive-{}", std::process::id()));
+        app.opts.record_dir = Some(dir);
+    }
     app.shutdown();
     run.context("the window's event loop failed")?;
     if let Some(e) = app.error.take() {
@@ -673,6 +703,37 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
     }
     if let Some(r) = app.report.take() {
         println!("{r}");
+    }
+    if let (true, Some(dir)) = (app.compare_requested, app.opts.record_dir.as_ref()) {
+        return replay_beside(dir, app.opts.size);
+    }
+    Ok(())
+}
+
+/// The key that ends a drive and replays it with the RAC off beside it.
+pub const COMPARE_KEY: KeyCode = KeyCode::KeyV;
+/// The drive's offer, shown when the run has ended (rollover, finish) or is paused.
+pub const COMPARE_OFFER: &str = "V: replay this drive with the RAC off beside it";
+
+/// Opens the compare view of the recording in `dir` (a new process: a
+/// winit event loop cannot be created twice in one).
+fn replay_beside(dir: &std::path::Path, size: [u32; 2]) -> anyhow::Result<()> {
+    if !dir.join(super::recording::RECORDING_FILE).exists() {
+        anyhow::bail!("nothing was recorded to replay (the drive had not started)");
+    }
+    let exe = std::env::current_exe().context("cannot find the rollsim executable")?;
+    println!(
+        "rollsim drive: replaying the drive with the RAC off beside it (rollsim replay {} --compare)",
+        dir.display()
+    );
+    let status = std::process::Command::new(exe)
+        .arg("replay")
+        .arg(dir)
+        .args(["--compare", "--size", &format!("{}x{}", size[0], size[1])])
+        .status()
+        .context("cannot start rollsim replay --compare")?;
+    if !status.success() {
+        anyhow::bail!("rollsim replay --compare ended with {status}");
     }
     Ok(())
 }

@@ -29,9 +29,10 @@ pub const MAX_SEQUENCE: f64 = 3600.0;
 pub struct Args {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Simulation times to render \[s], comma separated (e.g. `--at 0,5.5,12`).
-    #[arg(long, value_delimiter = ',', num_args = 1..)]
-    pub at: Vec<f64>,
+    /// Simulation times to render \[s] or events (override, wheel-lift,
+    /// rollover: the first such event), comma separated (e.g. `--at 0,5.5,wheel-lift`).
+    #[arg(long, value_delimiter = ',', num_args = 1.., value_parser = super::moments::parse_moment)]
+    pub at: Vec<super::moments::Moment>,
     /// Also render a frame sequence every SECONDS of simulation time.
     #[arg(long, value_name = "SECONDS")]
     pub every: Option<f64>,
@@ -70,9 +71,40 @@ fn parse_camera(s: &str) -> Result<CameraKind, String> {
     s.parse()
 }
 
-/// File name of the frame at time `t`, e.g. `frame_0012.500.png`.
-pub fn frame_name(t: f64) -> String {
-    format!("frame_{:08.3}.png", t.max(0.0))
+/// File name of the frame at time `t` from `camera`, e.g. `frame_0012.500_chase.png`.
+pub fn frame_name(t: f64, camera: CameraKind) -> String {
+    let cam = match camera {
+        CameraKind::Driver => "driver",
+        CameraKind::Chase => "chase",
+    };
+    format!("frame_{:08.3}_{cam}.png", t.max(0.0))
+}
+
+/// The `--at` times: events resolved by a run of the scenario to its end
+/// (deterministic: the rendered run is the same).
+fn resolve_at(scenario: &Scenario, at: &[super::moments::Moment]) -> anyhow::Result<Vec<f64>> {
+    use super::moments::Moment;
+    if !at.iter().any(|m| matches!(m, Moment::Event(_))) {
+        return Ok(at
+            .iter()
+            .filter_map(|m| match m {
+                Moment::Time(t) => Some(*t),
+                Moment::Event(_) => None,
+            })
+            .collect());
+    }
+    let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    sim.set_recording(false);
+    sim.run_to_end();
+    let summary = sim.summary();
+    at.iter()
+        .map(|m| match m {
+            Moment::Time(t) => Ok(*t),
+            Moment::Event(e) => e
+                .time_in(&summary)
+                .ok_or_else(|| anyhow::anyhow!("--at {}: no {} in this run", e.name(), e.name())),
+        })
+        .collect()
 }
 
 /// The render times: the sorted, de-duplicated `--at` times merged with a
@@ -235,8 +267,9 @@ pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut schedule = Schedule::new(&args.at, args.every, args.until)?;
     let scenario = Scenario::load(&args.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let at = resolve_at(&scenario, &args.at)?;
+    let mut schedule = Schedule::new(&at, args.every, args.until)?;
     let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     let scene = sim.scene_info();
     let (width, height) = args.size;
@@ -267,7 +300,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             egui_input: None,
         };
         let img = renderer.render_frame(&scene, &snapshot, frame)?;
-        let path = args.out.join(frame_name(t));
+        let path = args.out.join(frame_name(t, args.camera));
         if !quiet {
             println!("{} (t = {:.3} s)", path.display(), snapshot.t);
         }
@@ -306,9 +339,14 @@ mod tests {
 
     #[test]
     fn frame_names_sort_by_time() {
-        assert_eq!(frame_name(12.5), "frame_0012.500.png");
-        assert!(frame_name(9.999) < frame_name(10.0));
-        assert!(frame_name(99.0) < frame_name(100.0));
+        let c = CameraKind::Chase;
+        assert_eq!(frame_name(12.5, c), "frame_0012.500_chase.png");
+        assert_eq!(
+            frame_name(1.0, CameraKind::Driver),
+            "frame_0001.000_driver.png"
+        );
+        assert!(frame_name(9.999, c) < frame_name(10.0, c));
+        assert!(frame_name(99.0, c) < frame_name(100.0, c));
     }
 
     #[test]

@@ -182,9 +182,9 @@ fn thread_applies_law_to_sink() {
 }
 
 #[test]
-fn thread_rate_at_least_200_hz_nominal_250() {
+fn thread_rate_at_least_500_hz_nominal_1000() {
     let cfg = pure_law_config();
-    assert_eq!(cfg.rate_hz, 250.0, "nominal rate");
+    assert_eq!(cfg.rate_hz, 1000.0, "nominal rate");
     let (t, cell, rec) = spawn(cfg);
     cell.publish(input(0.3));
     std::thread::sleep(Duration::from_millis(100)); // settle
@@ -197,9 +197,9 @@ fn thread_rate_at_least_200_hz_nominal_250() {
         .filter(|s| s.at >= t0 && s.at < t1)
         .count();
     t.stop();
-    // 250 Hz nominal → ~187 in 0.75 s; ≥ 150 (= 200 Hz) leaves margin for a loaded machine.
-    assert!(n >= 150, "{n} updates in 0.75 s");
-    assert!(n <= 260, "{n} updates in 0.75 s: no bursts");
+    // 1 kHz nominal → ~750 in 0.75 s; ≥ 375 (= 500 Hz) leaves margin for a loaded machine.
+    assert!(n >= 375, "{n} updates in 0.75 s");
+    assert!(n <= 790, "{n} updates in 0.75 s: no bursts");
 }
 
 #[test]

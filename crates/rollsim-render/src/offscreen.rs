@@ -24,13 +24,15 @@ pub struct OffscreenRenderer {
 }
 
 /// Creates an instance (backends from `WGPU_BACKEND`, default all), and asks
-/// for an adapter and a device. Any failure to find an adapter becomes
+/// for an adapter (the high-performance one unless `WGPU_POWER_PREF` says
+/// otherwise: a real GPU before a CPU rasteriser) and a device. Any failure to find an adapter becomes
 /// [`RenderError::NoAdapter`] with the installation help.
 pub fn create_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
     let instance =
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+        power_preference:
+            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
         force_fallback_adapter: false,
         compatible_surface: None,
         ..Default::default()

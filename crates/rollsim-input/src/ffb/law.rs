@@ -31,7 +31,8 @@ pub struct FfbConfig {
     pub ripple_hz: f64,
     /// Slew-rate limit of the output \[full scale per s], 1..1000.
     pub slew_rate: f64,
-    /// Update rate of the force-feedback thread \[Hz], 100..1000 (nominal 250).
+    /// Update rate of the force-feedback thread \[Hz], 100..1000 (nominal 1000:
+    /// wheels and sims update at 360 Hz–1 kHz).
     pub rate_hz: f64,
     /// Time constant of the steering-rate low-pass \[ms], 0..1000.
     pub rate_filter_ms: f64,
@@ -58,7 +59,7 @@ impl Default for FfbConfig {
             ripple: 0.06,
             ripple_hz: 12.0,
             slew_rate: 30.0,
-            rate_hz: 250.0,
+            rate_hz: 1000.0,
             rate_filter_ms: 15.0,
             stale_ms: 500.0,
             invert: false,

@@ -25,7 +25,7 @@ impl Shared {
     }
 }
 
-/// Runs the force-feedback law at `FfbConfig::rate_hz` (nominal 250 Hz) from its own
+/// Runs the force-feedback law at `FfbConfig::rate_hz` (nominal 1 kHz) from its own
 /// thread, reading the latest [`FfbCell`] value and writing to a [`ForceFeedbackSink`].
 ///
 /// - Pause ([`ForceFeedbackThread::set_paused`]) sends zero at once (no slew) every tick.
@@ -49,7 +49,7 @@ impl ForceFeedbackThread {
         let rate_hz = if config.rate_hz.is_finite() {
             config.rate_hz.clamp(100.0, 1000.0)
         } else {
-            250.0
+            1000.0
         };
         let shared = Arc::new(Shared::default());
         let s = shared.clone();
