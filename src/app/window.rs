@@ -90,16 +90,131 @@ fn map_key(code: KeyCode) -> Option<Key> {
     })
 }
 
-struct Gpu {
-    window: Arc<Window>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    presenter: Presenter,
-    renderer: Renderer,
-    adapter: String,
+/// A window with its GPU device, presenter and renderer.
+pub(crate) struct Gpu {
+    pub(crate) window: Arc<Window>,
+    pub(crate) device: wgpu::Device,
+    pub(crate) queue: wgpu::Queue,
+    pub(crate) presenter: Presenter,
+    pub(crate) renderer: Renderer,
+    /// Adapter and present path, in words (two lines).
+    pub(crate) adapter: String,
     /// Frames are paced to this period (see [`FrameLimit`]).
-    frame_period: Option<Duration>,
-    next_frame: Instant,
+    pub(crate) frame_period: Option<Duration>,
+    pub(crate) next_frame: Instant,
+}
+
+impl Gpu {
+    /// Asks for the next redraw when the frame pacing allows it (call from
+    /// `about_to_wait`): frame k at t0 + k·period, so the mean rate is the
+    /// target whenever the renderer keeps up; more than a period behind, it
+    /// starts afresh instead of bursting.
+    pub(crate) fn pace(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(period) = self.frame_period else {
+            self.window.request_redraw();
+            return;
+        };
+        let now = Instant::now();
+        if now >= self.next_frame {
+            self.next_frame += period;
+            if self.next_frame + period < now {
+                self.next_frame = now + period;
+            }
+            self.window.request_redraw();
+        }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(self.next_frame));
+    }
+}
+
+/// Opens a window of `size` titled `title` and the GPU device, presenter and
+/// renderer that draw into it (the present path from `present`, frames paced
+/// by `max_fps`).
+pub(crate) fn open_gpu(
+    event_loop: &ActiveEventLoop,
+    title: &str,
+    size: [u32; 2],
+    present: PresentPath,
+    max_fps: FrameLimit,
+) -> anyhow::Result<Gpu> {
+    let attrs = Window::default_attributes()
+        .with_title(title)
+        .with_inner_size(winit::dpi::PhysicalSize::new(size[0], size[1]));
+    let window = Arc::new(
+        event_loop
+            .create_window(attrs)
+            .context("cannot open a window")?,
+    );
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let power_preference =
+        wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
+    // Which adapter would serve us? Its kind decides the present path
+    // (see `present`): a CPU rasteriser presents through shared memory.
+    let probe = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+    let path = present.resolve(probe.get_info().device_type);
+    let size = window.inner_size();
+    let size = [size.width.max(1), size.height.max(1)];
+    let (adapter, surface) = match path {
+        PresentPath::Shm => (probe, None),
+        _ => {
+            drop(probe);
+            let surface = instance
+                .create_surface(window.clone())
+                .context("cannot create a wgpu surface for the window")?;
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference,
+                    force_fallback_adapter: false,
+                    compatible_surface: Some(&surface),
+                    apply_limit_buckets: false,
+                }))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
+            (adapter, Some(surface))
+        }
+    };
+    let info = adapter.get_info();
+    let (device, queue) = rollsim_render::offscreen::request_device(&adapter, "rollsim window")
+        .context("cannot open the GPU device")?;
+    let presenter = match surface {
+        Some(surface) => {
+            Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)
+        }
+        None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
+    };
+    let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
+    let refresh = window
+        .current_monitor()
+        .and_then(|m| m.refresh_rate_millihertz())
+        .unwrap_or(0);
+    let frame_period = max_fps.period(presenter.path(), refresh);
+    let adapter = format!(
+        "{} ({:?}, {:?})\npresent: {}, {}",
+        info.name,
+        info.device_type,
+        info.backend,
+        presenter.path().name(),
+        match frame_period {
+            Some(p) => format!("paced to {:.1} Hz", 1.0 / p.as_secs_f64()),
+            None if presenter.path() == PresentPath::Swapchain => "vsync".to_owned(),
+            None => "unpaced".to_owned(),
+        }
+    );
+    Ok(Gpu {
+        window,
+        device,
+        queue,
+        presenter,
+        renderer,
+        adapter,
+        frame_period,
+        next_frame: Instant::now(),
+    })
 }
 
 struct App {
@@ -125,97 +240,25 @@ struct App {
     frames: u64,
     /// Instant and frame count at the start of the `--bench` measurement.
     bench_start: Option<(Instant, u64)>,
+    /// Force-feedback updates at the start of the `--bench` measurement.
+    ffb_at_start: u64,
     steal_at_start: Option<f64>,
     report: Option<String>,
+    /// V was pressed: replay this drive with the RAC off beside it.
+    compare_requested: bool,
 }
 
 impl App {
     fn init_gpu(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let attrs = Window::default_attributes()
-            .with_title(format!("rollsim — {}", self.scene.name))
-            .with_inner_size(winit::dpi::PhysicalSize::new(
-                self.opts.size[0],
-                self.opts.size[1],
-            ));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .context("cannot open a window")?,
-        );
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let power_preference =
-            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
-        // Which adapter would serve us? Its kind decides the present path
-        // (see `present`): a CPU rasteriser presents through shared memory.
-        let probe = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
-        let path = self.opts.present.resolve(probe.get_info().device_type);
-        let size = window.inner_size();
-        let size = [size.width.max(1), size.height.max(1)];
-        let (adapter, surface) = match path {
-            PresentPath::Shm => (probe, None),
-            _ => {
-                drop(probe);
-                let surface = instance
-                    .create_surface(window.clone())
-                    .context("cannot create a wgpu surface for the window")?;
-                let adapter =
-                    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                        power_preference,
-                        force_fallback_adapter: false,
-                        compatible_surface: Some(&surface),
-                        apply_limit_buckets: false,
-                    }))
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", rollsim_render::NO_ADAPTER_HELP))?;
-                (adapter, Some(surface))
-            }
-        };
-        let info = adapter.get_info();
-        let (device, queue) = rollsim_render::offscreen::request_device(&adapter, "rollsim window")
-            .context("cannot open the GPU device")?;
-        let presenter = match surface {
-            Some(surface) => {
-                Presenter::Swapchain(SwapchainPresenter::new(surface, &adapter, &device, size)?)
-            }
-            None => Presenter::Shm(ShmPresenter::new(window.clone(), &device, size)?),
-        };
-        let renderer = Renderer::new(&device, &queue, presenter.format(), presenter.size());
-        let refresh = window
-            .current_monitor()
-            .and_then(|m| m.refresh_rate_millihertz())
-            .unwrap_or(0);
-        let frame_period = self.opts.max_fps.period(presenter.path(), refresh);
-        let adapter = format!(
-            "{} ({:?}, {:?})\npresent: {}, {}",
-            info.name,
-            info.device_type,
-            info.backend,
-            presenter.path().name(),
-            match frame_period {
-                Some(p) => format!("paced to {:.1} Hz", 1.0 / p.as_secs_f64()),
-                None if presenter.path() == PresentPath::Swapchain => "vsync".to_owned(),
-                None => "unpaced".to_owned(),
-            }
-        );
-        if std::env::var_os("ROLLSIM_DEBUG").is_some() {
-            eprintln!("rollsim drive: adapter {adapter}");
-        }
-        self.gpu = Some(Gpu {
-            window,
-            device,
-            queue,
-            presenter,
-            renderer,
-            adapter,
-            frame_period,
-            next_frame: Instant::now(),
-        });
+        let gpu = open_gpu(
+            event_loop,
+            &format!("rollsim — {}", self.scene.name),
+            self.opts.size,
+            self.opts.present,
+            self.opts.max_fps,
+        )?;
+        println!("rollsim drive: adapter {}", gpu.adapter.replace('\n', "; "));
+        self.gpu = Some(gpu);
         Ok(())
     }
 
@@ -353,6 +396,9 @@ impl App {
         if published.paused {
             messages.push("PAUSED (P to resume)".into());
         }
+        if published.current.finished || published.paused {
+            messages.push(COMPARE_OFFER.into());
+        }
         let has_rac = !matches!(
             self.opts.scenario.file.controller,
             rollsim_core::scenario::ControllerSection::None
@@ -435,6 +481,7 @@ impl App {
             if self.bench_start.is_none() && elapsed >= 1.0 {
                 self.bench_start = Some((now, self.frames));
                 self.steal_at_start = super::realtime::steal_seconds();
+                self.ffb_at_start = self.ffb.as_ref().map_or(0, |f| f.updates());
                 self.frame_times = LatencyStats::default();
                 self.latency = LatencyStats::default();
                 if let Some(p) = &self.physics {
@@ -459,7 +506,7 @@ impl App {
                         "rollsim drive --bench {secs} ({}; physics thread: {}, oversleep max {} µs): {}x{} window, {frames} frames in {span:.2} s = {:.1} fps \
                          (frame time mean {:.2} ms, p95 {:.2} ms); physics {steps} steps = {:.0} Hz, \
                          missed deadlines {missed} ({:.3} %), max lateness {:.2} ms; \
-                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}",
+                         input-to-photon latency mean {:.1} ms, p95 {:.1} ms, max {:.1} ms; {}; {}",
                         self.gpu.as_ref().map(|g| g.adapter.replace('\n', ", ")).unwrap_or_else(|| "no adapter".to_owned()),
                         self.physics.as_ref().and_then(|p| p.stats.realtime.get().cloned()).unwrap_or_default(),
                         self.physics.as_ref().map(|p| p.stats.max_wake_late_us.load(std::sync::atomic::Ordering::Relaxed)).unwrap_or(0),
@@ -477,6 +524,14 @@ impl App {
                         match (self.steal_at_start, super::realtime::steal_seconds()) {
                             (Some(a), Some(b)) => format!("hypervisor steal {:.2} s of CPU time", b - a),
                             _ => "hypervisor steal unknown".to_owned(),
+                        },
+                        match &self.ffb {
+                            Some(f) => format!(
+                                "force feedback {:.0} Hz (nominal {:.0})",
+                                (f.updates() - self.ffb_at_start) as f64 / span,
+                                f.rate_hz()
+                            ),
+                            None => "force feedback off".to_owned(),
                         },
                     ));
                     event_loop.exit();
@@ -517,6 +572,13 @@ impl ApplicationHandler for App {
                 if event.repeat {
                     return;
                 }
+                if event.physical_key == PhysicalKey::Code(COMPARE_KEY)
+                    && event.state == ElementState::Pressed
+                {
+                    self.compare_requested = true;
+                    event_loop.exit();
+                    return;
+                }
                 if let PhysicalKey::Code(code) = event.physical_key {
                     if let (Some(k), Some(input)) = (map_key(code), self.input.as_ref()) {
                         let _ = input.keys.send((k, event.state == ElementState::Pressed));
@@ -529,23 +591,9 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(g) = self.gpu.as_mut() else { return };
-        let Some(period) = g.frame_period else {
-            g.window.request_redraw();
-            return;
-        };
-        // Deadline pacing: frame k at t0 + k·period, so the mean rate is the
-        // target whenever the renderer keeps up; more than a period behind,
-        // it starts afresh instead of bursting.
-        let now = Instant::now();
-        if now >= g.next_frame {
-            g.next_frame += period;
-            if g.next_frame + period < now {
-                g.next_frame = now + period;
-            }
-            g.window.request_redraw();
+        if let Some(g) = self.gpu.as_mut() {
+            g.pace(event_loop);
         }
-        event_loop.set_control_flow(ControlFlow::WaitUntil(g.next_frame));
     }
 }
 
@@ -564,7 +612,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         opts.scenario.name(),
         opts.controller_note
     );
-    println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, Esc quit");
+    println!("keys: ←/→ steer, ↑ throttle, ↓ brake, Space RAC on/off, C camera, R restart, P pause, F3 debug, V replay with the RAC off beside it, Esc quit");
     let event_loop = EventLoop::new().map_err(|e| {
         anyhow::anyhow!("cannot connect to the display: {e}. Use `rollsim run` or `rollsim render` without a display.")
     })?;
@@ -641,10 +689,17 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         latency: LatencyStats::default(),
         frames: 0,
         bench_start: None,
+        ffb_at_start: 0,
         steal_at_start: None,
         report: None,
+        compare_requested: false,
     };
     let run = event_loop.run_app(&mut app);
+    if app.compare_requested && app.opts.record_dir.is_none() {
+        // The compare view replays the recording: keep one even with --no-record.
+        let dir = std::env::temp_dir().join(format!("rollsim-drive-{}", std::process::id()));
+        app.opts.record_dir = Some(dir);
+    }
     app.shutdown();
     run.context("the window's event loop failed")?;
     if let Some(e) = app.error.take() {
@@ -653,11 +708,42 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
     if let Some(r) = app.report.take() {
         println!("{r}");
     }
+    if let (true, Some(dir)) = (app.compare_requested, app.opts.record_dir.as_ref()) {
+        return replay_beside(dir, app.opts.size);
+    }
+    Ok(())
+}
+
+/// The key that ends a drive and replays it with the RAC off beside it.
+pub const COMPARE_KEY: KeyCode = KeyCode::KeyV;
+/// The drive's offer, shown when the run has ended (rollover, finish) or is paused.
+pub const COMPARE_OFFER: &str = "V: replay this drive with the RAC off beside it";
+
+/// Opens the compare view of the recording in `dir` (a new process: a
+/// winit event loop cannot be created twice in one).
+fn replay_beside(dir: &std::path::Path, size: [u32; 2]) -> anyhow::Result<()> {
+    if !dir.join(super::recording::RECORDING_FILE).exists() {
+        anyhow::bail!("nothing was recorded to replay (the drive had not started)");
+    }
+    let exe = std::env::current_exe().context("cannot find the rollsim executable")?;
+    println!(
+        "rollsim drive: replaying the drive with the RAC off beside it (rollsim replay {} --compare)",
+        dir.display()
+    );
+    let status = std::process::Command::new(exe)
+        .arg("replay")
+        .arg(dir)
+        .args(["--compare", "--size", &format!("{}x{}", size[0], size[1])])
+        .status()
+        .context("cannot start rollsim replay --compare")?;
+    if !status.success() {
+        anyhow::bail!("rollsim replay --compare ended with {status}");
+    }
     Ok(())
 }
 
 /// Raises the nice value of the calling thread (Linux: per thread) by 5.
-fn lower_render_priority() {
+pub(crate) fn lower_render_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on the calling thread (who = 0) has no memory effects.
     unsafe {
