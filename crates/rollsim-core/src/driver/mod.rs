@@ -1,19 +1,20 @@
 //! Drivers: the [`DriverCommand`] type, the [`Driver`] trait and scripted
-//! drivers (path follower, steering profiles, standard manoeuvres, replay).
+//! drivers (the two-point path follower, steering profiles, standard
+//! manoeuvres, replay).
 //!
 //! Drivers see only an [`Observation`] of the vehicle (what a human sees and
 //! feels) and the world; they know nothing about the vehicle model.
 mod command;
 mod manoeuvre;
-mod path_follower;
 mod profile;
 mod replay;
+mod two_point;
 
 pub use command::*;
 pub use manoeuvre::*;
-pub use path_follower::*;
 pub use profile::*;
 pub use replay::*;
+pub use two_point::*;
 
 /// What a driver observes at the start of a physics step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

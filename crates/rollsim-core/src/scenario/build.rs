@@ -6,12 +6,12 @@ use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::{ControllerSection, Scenario, ScenarioError};
 use crate::control::{EpsilonSpec, RacDiscrete, RacPredictive, SteeringController};
 use crate::driver::{
-    Driver, DriverVehicleKnowledge, Fishhook, JTurn, OpenLoopManoeuvre, PathFollower,
-    PathFollowerParams, ProfileDriver, RampSteer, SineWithDwell, SteeringProfile, StraightDriver,
+    Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
+    SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
 };
 use crate::sim::{SimConfig, Simulation};
 use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, G};
-use crate::world::{Course, PathPoint, Road};
+use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
 /// Driver kinds a scenario may name.
 pub const DRIVER_KINDS: [&str; 7] = [
@@ -113,11 +113,48 @@ impl Scenario {
                 ),
             ));
         }
-        pos("driver", "preview_time", d.preview_time)?;
-        pos("driver", "lag", d.lag)?;
-        pos("driver", "max_rate_deg_s", d.max_rate_deg_s)?;
-        pos("driver", "max_angle_deg", d.max_angle_deg)?;
-        pos("driver", "lane_change_length", d.lane_change_length)?;
+        if DriverPreset::from_name(&d.preset).is_none() {
+            let names: Vec<&str> = DriverPreset::ALL.iter().map(|p| p.0).collect();
+            return Err(self.error(
+                "driver",
+                "preset",
+                format!(
+                    "unknown driver preset `{}`: allowed are {}",
+                    d.preset,
+                    names.join(", ")
+                ),
+            ));
+        }
+        for (key, value, _) in d.two_point_keys() {
+            let Some(v) = value else { continue };
+            if key.starts_with("k_") {
+                if v < 0.0 {
+                    return Err(self.error(
+                        "driver",
+                        key,
+                        format!("{v} is not allowed: must be ≥ 0"),
+                    ));
+                }
+            } else {
+                pos("driver", key, v)?;
+            }
+        }
+        if let Some(l) = d.lane_change_length {
+            pos("driver", "lane_change_length", l)?;
+        }
+        if !(d.lane_change_max_g > 0.0 && d.lane_change_max_g <= 1.0) {
+            return Err(self.error(
+                "driver",
+                "lane_change_max_g",
+                format!(
+                    "{} is not allowed: must be in (0, 1] g",
+                    d.lane_change_max_g
+                ),
+            ));
+        }
+        if d.lane_change_lead < 0.0 {
+            return Err(self.error("driver", "lane_change_lead", "must be ≥ 0 m"));
+        }
         pos("driver", "frequency", d.frequency)?;
         if let Some(r) = d.rate_deg_s {
             pos("driver", "rate_deg_s", r)?;
@@ -240,6 +277,20 @@ impl Scenario {
         (i.x, i.y.unwrap_or_else(|| self.road().lane_center(i.lane)))
     }
 
+    /// Length of a lane change on the reference path \[m]: `lane_change_length`,
+    /// or the shortest cycloid lane change over one lane width whose peak
+    /// lateral acceleration at the initial speed is `lane_change_max_g`.
+    pub fn lane_change_length(&self) -> f64 {
+        let f = &self.file;
+        f.driver.lane_change_length.unwrap_or_else(|| {
+            lane_change_length_for(
+                f.road.lane_width,
+                self.initial_speed(),
+                f.driver.lane_change_max_g * G,
+            )
+        })
+    }
+
     /// The course: road, pylons and reference path.
     pub fn course(&self) -> Result<Course, ScenarioError> {
         let f = &self.file;
@@ -261,7 +312,7 @@ impl Scenario {
                 pl.first_blocked_lane,
                 pl.radius,
                 pl.height,
-                f.driver.lane_change_length,
+                self.lane_change_length(),
                 f.driver.lane_change_lead,
             ),
             "iso3888-1" => iso3888_1(pl.start_x, y0, b, pl.radius, pl.height),
@@ -340,19 +391,10 @@ impl Scenario {
         let p = model.params();
         let rate = |default: f64| d.rate_deg_s.unwrap_or(default).to_radians();
         Ok(match d.kind.as_str() {
-            "path-follower" => Box::new(PathFollower::new(
-                PathFollowerParams {
-                    preview_time: d.preview_time,
-                    min_preview: d.min_preview,
-                    lag: d.lag,
-                    max_rate_deg_s: d.max_rate_deg_s,
-                    max_angle_deg: d.max_angle_deg,
-                },
-                DriverVehicleKnowledge {
-                    wheelbase: p.wheelbase(),
-                    understeer_k: p.understeer_k(),
-                    steering_ratio: p.steering_ratio,
-                },
+            "path-follower" => Box::new(TwoPointDriver::new(
+                d.two_point_params()
+                    .ok_or_else(|| self.error("driver", "preset", "unknown driver preset"))?,
+                p.steering_ratio,
                 self.course()?.path,
             )),
             "profile" => Box::new(ProfileDriver {

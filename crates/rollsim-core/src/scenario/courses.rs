@@ -4,7 +4,11 @@ use crate::world::{Course, PathPoint, Pylon, Road};
 
 /// The paper's course (§5.2, Fig. 5): groups of cones across alternate lanes.
 /// Returns the pylons and the reference path a driver follows to weave
-/// through them (lane change of `change_len` m completed `lead` m before each group).
+/// through them: a lane change (a cycloid, see [`crate::world::reference_y`])
+/// of `change_len` m completed `lead` m before each group that blocks the
+/// current lane, starting no earlier than `lead` m after the previous group
+/// (where the groups are closer than `change_len + 2 lead` the lane change is
+/// shortened to fit).
 #[allow(clippy::too_many_arguments)]
 pub fn alternating_course(
     road: &Road,
@@ -46,7 +50,10 @@ pub fn alternating_course(
         if lane == blocked && lanes > 1 {
             let free = if blocked == 0 { 1 } else { blocked - 1 };
             let x_done = gx - lead;
-            let x_start = (x_done - change_len).max(path.last().map(|p| p.x).unwrap_or(0.0));
+            let after_previous = if k > 0 { gx - spacing + lead } else { 0.0 };
+            let x_start = (x_done - change_len)
+                .max(after_previous)
+                .max(path.last().map(|p| p.x).unwrap_or(0.0));
             path.push(PathPoint {
                 x: x_start,
                 y: road.lane_center(lane),

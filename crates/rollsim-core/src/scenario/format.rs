@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{RacDiscreteParams, RacPredictiveParams};
-use crate::driver::PathFollowerParams;
+use crate::driver::{DriverPreset, TwoPointParams};
 
 macro_rules! overrides {
     ($($f:ident),* $(,)?) => {
@@ -201,19 +201,35 @@ impl Default for InitialSection {
 pub struct DriverSection {
     /// `path-follower`, `profile`, `straight`, `ramp-steer`, `j-turn`, `fishhook`, `sine-with-dwell`.
     pub kind: String,
-    /// Path follower: preview time \[s].
-    pub preview_time: f64,
-    /// Path follower: minimum preview distance \[m].
-    pub min_preview: f64,
-    /// Path follower: first-order lag of the driver \[s].
-    pub lag: f64,
+    /// Path follower (the two-point driver): `calm`, `normal` or `aggressive`;
+    /// the keys below override single parameters of the preset.
+    pub preset: String,
+    /// Path follower: near point ahead of the CG \[m].
+    pub near_distance: Option<f64>,
+    /// Path follower: far point time headway \[s].
+    pub preview_time: Option<f64>,
+    /// Path follower: smallest far-point distance \[m].
+    pub min_preview: Option<f64>,
+    /// Path follower: k_f, far-point gain \[rad/rad].
+    pub k_far: Option<f64>,
+    /// Path follower: k_n, near-point gain \[rad/rad].
+    pub k_near: Option<f64>,
+    /// Path follower: k_I, near-point integral gain \[1/s].
+    pub k_integral: Option<f64>,
+    /// Path follower: neuromuscular first-order lag \[s].
+    pub lag: Option<f64>,
     /// Path follower: steering-wheel rate limit \[deg/s].
-    pub max_rate_deg_s: f64,
+    pub max_rate_deg_s: Option<f64>,
     /// Path follower: steering-wheel angle limit \[deg].
-    pub max_angle_deg: f64,
-    /// Path follower: length of a lane change on the reference path \[m].
-    pub lane_change_length: f64,
-    /// Path follower: distance before a pylon group by which the lane change is complete \[m].
+    pub max_angle_deg: Option<f64>,
+    /// Reference path: length of a lane change \[m] (default: the shortest
+    /// whose peak lateral acceleration at the initial speed is `lane_change_max_g`).
+    pub lane_change_length: Option<f64>,
+    /// Reference path: peak lateral acceleration of a lane change at the
+    /// initial speed \[g], when `lane_change_length` is not given.
+    pub lane_change_max_g: f64,
+    /// Reference path: distance before a pylon group by which the lane
+    /// change is complete, and after it before the next one starts \[m].
     pub lane_change_lead: f64,
     /// Profile: inline points `[[t_s, steer_deg], ...]`.
     pub points: Vec<[f64; 2]>,
@@ -244,12 +260,18 @@ impl Default for DriverSection {
     fn default() -> Self {
         Self {
             kind: "straight".into(),
-            preview_time: PathFollowerParams::default().preview_time,
-            min_preview: PathFollowerParams::default().min_preview,
-            lag: PathFollowerParams::default().lag,
-            max_rate_deg_s: PathFollowerParams::default().max_rate_deg_s,
-            max_angle_deg: PathFollowerParams::default().max_angle_deg,
-            lane_change_length: 45.0,
+            preset: "normal".into(),
+            near_distance: None,
+            preview_time: None,
+            min_preview: None,
+            k_far: None,
+            k_near: None,
+            k_integral: None,
+            lag: None,
+            max_rate_deg_s: None,
+            max_angle_deg: None,
+            lane_change_length: None,
+            lane_change_max_g: 0.25,
             lane_change_lead: 8.0,
             points: Vec::new(),
             file: None,
@@ -263,6 +285,44 @@ impl Default for DriverSection {
             reversal_roll_rate_deg_s: 1.5,
             reversal_after: None,
         }
+    }
+}
+
+/// Where a `[driver]` key lands in [`TwoPointParams`].
+type TwoPointSlot = fn(&mut TwoPointParams) -> &mut f64;
+
+impl DriverSection {
+    /// The two-point driver's parameters: the preset with the keys that are
+    /// set; `None` for an unknown preset.
+    pub fn two_point_params(&self) -> Option<TwoPointParams> {
+        let mut p = DriverPreset::from_name(&self.preset)?.params();
+        for (_, value, slot) in self.two_point_keys() {
+            if let Some(v) = value {
+                *slot(&mut p) = v;
+            }
+        }
+        Some(p)
+    }
+
+    /// Every two-point key: its name, its value if set, and its parameter.
+    pub fn two_point_keys(&self) -> [(&'static str, Option<f64>, TwoPointSlot); 9] {
+        [
+            ("near_distance", self.near_distance, |p| {
+                &mut p.near_distance
+            }),
+            ("preview_time", self.preview_time, |p| &mut p.preview_time),
+            ("min_preview", self.min_preview, |p| &mut p.min_preview),
+            ("k_far", self.k_far, |p| &mut p.k_far),
+            ("k_near", self.k_near, |p| &mut p.k_near),
+            ("k_integral", self.k_integral, |p| &mut p.k_integral),
+            ("lag", self.lag, |p| &mut p.lag),
+            ("max_rate_deg_s", self.max_rate_deg_s, |p| {
+                &mut p.max_rate_deg_s
+            }),
+            ("max_angle_deg", self.max_angle_deg, |p| {
+                &mut p.max_angle_deg
+            }),
+        ]
     }
 }
 

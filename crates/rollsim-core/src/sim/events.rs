@@ -48,7 +48,7 @@ pub enum Event {
         /// Index into the course's pylons.
         index: usize,
     },
-    /// A corner of the truck left the paved road.
+    /// A wheel first left the paved road (its outer face beyond a road edge).
     LeftRoad {
         /// Time \[s].
         t: f64,

@@ -65,9 +65,16 @@ pub struct Summary {
     pub rolled_over: bool,
     /// Pylons hit.
     pub pylons_hit: u32,
-    /// A corner of the truck left the road.
+    /// A wheel left the road: the outer face of a tyre (±width/2 beside the
+    /// front or rear axle) was beyond a road edge at some time.
     pub left_road: bool,
-    /// Reached the end of the course without rolling over.
+    /// Time with at least one wheel beyond a road edge \[s].
+    pub off_road_time_s: f64,
+    /// Largest lateral deviation |y − y_ref(x)| of the CG from the course's
+    /// reference path, measured across the road \[m].
+    pub max_lateral_deviation_m: f64,
+    /// Reached the end of the course (x_end, or the time limit) upright and
+    /// without a wheel ever leaving the road.
     pub completed: bool,
     /// Why the run ended (`null` if still running).
     pub end_reason: Option<EndReason>,
@@ -138,6 +145,8 @@ pub struct Simulation {
     override_sq_sum: f64,
     pylon_hit: Vec<bool>,
     left_road: bool,
+    off_road_steps: u64,
+    max_lateral_deviation: f64,
     end: Option<EndReason>,
 }
 
@@ -190,6 +199,8 @@ impl Simulation {
             override_sq_sum: 0.0,
             pylon_hit: vec![false; n_pylons],
             left_road: false,
+            off_road_steps: 0,
+            max_lateral_deviation: 0.0,
             end: None,
             config,
         };
@@ -578,7 +589,8 @@ impl Simulation {
         }
     }
 
-    /// Pylon contact (truck footprint vs cone base) and road edges.
+    /// Pylon contact (truck footprint vs cone base), road edges (wheels) and
+    /// the deviation from the reference path, after each step.
     fn check_world(&mut self) {
         let p = self.model.params();
         let x = &self.state.x;
@@ -606,23 +618,27 @@ impl Simulation {
                 });
             }
         }
-        if !self.left_road {
-            let road = &self.course.road;
-            let corners = [
-                (front, half_w),
-                (front, -half_w),
-                (-rear, half_w),
-                (-rear, -half_w),
-            ];
-            let off = corners.iter().any(|&(lx, ly)| {
-                let y = cy + s * lx + c * ly;
-                y > road.left_edge() || y < road.right_edge()
-            });
-            if off {
+        // Road edges: the outer tyre faces beside both axles.
+        let road = &self.course.road;
+        let wheels = [
+            (p.l_f, half_w),
+            (p.l_f, -half_w),
+            (-p.l_r, half_w),
+            (-p.l_r, -half_w),
+        ];
+        let off = wheels.iter().any(|&(lx, ly)| {
+            let y = cy + s * lx + c * ly;
+            y > road.left_edge() || y < road.right_edge()
+        });
+        if off {
+            self.off_road_steps += 1;
+            if !self.left_road {
                 self.left_road = true;
                 self.events.push(Event::LeftRoad { t: self.t });
             }
         }
+        let deviation = (cy - self.course.reference_y(cx)).abs();
+        self.max_lateral_deviation = self.max_lateral_deviation.max(deviation);
     }
 
     fn check_end(&mut self) {
@@ -664,7 +680,10 @@ impl Simulation {
             rolled_over: self.end == Some(EndReason::Rollover),
             pylons_hit: self.pylon_hit.iter().filter(|&&h| h).count() as u32,
             left_road: self.left_road,
-            completed: matches!(self.end, Some(EndReason::Completed | EndReason::TimeLimit)),
+            off_road_time_s: self.off_road_steps as f64 * self.config.dt,
+            max_lateral_deviation_m: self.max_lateral_deviation,
+            completed: matches!(self.end, Some(EndReason::Completed | EndReason::TimeLimit))
+                && !self.left_road,
             end_reason: self.end,
             sim_time_s: self.t,
             wall_time_s: 0.0,
