@@ -44,6 +44,7 @@ fn physics_is_independent_of_the_renderer() {
             speed: 4.0,
             max_steps: Some(steps),
             realtime: false,
+            scenario_driver: false,
         },
         rx,
         tx.clone(),
@@ -57,7 +58,8 @@ fn physics_is_independent_of_the_renderer() {
         let t0 = Instant::now();
         while !d.load(Ordering::Relaxed) {
             let t = t0.elapsed().as_secs_f64();
-            c.set(DriverCommand::steer(0.8 * (2.0 * t).sin()), Instant::now());
+            // (0.8 rad rolls the truck over at the course's 88 km/h by t = 3.9 s.)
+            c.set(DriverCommand::steer(0.4 * (2.0 * t).sin()), Instant::now());
             std::thread::sleep(Duration::from_millis(3));
         }
     });
@@ -118,6 +120,64 @@ fn physics_is_independent_of_the_renderer() {
         csv(sim.telemetry()) == live,
         "replay from the saved recording differs"
     );
+}
+
+/// `drive --scripted-input`: the scenario's own (two-point) driver steers in
+/// the physics thread, its commands are recorded, and their replay is
+/// bit-exact, with the RAC in the loop.
+#[test]
+fn the_scripted_course_driver_replays_bit_exactly() {
+    let mut sc = scenario("pylon_course_rac_discrete.toml");
+    sc.file.driver.preset = "aggressive".into();
+    let commands = Arc::new(CommandCell::default());
+    // A device command that must be ignored.
+    commands.set(DriverCommand::steer(1.0), Instant::now());
+    let (tx, rx) = std::sync::mpsc::channel();
+    let steps = 14_000;
+    let physics = spawn_physics(
+        sc.clone(),
+        commands,
+        Arc::new(SnapshotCell::default()),
+        None,
+        PhysicsConfig {
+            speed: f64::INFINITY,
+            max_steps: Some(steps),
+            realtime: false,
+            scenario_driver: true,
+        },
+        rx,
+        tx,
+    )
+    .unwrap();
+    let result = physics.join.join().unwrap().unwrap();
+    assert_eq!(result.steps, steps);
+    assert!(result.stream.entries.len() > 100, "the driver steers");
+    assert!(result
+        .stream
+        .entries
+        .iter()
+        .all(|e| e.1.steering_wheel_angle.abs() < 1.0));
+    // The headless run of the scenario's driver is the same run.
+    let mut headless = sc.build().unwrap();
+    for _ in 0..steps {
+        headless.step();
+    }
+    assert!(csv(headless.telemetry()) == csv(&result.telemetry));
+    let last = result.telemetry.last().unwrap();
+    assert!(
+        last.y > 0.0,
+        "past x = 227 m the driver changes to the left lane (y = {})",
+        last.y
+    );
+    // And the replay of the recorded stream.
+    let mut replay = sc.build().unwrap();
+    replay.set_driver(Box::new(ReplayDriver {
+        stream: result.stream,
+    }));
+    for _ in 0..steps {
+        replay.step();
+    }
+    assert!(csv(replay.telemetry()) == csv(&result.telemetry));
 }
 
 /// Reads an XWD screenshot (ZPixmap, 24/32 bits per pixel) into RGB pixels.

@@ -31,6 +31,26 @@ pub enum UiAction {
     Quit,
 }
 
+/// Scripted input instead of the devices (`rollsim drive --scripted-input`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ScriptedInput {
+    /// The scenario's own driver steers, stepped by the physics thread
+    /// (deterministic; its commands are recorded like a human's).
+    Course,
+    /// The input thread steers a slalom, paced by wall time.
+    Slalom(ScriptedSteering),
+}
+
+impl ScriptedInput {
+    /// The slalom the input thread steers, if any.
+    pub fn slalom(self) -> Option<ScriptedSteering> {
+        match self {
+            ScriptedInput::Slalom(s) => Some(s),
+            ScriptedInput::Course => None,
+        }
+    }
+}
+
 /// A scripted steering input for demos and smoke tests: a slalom of
 /// `amplitude` \[rad] at the steering wheel with period `period` \[s].
 #[derive(Clone, Copy, Debug, PartialEq)]

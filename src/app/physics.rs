@@ -42,6 +42,9 @@ pub struct PhysicsConfig {
     /// Ask for real-time scheduling and a CPU wake-up latency of 0 µs
     /// where permitted (see [`super::realtime`]).
     pub realtime: bool,
+    /// Steer with the scenario's own driver instead of the command cell
+    /// (`drive --scripted-input`); its commands are recorded all the same.
+    pub scenario_driver: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -50,6 +53,7 @@ impl Default for PhysicsConfig {
             speed: 1.0,
             max_steps: None,
             realtime: true,
+            scenario_driver: false,
         }
     }
 }
@@ -213,12 +217,20 @@ pub fn spawn_physics(
                 // Catch up, but publish at least every 8 steps.
                 let batch_end = due.min(k + 8);
                 while k < batch_end {
-                    if let Some((c, sampled)) = commands.try_get() {
-                        cmd = c;
-                        last_sampled = sampled;
+                    let step = sim.steps();
+                    if config.scenario_driver {
+                        // A closed-loop driver is held over the step either
+                        // way: the replay of its commands is bit-exact.
+                        sim.step();
+                        cmd = sim.last_command();
+                    } else {
+                        if let Some((c, sampled)) = commands.try_get() {
+                            cmd = c;
+                            last_sampled = sampled;
+                        }
+                        sim.step_with(cmd);
                     }
-                    stream.push(sim.steps(), cmd);
-                    sim.step_with(cmd);
+                    stream.push(step, cmd);
                     k += 1;
                     stats_t.steps.fetch_add(1, Ordering::Relaxed);
                     if !period.is_zero() {

@@ -18,7 +18,7 @@ use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
 use super::cells::{interpolate, CommandCell, SnapshotCell};
-use super::input_thread::{spawn_input, InputThread, Messages, ScriptedSteering, UiAction};
+use super::input_thread::{spawn_input, InputThread, Messages, ScriptedInput, UiAction};
 use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
 use super::present::{FrameLimit, PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
 use super::stats::{missed_percent, LatencyStats};
@@ -36,8 +36,8 @@ pub struct DriveOptions {
     pub bench_seconds: Option<f64>,
     /// Exit after this many seconds (smoke tests).
     pub exit_after: Option<f64>,
-    /// Steer with a scripted slalom instead of the devices.
-    pub scripted: Option<ScriptedSteering>,
+    /// Scripted input instead of the devices: the scenario's driver or a slalom.
+    pub scripted: Option<ScriptedInput>,
     /// Show the debug overlay from the start.
     pub debug_overlay: bool,
     /// Send force feedback to a wheel if one is found.
@@ -596,6 +596,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         })),
         PhysicsConfig {
             realtime: opts.realtime,
+            scenario_driver: opts.scripted == Some(ScriptedInput::Course),
             ..PhysicsConfig::default()
         },
         prx,
@@ -608,7 +609,7 @@ pub fn drive(opts: DriveOptions) -> anyhow::Result<()> {
         ptx,
         utx,
         messages.clone(),
-        opts.scripted,
+        opts.scripted.and_then(ScriptedInput::slalom),
     )?;
     // The physics, input and force-feedback threads exist now; lower the
     // priority of this (render) thread before the GPU driver spawns its

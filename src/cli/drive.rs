@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use rollsim::app::input_thread::ScriptedSteering;
+use rollsim::app::input_thread::{ScriptedInput, ScriptedSteering};
 use rollsim::app::{drive, DriveOptions};
+use rollsim::core::scenario::Scenario;
 use rollsim::render::CameraKind;
 
 /// Arguments of `rollsim drive`.
@@ -25,9 +26,18 @@ pub struct Args {
     /// Exit after SECONDS.
     #[arg(long, value_name = "SECONDS")]
     pub exit_after: Option<f64>,
-    /// Steer with a scripted slalom (demo / smoke test) instead of the devices.
-    #[arg(long)]
-    pub scripted_input: bool,
+    /// Scripted input instead of the devices: `--scripted-input` (or
+    /// `=course`) lets the two-point driver with the aggressive preset
+    /// drive the scenario's course; `--scripted-input=slalom` steers a 60°
+    /// slalom with a 4 s period.
+    #[arg(
+        long,
+        value_name = "course|slalom",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "course"
+    )]
+    pub scripted_input: Option<String>,
     /// Show the debug overlay (F3) from the start.
     #[arg(long)]
     pub debug: bool,
@@ -103,9 +113,33 @@ pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
     })
 }
 
+/// The `--scripted-input` choice. `course` makes the scenario's driver the
+/// two-point path follower with the aggressive preset (keys the scenario
+/// sets itself still override the preset).
+pub fn scripted_input(choice: &str, scenario: &mut Scenario) -> anyhow::Result<ScriptedInput> {
+    match choice {
+        "course" => {
+            let d = &mut scenario.file.driver;
+            d.kind = "path-follower".into();
+            d.preset = "aggressive".into();
+            Ok(ScriptedInput::Course)
+        }
+        "slalom" => Ok(ScriptedInput::Slalom(ScriptedSteering {
+            amplitude: 60f64.to_radians(),
+            period: 4.0,
+        })),
+        other => anyhow::bail!("--scripted-input={other}: expected course or slalom"),
+    }
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut scenario = super::run::load_scenario(&args.scenario, None)?;
+    let scripted = args
+        .scripted_input
+        .as_deref()
+        .map(|s| scripted_input(s, &mut scenario))
+        .transpose()?;
     let controller = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
     let name = scenario.name();
     let camera: CameraKind = args
@@ -136,10 +170,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         camera,
         bench_seconds: args.bench,
         exit_after: args.exit_after,
-        scripted: args.scripted_input.then_some(ScriptedSteering {
-            amplitude: 60f64.to_radians(),
-            period: 4.0,
-        }),
+        scripted,
         debug_overlay: args.debug,
         force_feedback: !args.no_ffb,
         record_dir: if args.no_record {
@@ -159,6 +190,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scripted_input_choices() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fishhook.toml");
+        let base = Scenario::load(&path).unwrap();
+        let mut sc = base.clone();
+        assert_eq!(
+            scripted_input("course", &mut sc).unwrap(),
+            ScriptedInput::Course
+        );
+        assert_eq!(sc.file.driver.kind, "path-follower");
+        assert_eq!(sc.file.driver.preset, "aggressive");
+        let mut sc = base.clone();
+        assert!(matches!(
+            scripted_input("slalom", &mut sc).unwrap(),
+            ScriptedInput::Slalom(_)
+        ));
+        assert_eq!(sc, base, "the slalom leaves the scenario alone");
+        assert_eq!(
+            scripted_input("weave", &mut sc).unwrap_err().to_string(),
+            "--scripted-input=weave: expected course or slalom"
+        );
+    }
 
     #[test]
     fn sizes_parse_with_drive_wording() {

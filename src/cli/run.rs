@@ -100,21 +100,76 @@ pub fn describe(s: &Summary, out: &Path) -> String {
             s.rms_override_deg
         )
     };
+    let road = if s.left_road {
+        format!(
+            ", left the road ({:.2} s with a wheel beyond the road edge)",
+            s.off_road_time_s
+        )
+    } else {
+        ", stayed on the road".to_string()
+    };
     format!(
-        "{}: the truck {outcome}; max |R| = {:.3} (min margin {:.3}), max |a_y| = {:.2} m/s², {} pylon(s) hit{}; {ctrl}. \
-         Simulated {:.2} s in {} steps of {} ms in {:.3} s wall ({:.0}× real time); end: {}. Wrote {}/telemetry.csv and summary.json.",
+        "{}: the truck {outcome}; max |R| = {:.3} (min margin {:.3}), max |a_y| = {:.2} m/s², {} pylon(s) hit{road}, max lateral deviation from the reference path {:.2} m; {ctrl}. \
+         Simulated {:.2} s in {} steps of {} ms in {:.3} s wall ({:.0}× real time); end: {}{}. Wrote {}/telemetry.csv and summary.json.",
         s.scenario,
         s.max_abs_r,
         s.min_margin,
         s.max_abs_a_y,
         s.pylons_hit,
-        if s.left_road { ", left the road" } else { "" },
+        s.max_lateral_deviation_m,
         s.sim_time_s,
         s.steps,
         s.dt * 1e3,
         s.wall_time_s,
         s.sim_time_s / s.wall_time_s.max(1e-9),
         s.end_reason.map(|r| format!("{r:?}").to_lowercase()).unwrap_or_else(|| "running".into()),
+        if s.completed { ", course completed on the road" } else { ", not completed" },
         out.display()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary_at(y: f64) -> (Summary, PathBuf) {
+        let text = format!(
+            "[vehicle]\npreset = \"truck\"\n[road]\nlength = 100.0\n[initial]\nspeed_kmh = 40.0\ny = {y}\n[end]\nt_max = 2.0\n"
+        );
+        let sc = Scenario::from_str(&text, Path::new("offset.toml")).unwrap();
+        let out = std::env::temp_dir().join(format!("rollsim-run-{}-{y}", std::process::id()));
+        (run_scenario(&sc, &out).unwrap(), out)
+    }
+
+    #[test]
+    fn the_paragraph_says_when_the_truck_left_the_road() {
+        // The left wheels' outer faces (±1.25 m) 0.5 m beyond the edge at 3.75 m.
+        let (s, out) = summary_at(3.0);
+        let text = describe(&s, &out);
+        assert!(
+            text.contains("left the road (2.00 s with a wheel beyond the road edge)"),
+            "{text}"
+        );
+        // The reference path starts where the truck does: no deviation.
+        assert!(
+            text.contains("max lateral deviation from the reference path 0.00 m"),
+            "{text}"
+        );
+        assert!(text.contains("end: timelimit, not completed"), "{text}");
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert!((json["off_road_time_s"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+        assert_eq!(json["left_road"], serde_json::Value::Bool(true));
+        let (s, out) = summary_at(-1.875);
+        let text = describe(&s, &out);
+        assert!(
+            !text.contains("left the road") && text.contains("stayed on the road"),
+            "{text}"
+        );
+        assert!(
+            text.contains("end: timelimit, course completed on the road"),
+            "{text}"
+        );
+    }
 }
