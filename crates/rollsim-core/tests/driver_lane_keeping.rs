@@ -130,3 +130,40 @@ fn summary_road_figures_on_a_hand_made_straight_run() {
     assert!(s.off_road_time_s > 1.0);
     assert!(!s.completed, "a run beside the road does not complete");
 }
+
+/// Driver keys: the preset by name, single keys override it, bad values are
+/// rejected with the field and what is allowed.
+#[test]
+fn driver_presets_and_overrides_in_a_scenario() {
+    use rollsim_core::driver::DriverPreset;
+    let sc = common::scenario("[driver]\nkind = \"path-follower\"\npreset = \"calm\"\nlag = 0.3\n");
+    let p = sc.file.driver.two_point_params().unwrap();
+    assert_eq!(p.lag, 0.3);
+    assert_eq!(p.preview_time, DriverPreset::Calm.params().preview_time);
+    let err = |text: &str| {
+        Scenario::from_str(text, std::path::Path::new("bad.toml"))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err("[driver]\npreset = \"reckless\"\n");
+    assert!(
+        e.contains("bad.toml:2:")
+            && e.contains("driver.preset")
+            && e.contains("calm, normal, aggressive"),
+        "{e}"
+    );
+    let e = err("[driver]\nk_far = -0.5\n");
+    assert!(
+        e.contains("driver.k_far") && e.contains("must be ≥ 0"),
+        "{e}"
+    );
+    let e = err("[driver]\nlane_change_max_g = 1.5\n");
+    assert!(
+        e.contains("driver.lane_change_max_g") && e.contains("(0, 1]"),
+        "{e}"
+    );
+    // The default lane change meets lane_change_max_g at the initial speed.
+    let sc = common::scenario("[initial]\nspeed_kmh = 88.0\n");
+    let (k, _) = rollsim_core::world::lane_change_limits(3.75, sc.lane_change_length());
+    assert!(((88.0f64 / 3.6).powi(2) * k - 0.25 * 9.81).abs() < 0.01);
+}
