@@ -8,15 +8,15 @@ use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError}
 use crate::control::MIN_PREDICTION_STEP;
 use crate::control::{EpsilonSpec, RacBackup, RacDiscrete, RacPredictive, SteeringController};
 use crate::driver::{
-    Driver, DriverVehicleKnowledge, Fishhook, JTurn, OpenLoopManoeuvre, PathFollower,
-    PathFollowerParams, ProfileDriver, RampSteer, SineWithDwell, SteeringProfile, StraightDriver,
+    Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
+    SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
 };
 use crate::numfmt::Short;
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
 use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, G};
-use crate::world::{Course, PathPoint, Road};
+use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
 /// Longest road \[m].
 pub const MAX_ROAD_LENGTH: f64 = 1e6;
@@ -223,46 +223,48 @@ impl Scenario {
         }
         // Driver.
         let d = &f.driver;
-        within(
-            "driver",
-            "preview_time",
-            d.preview_time,
-            0.0,
-            10.0,
-            "must be in (0, 10] s",
-        )?;
-        if !(0.0..=1000.0).contains(&d.min_preview) {
-            return Err(bad(
+        if DriverPreset::from_name(&d.preset).is_none() {
+            let names: Vec<&str> = DriverPreset::ALL.iter().map(|p| p.0).collect();
+            return Err(self.error(
                 "driver",
-                "min_preview",
-                d.min_preview,
-                "must be in [0, 1000] m",
+                "preset",
+                format!(
+                    "unknown driver preset `{}`: allowed are {}",
+                    d.preset,
+                    names.join(", ")
+                ),
             ));
         }
-        within("driver", "lag", d.lag, 0.0, 10.0, "must be in (0, 10] s")?;
+        for (key, value, _) in d.two_point_keys() {
+            let Some(v) = value else { continue };
+            let (lo_ok, hi, allowed) = match key {
+                "k_far" | "k_near" | "k_integral" => (v >= 0.0, 100.0, "must be in [0, 100]"),
+                "near_distance" | "min_preview" => (v > 0.0, 1000.0, "must be in (0, 1000] m"),
+                "preview_time" | "lag" => (v > 0.0, 10.0, "must be in (0, 10] s"),
+                "max_rate_deg_s" => (v > 0.0, MAX_STEERING_RATE_DEG_S, "must be in (0, 1e5] °/s"),
+                _ => (v > 0.0, MAX_STEERING_WHEEL_DEG, "must be in (0, 3600] °"),
+            };
+            if !(lo_ok && v <= hi) {
+                return Err(bad("driver", key, v, allowed));
+            }
+        }
+        if let Some(l) = d.lane_change_length {
+            within(
+                "driver",
+                "lane_change_length",
+                l,
+                0.0,
+                1000.0,
+                "must be in (0, 1000] m",
+            )?;
+        }
         within(
             "driver",
-            "max_rate_deg_s",
-            d.max_rate_deg_s,
+            "lane_change_max_g",
+            d.lane_change_max_g,
             0.0,
-            MAX_STEERING_RATE_DEG_S,
-            "must be in (0, 1e5] °/s",
-        )?;
-        within(
-            "driver",
-            "max_angle_deg",
-            d.max_angle_deg,
-            0.0,
-            MAX_STEERING_WHEEL_DEG,
-            "must be in (0, 3600] °",
-        )?;
-        within(
-            "driver",
-            "lane_change_length",
-            d.lane_change_length,
-            0.0,
-            1000.0,
-            "must be in (0, 1000] m",
+            1.0,
+            "must be in (0, 1] g",
         )?;
         if !(0.0..=1000.0).contains(&d.lane_change_lead) {
             return Err(bad(
@@ -272,6 +274,7 @@ impl Scenario {
                 "must be in [0, 1000] m",
             ));
         }
+        let max_angle_deg = d.steering_wheel_limit_deg();
         within(
             "driver",
             "frequency",
@@ -324,27 +327,24 @@ impl Scenario {
                 | DriverKind::SineWithDwell
         );
         if let (true, Some(a)) = (manoeuvre, d.amplitude_deg) {
-            if a.abs() > d.max_angle_deg {
+            if a.abs() > max_angle_deg {
                 return Err(bad(
                     "driver",
                     "amplitude_deg",
                     a,
                     &format!(
                         "must be within the steering-wheel limit ±max_angle_deg = ±{}°",
-                        Short(d.max_angle_deg)
+                        Short(max_angle_deg)
                     ),
                 ));
             }
         }
-        if d.kind == DriverKind::RampSteer && !(d.max_deg > 0.0 && d.max_deg <= d.max_angle_deg) {
+        if d.kind == DriverKind::RampSteer && !(d.max_deg > 0.0 && d.max_deg <= max_angle_deg) {
             return Err(bad(
                 "driver",
                 "max_deg",
                 d.max_deg,
-                &format!(
-                    "must be in (0, max_angle_deg = {}]°",
-                    Short(d.max_angle_deg)
-                ),
+                &format!("must be in (0, max_angle_deg = {}]°", Short(max_angle_deg)),
             ));
         }
         if d.kind == DriverKind::Profile && d.points.is_empty() && d.file.is_none() {
@@ -429,6 +429,20 @@ impl Scenario {
         (i.x, i.y.unwrap_or_else(|| self.road().lane_center(i.lane)))
     }
 
+    /// Length of a lane change on the reference path \[m]: `lane_change_length`,
+    /// or the shortest cycloid lane change over one lane width whose peak
+    /// lateral acceleration at the initial speed is `lane_change_max_g`.
+    pub fn lane_change_length(&self) -> f64 {
+        let f = &self.file;
+        f.driver.lane_change_length.unwrap_or_else(|| {
+            lane_change_length_for(
+                f.road.lane_width,
+                self.initial_speed(),
+                f.driver.lane_change_max_g * G,
+            )
+        })
+    }
+
     /// The course: road, pylons and reference path.
     pub fn course(&self) -> Result<Course, ScenarioError> {
         let f = &self.file;
@@ -450,7 +464,7 @@ impl Scenario {
                 pl.first_blocked_lane,
                 pl.radius,
                 pl.height,
-                f.driver.lane_change_length,
+                self.lane_change_length(),
                 f.driver.lane_change_lead,
             ),
             PylonLayout::Iso3888_1 => iso3888_1(pl.start_x, y0, b, pl.radius, pl.height),
@@ -477,7 +491,7 @@ impl Scenario {
 
     fn profile(&self) -> Result<SteeringProfile, ScenarioError> {
         let d = &self.file.driver;
-        let max_angle = d.max_angle_deg.to_radians();
+        let max_angle = d.steering_wheel_limit_deg().to_radians();
         if let Some(file) = &d.file {
             let path = self.relative(file);
             let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -539,19 +553,10 @@ impl Scenario {
         let p = model.params();
         let rate = |default: f64| d.rate_deg_s.unwrap_or(default).to_radians();
         Ok(match d.kind {
-            DriverKind::PathFollower => Box::new(PathFollower::new(
-                PathFollowerParams {
-                    preview_time: d.preview_time,
-                    min_preview: d.min_preview,
-                    lag: d.lag,
-                    max_rate_deg_s: d.max_rate_deg_s,
-                    max_angle_deg: d.max_angle_deg,
-                },
-                DriverVehicleKnowledge {
-                    wheelbase: p.wheelbase(),
-                    understeer_k: p.understeer_k(),
-                    steering_ratio: p.steering_ratio,
-                },
+            DriverKind::PathFollower => Box::new(TwoPointDriver::new(
+                d.two_point_params()
+                    .ok_or_else(|| self.error("driver", "preset", "unknown driver preset"))?,
+                p.steering_ratio,
                 self.course()?.path,
             )),
             DriverKind::Profile => Box::new(ProfileDriver {
