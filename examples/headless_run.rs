@@ -6,12 +6,13 @@
 use std::path::Path;
 
 use rollsim::core::scenario::Scenario;
+use rollsim::core::vehicle::Preset;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
     let mut scenario = Scenario::load(&path)?;
-    for preset in ["truck-high-cg", "truck"] {
-        scenario.file.vehicle.preset = Some(preset.into());
+    for (preset, p) in [("truck-high-cg", Preset::TruckHighCg), ("truck", Preset::Truck)] {
+        scenario.file.vehicle.preset = Some(p);
         let mut sim = scenario.build()?;
         sim.run_to_end();
         let s = sim.summary();

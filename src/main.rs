@@ -29,8 +29,19 @@ enum Command {
     Calibrate(cli::calibrate::Args),
 }
 
-fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+/// Errors print on one line with their causes (`Error: what: why`), so the
+/// reason is on the first line; the exit status is 1.
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),

@@ -55,7 +55,7 @@ mod tests {
     use std::path::Path;
 
     fn scenario(controller: &str) -> Scenario {
-        let text = format!("[controller]\n{controller}\n");
+        let text = format!("[vehicle]\n[controller]\n{controller}\n");
         Scenario::from_str(&text, Path::new("t.toml")).unwrap()
     }
 

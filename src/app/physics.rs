@@ -105,7 +105,7 @@ pub fn spawn_physics(
 ) -> anyhow::Result<PhysicsHandle> {
     let stats = Arc::new(PhysicsStats::default());
     let build = move |sc: &Scenario| -> anyhow::Result<Simulation> {
-        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut sim = sc.build()?;
         // Room for the whole run: no page faults in the real-time loop.
         let rows = (sc.file.end.t_max / sim.dt()).ceil() as usize
             / sc.file.sim.telemetry_every.max(1) as usize;

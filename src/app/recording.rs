@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use rollsim_core::driver::{CommandStream, ReplayDriver};
-use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::numfmt::{Short, Sig};
+use rollsim_core::scenario::{ControllerSection, Scenario, ScenarioError, MAX_STEERING_WHEEL_DEG};
 use rollsim_core::sim::Simulation;
 use serde::{Deserialize, Serialize};
 
@@ -35,7 +36,7 @@ pub struct Recording {
 }
 
 /// How a replay treats the controller.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum RacReplay {
     /// As recorded (including switches).
     AsRecorded,
@@ -55,7 +56,8 @@ impl Recording {
         Ok(path)
     }
 
-    /// Reads `DIR/recording.json` (or the file itself if `path` is a file).
+    /// Reads `DIR/recording.json` (or the file itself if `path` is a file)
+    /// and validates it ([`Self::validate`]).
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let file = if path.is_dir() {
             path.join(RECORDING_FILE)
@@ -64,15 +66,85 @@ impl Recording {
         };
         let text = std::fs::read_to_string(&file)
             .with_context(|| format!("cannot read the recording {}", file.display()))?;
-        serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a rollsim recording", file.display()))
+        let rec: Self = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a rollsim recording", file.display()))?;
+        rec.validate(&file)?;
+        Ok(rec)
     }
 
-    /// Builds the scenario of the recording (with the controller it ran).
-    pub fn scenario(&self) -> anyhow::Result<Scenario> {
-        let mut sc = Scenario::from_str(&self.scenario_text, &self.scenario_path)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+    /// Everything a recording holds passes the checks of a scenario file:
+    /// the scenario text, the controller it ran (`controller`, the same
+    /// [`ControllerSection::validate`]), and the command stream (steps in
+    /// order, steering within ±3600°, pedals in \[0, 1]). Errors name
+    /// `origin` (the recording file) and the field.
+    pub fn validate(&self, origin: &Path) -> Result<(), ScenarioError> {
+        self.scenario_from(origin)?;
+        let err = |field: String, message: String| ScenarioError {
+            file: origin.to_path_buf(),
+            line: None,
+            column: None,
+            field: Some(field),
+            message,
+        };
+        let max = MAX_STEERING_WHEEL_DEG.to_radians();
+        let mut last = 0;
+        for (i, (step, c)) in self.stream.entries.iter().enumerate() {
+            let field = || format!("stream.entries[{i}]");
+            if *step < last {
+                return Err(err(
+                    field(),
+                    format!("step {step} comes after step {last}: steps must not decrease"),
+                ));
+            }
+            last = *step;
+            if !(-max..=max).contains(&c.steering_wheel_angle) {
+                return Err(err(
+                    field(),
+                    format!(
+                        "steering-wheel angle {} rad is not allowed: must be within ±{} rad (±3600°)",
+                        Short(c.steering_wheel_angle),
+                        Sig(max)
+                    ),
+                ));
+            }
+            for (name, v) in [("throttle", c.throttle), ("brake", c.brake)] {
+                if !(0.0..=1.0).contains(&v) {
+                    return Err(err(
+                        field(),
+                        format!("{name} {} is not allowed: must be in [0, 1]", Short(v)),
+                    ));
+                }
+            }
+        }
+        let mut last = 0;
+        for (i, (step, _)) in self.rac_toggles.iter().enumerate() {
+            if *step < last {
+                return Err(err(
+                    format!("rac_toggles[{i}]"),
+                    format!("step {step} comes after step {last}: steps must not decrease"),
+                ));
+            }
+            last = *step;
+        }
+        Ok(())
+    }
+
+    /// Builds the scenario of the recording (with the controller it ran),
+    /// validated; errors about the recorded controller name `recording.json`.
+    pub fn scenario(&self) -> Result<Scenario, ScenarioError> {
+        self.scenario_from(Path::new(RECORDING_FILE))
+    }
+
+    fn scenario_from(&self, origin: &Path) -> Result<Scenario, ScenarioError> {
+        let mut sc = Scenario::from_str(&self.scenario_text, &self.scenario_path)?;
         if let Some(c) = &self.controller {
+            c.validate().map_err(|e| ScenarioError {
+                file: origin.to_path_buf(),
+                line: None,
+                column: None,
+                field: Some(format!("controller.{}", e.field)),
+                message: format!("{} is not allowed: {}", Short(e.value), e.allowed),
+            })?;
             sc.file.controller = c.clone();
         }
         Ok(sc)
@@ -81,7 +153,7 @@ impl Recording {
     /// Replays the recording to its recorded length; returns the simulation.
     pub fn replay(&self, rac: RacReplay) -> anyhow::Result<Simulation> {
         let sc = self.scenario()?;
-        let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut sim = sc.build()?;
         sim.set_driver(Box::new(ReplayDriver {
             stream: self.stream.clone(),
         }));
@@ -126,7 +198,7 @@ mod tests {
         }
         Recording {
             scenario_path: PathBuf::from("scenarios/pylon_course.toml"),
-            scenario_text: "[controller]\nkind = \"none\"\n".to_owned(),
+            scenario_text: "[vehicle]\n[controller]\nkind = \"none\"\n".to_owned(),
             steps: 50,
             rac_initially: true,
             rac_toggles: vec![],

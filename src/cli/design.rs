@@ -11,14 +11,14 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::adversarial::{
-    generate_suite, run_case, ControllerChoice, SuiteConfig, SuiteStats,
+    generate_case, run_case, ControllerChoice, SuiteConfig, SuiteStats,
 };
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::Handback;
+use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::Summary;
 use rollsim_core::vehicle::{Preset, VehicleParams};
@@ -29,18 +29,18 @@ pub struct Args {
     /// Scenario whose vehicle (and controller sample period) to design for.
     pub scenario: Option<PathBuf>,
     /// Vehicle preset instead of a scenario: truck or truck-high-cg.
-    #[arg(long, conflicts_with = "scenario")]
-    pub preset: Option<String>,
+    #[arg(long, value_enum, conflicts_with = "scenario")]
+    pub preset: Option<PresetArg>,
     /// Sample period Δt in seconds (default: the scenario's controller, else 0.01).
     #[arg(long)]
     pub sample_period: Option<f64>,
     /// Relative parameter error bound of the box ℛ (on m2, h, J_x, c_φ, d_φ, C_α,f, C_α,r, μ0).
     #[arg(long, default_value_t = 0.1)]
     pub error_box: f64,
-    /// Random samples of the Ṙ^max search.
+    /// Random samples of the Ṙ^max search (1 to 10 000 000).
     #[arg(long, default_value_t = 20_000)]
     pub samples: usize,
-    /// Run the adversarial suite with N drives instead of the design.
+    /// Run the adversarial suite with N drives instead of the design (1 to 100 000).
     #[arg(long, value_name = "N")]
     pub adversarial: Option<usize>,
     /// Seed of the sampling and of the adversarial suite.
@@ -63,10 +63,74 @@ pub struct Args {
     pub json: bool,
 }
 
+/// Most random samples of the Ṙ^max search.
+pub const MAX_SAMPLES: usize = 10_000_000;
+/// Most drives of the adversarial suite (each runs once per controller).
+pub const MAX_ADVERSARIAL: usize = 100_000;
+/// Largest controller delay of the suite \[samples].
+pub const MAX_DELAY: u32 = 100;
+
+/// `--preset`: the vehicle presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// h = 1.15 m.
+    Truck,
+    /// h = 1.8 m (the paper's experiment).
+    TruckHighCg,
+}
+
+impl PresetArg {
+    fn preset(self) -> (&'static str, Preset) {
+        match self {
+            Self::Truck => ("truck", Preset::Truck),
+            Self::TruckHighCg => ("truck-high-cg", Preset::TruckHighCg),
+        }
+    }
+}
+
+/// Checks the arguments' ranges (before any work starts).
+pub fn validate(args: &Args) -> anyhow::Result<()> {
+    if !(args.error_box >= 0.0 && args.error_box < 0.5) {
+        anyhow::bail!("--error-box {}: must be in [0, 0.5)", Short(args.error_box));
+    }
+    if args.samples == 0 || args.samples > MAX_SAMPLES {
+        anyhow::bail!(
+            "--samples {}: must be in 1..={MAX_SAMPLES} (Theorem 2's Ṙ^max needs samples to estimate from)",
+            args.samples
+        );
+    }
+    if let Some(n) = args.adversarial {
+        if n == 0 || n > MAX_ADVERSARIAL {
+            anyhow::bail!("--adversarial {n}: must be in 1..={MAX_ADVERSARIAL} drives");
+        }
+    }
+    if !(args.predictive_epsilon > 0.0 && args.predictive_epsilon < 1.0) {
+        anyhow::bail!(
+            "--predictive-epsilon {}: must be in (0, 1)",
+            Short(args.predictive_epsilon)
+        );
+    }
+    if let Some(e) = args.epsilons.iter().find(|e| !(**e > 0.0 && **e < 1.0)) {
+        anyhow::bail!("--epsilons: {} is not in (0, 1)", Short(*e));
+    }
+    if args.delay > MAX_DELAY {
+        anyhow::bail!("--delay {}: must be ≤ {MAX_DELAY} samples", args.delay);
+    }
+    if !(args.duration > 0.0 && args.duration <= 60.0) {
+        anyhow::bail!("--duration {}: must be in (0, 60] s", Short(args.duration));
+    }
+    if let Some(dt) = args.sample_period {
+        if !(dt > 0.0 && dt <= 0.1) {
+            anyhow::bail!("--sample-period {}: must be in (0, 0.1] s", Short(dt));
+        }
+    }
+    Ok(())
+}
+
 fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
     if let Some(path) = &args.scenario {
-        let sc = Scenario::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let p = sc.vehicle_params().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let sc = Scenario::load(path)?;
+        let p = sc.vehicle_params()?;
         let dt = match &sc.file.controller {
             ControllerSection::RacDiscrete(c) => Some(c.sample_period),
             ControllerSection::RacPredictive(c) => Some(c.sample_period),
@@ -74,19 +138,13 @@ fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> 
         };
         return Ok((sc.name(), p, dt));
     }
-    let name = args.preset.as_deref().unwrap_or("truck-high-cg");
-    let preset = Preset::from_name(name).with_context(|| {
-        let names: Vec<&str> = Preset::ALL.iter().map(|p| p.0).collect();
-        format!("unknown preset `{name}`: allowed are {}", names.join(", "))
-    })?;
+    let (name, preset) = args.preset.unwrap_or(PresetArg::TruckHighCg).preset();
     Ok((name.to_string(), preset.params(), None))
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !(args.error_box >= 0.0 && args.error_box < 0.5) {
-        anyhow::bail!("--error-box {}: must be in [0, 0.5)", args.error_box);
-    }
+    validate(&args)?;
     if let Some(n) = args.adversarial {
         return adversarial(&args, n);
     }
@@ -97,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let cfg = DesignConfig {
         sample_period: dt,
-        samples: args.samples.max(1),
+        samples: args.samples,
         seed: args.seed,
         error_box: DesignConfig::default()
             .error_box
@@ -154,12 +212,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
-    if n == 0 {
-        anyhow::bail!("--adversarial needs at least one drive");
-    }
-    if !(args.duration > 0.0 && args.duration <= 60.0) {
-        anyhow::bail!("--duration {}: must be in (0, 60] s", args.duration);
-    }
     let cfg = SuiteConfig {
         seed: args.seed,
         error_box: args.error_box,
@@ -167,12 +219,8 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         duration: args.duration,
         ..SuiteConfig::default()
     };
-    let cases = generate_suite(&cfg, n);
     let mut choices = vec![ControllerChoice::None];
     for &e in &args.epsilons {
-        if !(e > 0.0 && e < 1.0) {
-            anyhow::bail!("--epsilons: {e} is not in (0, 1)");
-        }
         choices.push(ControllerChoice::Discrete {
             epsilon: e,
             handback: Handback::State,
@@ -181,7 +229,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     choices.push(ControllerChoice::Predictive {
         epsilon: args.predictive_epsilon,
     });
-    let total = (cases.len() * choices.len()) as u64;
+    let total = (n * choices.len()) as u64;
     let pb = ProgressBar::new(total);
     pb.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})")
@@ -190,10 +238,14 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     let start = Instant::now();
     let mut table = Vec::new();
     for choice in &choices {
-        let runs: Vec<(usize, Summary)> = cases
-            .par_iter()
-            .map(|c| {
-                let s = run_case(c, choice, &cfg);
+        // Cases are generated as they are run (each depends only on the seed
+        // and its index), not allocated up front; the events are dropped.
+        let runs: Vec<(usize, Summary)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let c = generate_case(&cfg, i);
+                let mut s = run_case(&c, choice, &cfg);
+                s.events = Vec::new();
                 pb.inc(1);
                 (c.index, s)
             })

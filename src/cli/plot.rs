@@ -32,23 +32,8 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Image size WIDTHxHEIGHT in pixels.
-    #[arg(long, default_value = "1400x700", value_parser = parse_size)]
+    #[arg(long, default_value = "1400x700", value_parser = super::render::parse_size)]
     pub size: (u32, u32),
-}
-
-/// Parses `WIDTHxHEIGHT`.
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1400x700"))?;
-    let p = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .ok()
-            .filter(|&n| (200..=8000).contains(&n))
-            .ok_or_else(|| format!("`{s}`: sizes must be integers in 200..=8000"))
-    };
-    Ok((p(w)?, p(h)?))
 }
 
 /// One run's data for the figures.

@@ -3,7 +3,8 @@
 //!
 //! `--at` renders the given times, `--every` a frame sequence from t = 0 until
 //! `--until` or until the run has ended (plus [`TAIL`] seconds, so a rollover's
-//! fall is on film). Files are named `frame_<t>.png` with t zero-padded to
+//! fall is on film). Every time must lie within the scenario's `end.t_max`
+//! plus [`TAIL`], and one call writes at most [`MAX_FRAMES`] frames. Files are named `frame_<t>.png` with t zero-padded to
 //! millisecond precision, so a lexical sort is a time sort. PNG encoding runs
 //! on a second thread, overlapped with rendering.
 
@@ -13,6 +14,8 @@ use std::thread;
 use std::time::Instant;
 
 use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::Simulation;
 use rollsim_render::{Camera, CameraKind, Frame, OffscreenRenderer};
@@ -21,8 +24,8 @@ use super::drive::{parse_dimensions, SizeError};
 
 /// Seconds a `--every` sequence keeps going after the run has ended.
 pub const TAIL: f64 = 2.0;
-/// Longest sequence `--every` renders without `--until` \[s of sim time].
-pub const MAX_SEQUENCE: f64 = 3600.0;
+/// Most frames one `rollsim render` writes (`--at` times plus the `--every` sequence).
+pub const MAX_FRAMES: u64 = 20_000;
 
 /// Arguments of `rollsim render`.
 #[derive(clap::Args, Debug)]
@@ -82,38 +85,79 @@ pub struct Schedule {
     at: Vec<f64>,
     every: Option<f64>,
     until: Option<f64>,
+    limit: f64,
     k: u64,
 }
 
 impl Schedule {
-    /// Validates the options and builds the schedule.
-    pub fn new(at: &[f64], every: Option<f64>, until: Option<f64>) -> anyhow::Result<Self> {
+    /// Validates the options and builds the schedule. `limit` is the latest
+    /// time there is anything to render \[s] (the scenario's `end.t_max` +
+    /// [`TAIL`]): later `--at`/`--until` times and more than [`MAX_FRAMES`]
+    /// frames are refused.
+    pub fn new(
+        at: &[f64],
+        every: Option<f64>,
+        until: Option<f64>,
+        limit: f64,
+    ) -> anyhow::Result<Self> {
         if at.is_empty() && every.is_none() {
             anyhow::bail!("nothing to render: give --at T1,T2,... and/or --every SECONDS");
         }
         if let Some(t) = at.iter().find(|t| !t.is_finite() || **t < 0.0) {
-            anyhow::bail!("--at: time {t} must be finite and ≥ 0");
+            anyhow::bail!("--at: time {} must be finite and ≥ 0", Short(*t));
+        }
+        if let Some(t) = at.iter().find(|t| **t > limit + 1e-9) {
+            anyhow::bail!(
+                "--at: time {} s is after the end of the scenario: must be ≤ {} s (end.t_max + {TAIL} s)",
+                Short(*t),
+                Short(limit)
+            );
         }
         if let Some(e) = every {
             if !(e.is_finite() && e >= 0.001) {
-                anyhow::bail!("--every {e}: must be at least 0.001 s");
+                anyhow::bail!("--every {}: must be at least 0.001 s", Short(e));
             }
         }
         if let Some(u) = until {
             if !(u.is_finite() && u >= 0.0) {
-                anyhow::bail!("--until {u}: must be finite and ≥ 0");
+                anyhow::bail!("--until {}: must be finite and ≥ 0", Short(u));
+            }
+            if u > limit + 1e-9 {
+                anyhow::bail!(
+                    "--until {} s is after the end of the scenario: must be ≤ {} s (end.t_max + {TAIL} s)",
+                    Short(u),
+                    Short(limit)
+                );
             }
         }
         let mut at: Vec<f64> = at.to_vec();
         at.sort_by(f64::total_cmp);
         at.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-        at.reverse(); // pop from the back = earliest first
-        Ok(Schedule {
+        let schedule = Schedule {
             at,
             every,
             until,
+            limit,
             k: 0,
-        })
+        };
+        let frames = schedule.max_frames(limit);
+        if frames > MAX_FRAMES {
+            anyhow::bail!(
+                "this would render up to {frames} frames: at most {MAX_FRAMES} a call (use a larger --every, a smaller --until, or fewer --at times)"
+            );
+        }
+        let mut schedule = schedule;
+        schedule.at.reverse(); // pop from the back = earliest first
+        Ok(schedule)
+    }
+
+    /// The most frames this schedule can render when the run lasts until `limit` \[s].
+    pub fn max_frames(&self, limit: f64) -> u64 {
+        let stream = self.every.map_or(0, |e| {
+            let end = self.until.unwrap_or(limit).min(limit);
+            (end / e + 1e-9).floor() as u64 + 1
+        });
+        self.at.len() as u64 + stream
     }
 
     /// The next time to render, given when the run finished (if it has).
@@ -123,7 +167,7 @@ impl Schedule {
             let end = match (self.until, finished_at) {
                 (Some(u), _) => u,
                 (None, Some(f)) => f + TAIL,
-                (None, None) => MAX_SEQUENCE,
+                (None, None) => self.limit,
             };
             (t <= end + 1e-9).then_some(t)
         });
@@ -235,9 +279,10 @@ pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut schedule = Schedule::new(&args.at, args.every, args.until)?;
-    let scenario = Scenario::load(&args.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut sim = scenario.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let scenario = Scenario::load(&args.scenario)?;
+    let limit = scenario.file.end.t_max + TAIL;
+    let mut schedule = Schedule::new(&args.at, args.every, args.until, limit)?;
+    let mut sim = scenario.build()?;
     let scene = sim.scene_info();
     let (width, height) = args.size;
     // Fails with the package list when there is no adapter.
@@ -255,6 +300,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut count = 0usize;
     let mut last = None;
     let quiet = args.every.is_some();
+    let progress = if quiet {
+        let pb = ProgressBar::new(schedule.max_frames(limit));
+        pb.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames  {elapsed_precise} (eta {eta})",
+            )
+            .expect("valid template"),
+        );
+        pb
+    } else {
+        ProgressBar::hidden()
+    };
     while let Some(t) = schedule.next(finished_at) {
         advance_to(&mut sim, t, &mut finished_at);
         let snapshot = sim.snapshot();
@@ -274,7 +331,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         writer.send(path.clone(), img)?;
         last = Some(path);
         count += 1;
+        progress.inc(1);
     }
+    progress.finish_and_clear();
     writer.finish()?;
     let secs = started.elapsed().as_secs_f64();
     println!(
@@ -313,26 +372,53 @@ mod tests {
 
     #[test]
     fn at_times_are_sorted_and_deduplicated() {
-        let s = Schedule::new(&[5.0, 1.0, 5.0, 0.0], None, None).unwrap();
+        let s = Schedule::new(&[5.0, 1.0, 5.0, 0.0], None, None, 62.0).unwrap();
         assert_eq!(drain(s, None), vec![0.0, 1.0, 5.0]);
     }
 
     #[test]
     fn every_runs_until_the_end_plus_tail_and_merges_at() {
-        let s = Schedule::new(&[0.25, 1.0], Some(0.5), None).unwrap();
+        let s = Schedule::new(&[0.25, 1.0], Some(0.5), None, 62.0).unwrap();
         assert_eq!(
             drain(s, Some(1.0)),
             vec![0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
         );
-        let s = Schedule::new(&[], Some(1.0), Some(2.0)).unwrap();
+        let s = Schedule::new(&[], Some(1.0), Some(2.0), 62.0).unwrap();
         assert_eq!(drain(s, None), vec![0.0, 1.0, 2.0]);
     }
 
     #[test]
     fn bad_options_are_rejected() {
-        assert!(Schedule::new(&[], None, None).is_err());
-        assert!(Schedule::new(&[-1.0], None, None).is_err());
-        assert!(Schedule::new(&[], Some(0.0), None).is_err());
-        assert!(Schedule::new(&[f64::NAN], None, None).is_err());
+        assert!(Schedule::new(&[], None, None, 62.0).is_err());
+        assert!(Schedule::new(&[-1.0], None, None, 62.0).is_err());
+        assert!(Schedule::new(&[], Some(0.0), None, 62.0).is_err());
+        assert!(Schedule::new(&[f64::NAN], None, None, 62.0).is_err());
+    }
+
+    #[test]
+    fn work_is_bounded_by_the_scenario_and_the_frame_count() {
+        let e = Schedule::new(&[1e9], None, None, 62.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--at: time 1e9 s is after the end of the scenario: must be ≤ 62 s (end.t_max + 2 s)"
+        );
+        let e = Schedule::new(&[], Some(0.5), Some(1e9), 62.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--until 1e9 s is after the end of the scenario: must be ≤ 62 s (end.t_max + 2 s)"
+        );
+        let e = Schedule::new(&[], Some(0.001), None, 62.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "this would render up to 62001 frames: at most 20000 a call (use a larger --every, a smaller --until, or fewer --at times)"
+        );
+        let s = Schedule::new(&[], Some(0.01), Some(62.0), 62.0).unwrap();
+        assert_eq!(s.max_frames(62.0), 6201);
     }
 }

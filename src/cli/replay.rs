@@ -11,8 +11,8 @@ pub struct Args {
     /// Recording folder (or its recording.json) written by `rollsim drive`.
     pub recording: PathBuf,
     /// The RAC during the replay: as-recorded, on or off.
-    #[arg(long, default_value = "as-recorded")]
-    pub rac: String,
+    #[arg(long, value_enum, default_value_t = RacReplay::AsRecorded)]
+    pub rac: RacReplay,
     /// Output folder (default: <recording>/replay-<rac>/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -20,12 +20,12 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let rac = match args.rac.as_str() {
-        "as-recorded" => RacReplay::AsRecorded,
-        "on" => RacReplay::On,
-        "off" => RacReplay::Off,
-        other => anyhow::bail!("--rac {other}: allowed are as-recorded, on, off"),
-    };
+    use clap::ValueEnum as _;
+    let rac = args.rac;
+    let rac_name = rac
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default();
     let rec = Recording::load(&args.recording)?;
     let start = std::time::Instant::now();
     let sim = rec.replay(rac)?;
@@ -38,11 +38,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map(PathBuf::from)
                 .unwrap_or_default()
         };
-        base.join(format!("replay-{}", args.rac))
+        base.join(format!("replay-{rac_name}"))
     });
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     super::run::write_outputs(&sim, &summary, &out)?;
     println!("{}", super::run::describe(&summary, &out));
-    Ok(())
+    super::run::fail_if_diverged(&summary)
 }

@@ -4,8 +4,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
 use rollsim_core::scenario::Scenario;
-use rollsim_core::sim::{write_csv, Simulation, Summary};
+use rollsim_core::sim::{write_csv, EndReason, Simulation, Summary};
 
 /// Arguments of `rollsim run`.
 #[derive(clap::Args, Debug)]
@@ -23,19 +24,18 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// Loads a scenario, applying a `--dt` override.
+/// Loads a scenario, applying a `--dt` override (checked like the file's
+/// `sim.dt`: range, work bounds, RK4 stability).
 pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
-    let mut sc = Scenario::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut sc = Scenario::load(path)?;
     if let Some(dt) = dt {
-        if !(dt > 0.0 && dt <= 0.01) {
-            anyhow::bail!("--dt {dt}: must be in (0, 0.01] seconds");
-        }
-        sc.file.sim.dt = dt;
+        sc.set_dt(dt)?;
     }
     Ok(sc)
 }
 
-/// Runs the subcommand.
+/// Runs the subcommand. A run whose state diverged writes its outputs and
+/// then fails (non-zero exit) with the divergence message.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let sc = load_scenario(&args.scenario, args.dt)?;
     let out = args
@@ -45,15 +45,58 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.quiet {
         println!("{}", describe(&summary, &out));
     }
+    fail_if_diverged(&summary)
+}
+
+/// An error when the run ended with `end_reason = "diverged"`: its numbers are not real.
+pub fn fail_if_diverged(summary: &Summary) -> anyhow::Result<()> {
+    if summary.end_reason == Some(EndReason::Diverged) {
+        match &summary.divergence {
+            Some(d) => anyhow::bail!("{}: {d}", summary.scenario),
+            None => anyhow::bail!("{}: the simulation diverged", summary.scenario),
+        }
+    }
     Ok(())
+}
+
+/// Seconds of wall time after which a run shows its progress.
+const PROGRESS_AFTER_S: f64 = 2.0;
+
+/// Steps `sim` to its end like [`Simulation::run_to_end`]; a run that takes
+/// longer than a few seconds shows a progress bar over simulated time (on
+/// stderr, only on a terminal).
+pub fn run_with_progress(sim: &mut Simulation, t_max: f64) {
+    let start = Instant::now();
+    let mut bar: Option<ProgressBar> = None;
+    while !sim.is_finished() {
+        sim.step();
+        if sim.steps() % 4096 == 0 {
+            if bar.is_none() && start.elapsed().as_secs_f64() > PROGRESS_AFTER_S {
+                let pb = ProgressBar::new((t_max * 1e3).ceil() as u64);
+                pb.set_style(
+                    ProgressStyle::with_template(
+                        "{bar:40} {pos}/{len} ms simulated  {elapsed_precise} (eta {eta})",
+                    )
+                    .expect("valid template"),
+                );
+                bar = Some(pb);
+            }
+            if let Some(pb) = &bar {
+                pb.set_position((sim.time() * 1e3) as u64);
+            }
+        }
+    }
+    if let Some(pb) = bar {
+        pb.finish_and_clear();
+    }
 }
 
 /// Runs a scenario to its end and writes `telemetry.csv`, `summary.json` and
 /// `scene.json` into `out`. `wall_time_s` is the time the simulation took.
 pub fn run_scenario(sc: &Scenario, out: &Path) -> anyhow::Result<Summary> {
-    let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut sim = sc.build()?;
     let start = Instant::now();
-    sim.run_to_end();
+    run_with_progress(&mut sim, sc.file.end.t_max);
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     write_outputs(&sim, &summary, out)?;
@@ -79,7 +122,9 @@ pub fn write_outputs(sim: &Simulation, summary: &Summary, out: &Path) -> anyhow:
 
 /// One-paragraph human summary.
 pub fn describe(s: &Summary, out: &Path) -> String {
-    let outcome = if s.rolled_over {
+    let outcome = if s.end_reason == Some(EndReason::Diverged) {
+        "DIVERGED (the numbers below are not real)".to_string()
+    } else if s.rolled_over {
         "ROLLED OVER".to_string()
     } else if s.wheel_lift {
         format!(
@@ -117,4 +162,31 @@ pub fn describe(s: &Summary, out: &Path) -> String {
         s.end_reason.map(|r| format!("{r:?}").to_lowercase()).unwrap_or_else(|| "running".into()),
         out.display()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run that diverges (c_φ = 1e12 set past the loader's RK4 check)
+    /// writes its outputs, says so, and fails: `rollsim run` exits non-zero.
+    #[test]
+    fn a_diverged_run_is_an_error() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
+        let mut sc = Scenario::load(&path).unwrap();
+        sc.file.vehicle.c_phi = Some(1e12);
+        let out = std::env::temp_dir().join(format!("rollsim-diverged-{}", std::process::id()));
+        let summary = run_scenario(&sc, &out).unwrap();
+        assert!(!summary.completed);
+        assert!(describe(&summary, &out).contains("DIVERGED"));
+        let e = fail_if_diverged(&summary).unwrap_err().to_string();
+        assert!(
+            e.starts_with("pylon_course: the simulation diverged at step 10469 (t = 10.47 s): |v| = 618 m/s is beyond the bound 150 m/s"),
+            "{e}"
+        );
+        assert!(e.ends_with("(dt ≤ 4.826e-4 s): use a smaller dt"), "{e}");
+        let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(json.contains("\"end_reason\": \"diverged\"") && json.contains("\"divergence\""));
+        std::fs::remove_dir_all(&out).ok();
+    }
 }
