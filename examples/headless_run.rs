@@ -11,7 +11,10 @@ use rollsim::core::vehicle::Preset;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
     let mut scenario = Scenario::load(&path)?;
-    for (preset, p) in [("truck-high-cg", Preset::TruckHighCg), ("truck", Preset::Truck)] {
+    for (preset, p) in [
+        ("truck-high-cg", Preset::TruckHighCg),
+        ("truck", Preset::Truck),
+    ] {
         scenario.file.vehicle.preset = Some(p);
         let mut sim = scenario.build()?;
         sim.run_to_end();
