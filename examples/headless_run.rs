@@ -11,16 +11,17 @@ use rollsim::core::vehicle::Preset;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
     let mut scenario = Scenario::load(&path)?;
-    for preset in [Preset::TruckHighCg, Preset::Truck] {
-        scenario.file.vehicle.preset = Some(preset);
+    for (preset, p) in [
+        ("truck-high-cg", Preset::TruckHighCg),
+        ("truck", Preset::Truck),
+    ] {
+        scenario.file.vehicle.preset = Some(p);
         let mut sim = scenario.build()?;
         sim.run_to_end();
         let s = sim.summary();
         println!(
-            "{:>14}: max |R| = {:.3}, wheel lift: {}, rolled over: {}, pylons hit: {}, completed: {} ({} steps)",
-            format!("{preset:?}"),
-            s.max_abs_r,
-            s.wheel_lift, s.rolled_over, s.pylons_hit, s.completed, s.steps
+            "{preset:>14}: max |R| = {:.3}, wheel lift: {}, rolled over: {}, pylons hit: {}, completed: {} ({} steps)",
+            s.max_abs_r, s.wheel_lift, s.rolled_over, s.pylons_hit, s.completed, s.steps
         );
         for e in s.events.iter().take(6) {
             println!("                {e:?}");

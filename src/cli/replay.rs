@@ -24,8 +24,8 @@ pub struct Args {
     /// Recording folder (or its recording.json) written by `rollsim drive`.
     pub recording: PathBuf,
     /// The RAC during the replay: as-recorded, on or off.
-    #[arg(long, default_value = "as-recorded")]
-    pub rac: String,
+    #[arg(long, value_enum, default_value_t = RacReplay::AsRecorded)]
+    pub rac: RacReplay,
     /// Output folder (default: <recording>/replay-<rac>/). With --compare:
     /// render the compare view headless into this folder instead of a window.
     #[arg(long)]
@@ -74,12 +74,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.compare {
         return compare(args);
     }
-    let rac = match args.rac.as_str() {
-        "as-recorded" => RacReplay::AsRecorded,
-        "on" => RacReplay::On,
-        "off" => RacReplay::Off,
-        other => anyhow::bail!("--rac {other}: allowed are as-recorded, on, off"),
-    };
+    use clap::ValueEnum as _;
+    let rac = args.rac;
+    let rac_name = rac
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default();
     let rec = Recording::load(&args.recording)?;
     let start = std::time::Instant::now();
     let sim = rec.replay(rac)?;
@@ -92,17 +92,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map(PathBuf::from)
                 .unwrap_or_default()
         };
-        base.join(format!("replay-{}", args.rac))
+        base.join(format!("replay-{rac_name}"))
     });
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     super::run::write_outputs(&sim, &summary, &out)?;
     println!("{}", super::run::describe(&summary, &out));
-    Ok(())
+    super::run::fail_if_diverged(&summary)
 }
 
 fn compare(args: Args) -> anyhow::Result<()> {
-    if args.rac != "as-recorded" {
+    if args.rac != RacReplay::AsRecorded {
         anyhow::bail!(
             "--rac and --compare exclude each other: --compare replays with the RAC on and off"
         );

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
 use rollsim_core::scenario::Scenario;
-use rollsim_core::sim::{write_csv, Simulation, Summary};
+use rollsim_core::sim::{write_csv, EndReason, Simulation, Summary};
 
 use super::provenance::{Provenance, SummaryFile};
 use super::scenario_args::ScenarioOverrides;
@@ -35,7 +36,8 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// Loads a scenario, applying a `--dt` override.
+/// Loads a scenario, applying a `--dt` override (checked like the file's
+/// `sim.dt`: range, work bounds, RK4 stability).
 pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
     load_dt(Scenario::load(path)?, dt)
 }
@@ -43,10 +45,7 @@ pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
 /// Applies a `--dt` override.
 fn load_dt(mut sc: Scenario, dt: Option<f64>) -> anyhow::Result<Scenario> {
     if let Some(dt) = dt {
-        if !(dt > 0.0 && dt <= 0.01) {
-            anyhow::bail!("--dt {dt}: must be in (0, 0.01] seconds");
-        }
-        sc.file.sim.dt = dt;
+        sc.set_dt(dt)?;
     }
     Ok(sc)
 }
@@ -79,7 +78,8 @@ pub fn load_with_overrides(
     Ok((sc, prov))
 }
 
-/// Runs the subcommand.
+/// Runs the subcommand. A run whose state diverged writes its outputs and
+/// then fails (non-zero exit) with the divergence message.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (sc, prov) = match (&args.from_summary, &args.scenario) {
         (Some(file), _) => {
@@ -98,7 +98,50 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         println!("{}", describe(&summary, &out));
     }
+    fail_if_diverged(&summary)
+}
+
+/// An error when the run ended with `end_reason = "diverged"`: its numbers are not real.
+pub fn fail_if_diverged(summary: &Summary) -> anyhow::Result<()> {
+    if summary.end_reason == Some(EndReason::Diverged) {
+        match &summary.divergence {
+            Some(d) => anyhow::bail!("{}: {d}", summary.scenario),
+            None => anyhow::bail!("{}: the simulation diverged", summary.scenario),
+        }
+    }
     Ok(())
+}
+
+/// Seconds of wall time after which a run shows its progress.
+const PROGRESS_AFTER_S: f64 = 2.0;
+
+/// Steps `sim` to its end like [`Simulation::run_to_end`]; a run that takes
+/// longer than a few seconds shows a progress bar over simulated time (on
+/// stderr, only on a terminal).
+pub fn run_with_progress(sim: &mut Simulation, t_max: f64) {
+    let start = Instant::now();
+    let mut bar: Option<ProgressBar> = None;
+    while !sim.is_finished() {
+        sim.step();
+        if sim.steps() % 4096 == 0 {
+            if bar.is_none() && start.elapsed().as_secs_f64() > PROGRESS_AFTER_S {
+                let pb = ProgressBar::new((t_max * 1e3).ceil() as u64);
+                pb.set_style(
+                    ProgressStyle::with_template(
+                        "{bar:40} {pos}/{len} ms simulated  {elapsed_precise} (eta {eta})",
+                    )
+                    .expect("valid template"),
+                );
+                bar = Some(pb);
+            }
+            if let Some(pb) = &bar {
+                pb.set_position((sim.time() * 1e3) as u64);
+            }
+        }
+    }
+    if let Some(pb) = bar {
+        pb.finish_and_clear();
+    }
 }
 
 /// Runs a scenario to its end and writes `telemetry.csv`, `summary.json`
@@ -109,9 +152,9 @@ pub fn run_scenario(
     prov: Provenance,
     out: &Path,
 ) -> anyhow::Result<(Summary, SummaryFile)> {
-    let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut sim = sc.build()?;
     let start = Instant::now();
-    sim.run_to_end();
+    run_with_progress(&mut sim, sc.file.end.t_max);
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     let file = SummaryFile::new(&summary, prov)?;
@@ -142,7 +185,9 @@ pub fn write_outputs(
 
 /// One-paragraph human summary.
 pub fn describe(s: &Summary, out: &Path) -> String {
-    let outcome = if s.rolled_over {
+    let outcome = if s.end_reason == Some(EndReason::Diverged) {
+        "DIVERGED (the numbers below are not real)".to_string()
+    } else if s.rolled_over {
         "ROLLED OVER".to_string()
     } else if s.wheel_lift {
         format!(
@@ -235,5 +280,28 @@ mod tests {
             text.contains("end: timelimit, course completed on the road"),
             "{text}"
         );
+    }
+
+    /// A run that diverges (c_φ = 1e12 set past the loader's RK4 check)
+    /// writes its outputs, says so, and fails: `rollsim run` exits non-zero.
+    #[test]
+    fn a_diverged_run_is_an_error() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
+        let mut sc = Scenario::load(&path).unwrap();
+        sc.file.vehicle.c_phi = Some(1e12);
+        let out = std::env::temp_dir().join(format!("rollsim-diverged-{}", std::process::id()));
+        let prov = Provenance::of(&sc, Vec::new()).unwrap();
+        let summary = run_scenario(&sc, prov, &out).unwrap().0;
+        assert!(!summary.completed);
+        assert!(describe(&summary, &out).contains("DIVERGED"));
+        let e = fail_if_diverged(&summary).unwrap_err().to_string();
+        assert!(
+            e.starts_with("pylon_course: the simulation diverged at step 8003 (t = 8.003 s): |v| = 1875 m/s is beyond the bound 150 m/s"),
+            "{e}"
+        );
+        assert!(e.ends_with("(dt ≤ 4.826e-4 s): use a smaller dt"), "{e}");
+        let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(json.contains("\"end_reason\": \"diverged\"") && json.contains("\"divergence\""));
+        std::fs::remove_dir_all(&out).ok();
     }
 }

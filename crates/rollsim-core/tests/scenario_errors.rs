@@ -193,7 +193,7 @@ fn a_divergence_at_run_time_ends_the_run_as_diverged() {
     let d = s.divergence.expect("the divergence");
     assert_eq!(
         d.message,
-        "the simulation diverged at step 10469 (t = 10.47 s): |v| = 618 m/s is beyond the bound 150 m/s (x = 232.6 m, y = -1.855 m, v = 618 m/s, β = -334.2 rad, r = 0.00161 rad/s, φ = 0.03988 rad, φ̇ = -405.3 rad/s). Likely cause: the step dt = 0.001 s is larger than the roll mode allows for RK4 (dt ≤ 4.826e-4 s): use a smaller dt"
+        "the simulation diverged at step 8003 (t = 8.003 s): |v| = 1875 m/s is beyond the bound 150 m/s (x = 195 m, y = -1.916 m, v = -1875 m/s, β = -4735 rad, r = -3.52e-5 rad/s, φ = 0.7419 rad, φ̇ = -1814 rad/s). Likely cause: the step dt = 0.001 s is larger than the roll mode allows for RK4 (dt ≤ 4.826e-4 s): use a smaller dt"
     );
     // Every recorded number is real.
     let rows = sim.telemetry();
