@@ -5,7 +5,7 @@
 set -euo pipefail
 pkgs=(pkg-config libudev-dev mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libgles2)
 if [[ "${1:-}" == "--window" ]]; then
-  pkgs+=(xvfb libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6 x11-apps)
+  pkgs+=(xvfb libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxtst6 x11-apps)
 fi
 missing=()
 for p in "${pkgs[@]}"; do
