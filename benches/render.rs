@@ -9,7 +9,9 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rollsim_core::sim::{SceneInfo, Snapshot, SteeringMode};
-use rollsim_render::{CameraKind, OffscreenRenderer, RendererOptions};
+use rollsim_render::{
+    Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer, RendererOptions, Timeline,
+};
 
 fn scene() -> SceneInfo {
     rollsim_render::fixtures::paper_scene()
@@ -55,9 +57,51 @@ fn frame(c: &mut Criterion) {
     }
 }
 
+/// The compare view (`rollsim replay --compare`): the same frame with a
+/// translucent second truck, two R bars and the timeline strip.
+fn compare_frame(c: &mut Criterion) {
+    let scene = scene();
+    let snap = snapshot();
+    let ghost = Snapshot {
+        tip_angle: -0.4,
+        mode: SteeringMode::Driver,
+        controller_active: false,
+        epsilon: None,
+        ..snapshot()
+    };
+    let hud = CompareHud {
+        controlled: snap,
+        uncontrolled: ghost,
+        solid_is_controlled: true,
+        controlled_label: "RAC ON, rac-discrete".into(),
+        uncontrolled_label: "RAC OFF (ghost)".into(),
+        timeline: Timeline {
+            end: 29.7,
+            overrides: vec![(18.9, 19.1), (19.5, 19.9)],
+            ghost_lift: Some(19.2),
+            ghost_rollover: Some(20.5),
+        },
+    };
+    let mut r = OffscreenRenderer::new(1280, 720)
+        .unwrap_or_else(|e| panic!("render bench needs a wgpu adapter: {e}"));
+    c.bench_function("frame_1280x720_hud_readback_chase_compare", |b| {
+        b.iter(|| {
+            let frame = Frame {
+                camera: Some(Camera::for_kind(CameraKind::Chase, &scene, &snap)),
+                hud: HudOptions {
+                    compare: Some(&hud),
+                    ..Default::default()
+                },
+                egui_input: None,
+            };
+            black_box(r.render_frame(&scene, &snap, frame).expect("render"))
+        })
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(40);
-    targets = frame
+    targets = frame, compare_frame
 }
 criterion_main!(benches);
