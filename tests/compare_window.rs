@@ -34,10 +34,15 @@ fn parse_xwd(data: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
     (w, h, px)
 }
 
-/// Presses and releases Esc through XTEST with the pointer over the window
-/// (Xvfb has no window manager: focus follows the pointer).
+/// Presses and releases Esc through XTEST in the window titled "rollsim…".
 fn press_escape(display: &str) {
-    use x11_dl::{keysym, xlib, xtest};
+    press_key(display, x11_dl::keysym::XK_Escape);
+}
+
+/// Presses and releases the key `sym` through XTEST, with the pointer over
+/// and the focus in the window titled "rollsim…" (Xvfb has no window manager).
+fn press_key(display: &str, sym: u32) {
+    use x11_dl::{xlib, xtest};
     let xl = xlib::Xlib::open().expect("libX11");
     let xt = xtest::Xf86vmode::open().expect("libXtst (package libxtst6)");
     let name = std::ffi::CString::new(display).unwrap();
@@ -70,7 +75,7 @@ fn press_escape(display: &str) {
         }
         (xl.XSync)(d, 0);
         std::thread::sleep(std::time::Duration::from_millis(300));
-        let code = (xl.XKeysymToKeycode)(d, keysym::XK_Escape as u64) as u32;
+        let code = (xl.XKeysymToKeycode)(d, sym as u64) as u32;
         (xt.XTestFakeKeyEvent)(d, code, 1, 0);
         (xt.XTestFakeKeyEvent)(d, code, 0, 30);
         (xl.XFlush)(d);
@@ -78,8 +83,12 @@ fn press_escape(display: &str) {
     }
 }
 
+/// One window at a time: both tests' windows would sit at the same place.
+static SCREEN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn windowed_compare_view_under_xvfb() {
+    let _screen = SCREEN.lock().unwrap_or_else(|e| e.into_inner());
     let display = std::env::var("DISPLAY").unwrap_or_default();
     assert!(
         !display.is_empty(),
@@ -191,4 +200,71 @@ fn windowed_compare_view_under_xvfb() {
         "the window differs from the headless compare frame: {close} of {compared} pixels within 8 levels, mean difference {mean:.2}"
     );
     let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// The drive's offer: V ends the drive, saves its recording and opens the
+/// compare view of it, which Esc closes; the whole command exits 0.
+#[test]
+fn drive_v_replays_the_drive_with_the_rac_off_beside_it() {
+    let _screen = SCREEN.lock().unwrap_or_else(|e| e.into_inner());
+    let display = std::env::var("DISPLAY").unwrap_or_default();
+    assert!(
+        !display.is_empty(),
+        "no DISPLAY: run the tests with scripts/test.sh"
+    );
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let rec = std::env::temp_dir().join(format!("rollsim-drive-v-{}", std::process::id()));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rollsim"))
+        .args([
+            "drive",
+            "--scripted-input",
+            "--no-ffb",
+            "--size",
+            "640x360",
+            "--present",
+            "shm",
+        ])
+        .arg("--record")
+        .arg(&rec)
+        .current_dir(root)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("cannot start rollsim drive");
+    std::thread::sleep(Duration::from_secs(5));
+    press_key(&display, x11_dl::keysym::XK_v);
+    std::thread::sleep(Duration::from_secs(6));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the drive ended instead of opening the compare view"
+    );
+    press_escape(&display);
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("the compare view did not close on Esc");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let mut stdout = String::new();
+    use std::io::Read as _;
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    assert!(status.success(), "exited with {status}: {stdout}");
+    assert!(
+        rec.join("recording.json").exists(),
+        "no recording: {stdout}"
+    );
+    assert!(
+        stdout.contains("rollsim replay --compare: adapter"),
+        "the compare view did not open: {stdout}"
+    );
+    let _ = std::fs::remove_dir_all(&rec);
 }
