@@ -1,9 +1,10 @@
 //! `rollsim render`: step a scenario deterministically and write PNG frames
 //! rendered off-screen (no window, no GPU needed with Mesa lavapipe).
 //!
-//! `--at` renders the given times, `--every` a frame sequence from t = 0 until
+//! `--at` renders the given times or the first event of a kind (`override`,
+//! `wheel-lift`, `rollover`), `--every` a frame sequence from t = 0 until
 //! `--until` or until the run has ended (plus [`TAIL`] seconds, so a rollover's
-//! fall is on film). Files are named `frame_<t>.png` with t zero-padded to
+//! fall is on film). Files are named `frame_<t>_<camera>.png` with t zero-padded to
 //! millisecond precision, so a lexical sort is a time sort. PNG encoding runs
 //! on a second thread, overlapped with rendering.
 
