@@ -58,7 +58,7 @@
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
 use super::rac_predictive::{
-    interpolated_peak, rk4_held, DisturbanceEstimator, COMMAND_TOL, DISTURBANCE_DECAY_TAU,
+    interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL, DISTURBANCE_DECAY_TAU,
     TERMINAL_LOOKAHEAD,
 };
 use super::{
@@ -191,8 +191,10 @@ impl BackupChecker<'_> {
             self.demand,
             c,
             |t| self.disturbance_at(t),
-            self.robust_box,
-            true,
+            RForm {
+                robust_box: self.robust_box,
+                load_form: true,
+            },
         );
         *budget -= 1;
         steps += 1;
@@ -222,8 +224,10 @@ impl BackupChecker<'_> {
                     self.demand,
                     u_mid,
                     |tt| self.disturbance_at(t + tt),
-                    self.robust_box,
-                    true,
+                    RForm {
+                        robust_box: self.robust_box,
+                        load_form: true,
+                    },
                 )
                 .0
             } else {
@@ -233,8 +237,10 @@ impl BackupChecker<'_> {
                     u,
                     self.demand,
                     self.disturbance_at(t),
-                    self.robust_box,
-                    true,
+                    RForm {
+                        robust_box: self.robust_box,
+                        load_form: true,
+                    },
                 )
                 .1
             };
@@ -423,8 +429,10 @@ impl RacBackup {
             input.demand,
             in_force,
             |t| chk.disturbance_at(t),
-            chk.robust_box,
-            true,
+            RForm {
+                robust_box: chk.robust_box,
+                load_form: true,
+            },
         );
         *budget = budget.saturating_sub(1);
 
@@ -451,8 +459,10 @@ impl RacBackup {
             input.demand,
             drv,
             |t| chk.disturbance_at(t),
-            chk.robust_box,
-            true,
+            RForm {
+                robust_box: chk.robust_box,
+                load_form: true,
+            },
         );
         *budget = budget.saturating_sub(1);
         let drv_safe = chk.check(&start_drv, drv, None, budget).safe;

@@ -185,6 +185,26 @@ pub fn interpolated_peak(r2: f64, r1: f64, r: f64) -> f64 {
     0.0
 }
 
+/// How the predictions take R: the robust box and whether the load form is
+/// considered too (see [`derivative_disturbed`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RForm {
+    /// Relative box ρ on m2, c_φ, d_φ ([`robust_rollover`]).
+    pub robust_box: f64,
+    /// Also take R with the suspension moment implied by the measured roll acceleration.
+    pub load_form: bool,
+}
+
+impl RForm {
+    /// The spring form with box ρ (the predictive RAC).
+    pub fn spring(robust_box: f64) -> Self {
+        Self {
+            robust_box,
+            load_form: false,
+        }
+    }
+}
+
 /// The state channels that get a disturbance estimate: β̇, ṙ, φ̈.
 pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 
@@ -205,9 +225,12 @@ pub(crate) fn derivative_disturbed(
     c: f64,
     demand: AxleForceDemand,
     dist: [f64; 3],
-    rho: f64,
-    load_form: bool,
+    form: RForm,
 ) -> (StateVector, f64) {
+    let RForm {
+        robust_box: rho,
+        load_form,
+    } = form;
     let (mut d, out) = model.derivative(s, c, demand);
     let e = out.chassis;
     if s.phase != ContactPhase::FourWheel || (dist == [0.0; 3] && rho <= 0.0) {
@@ -242,8 +265,7 @@ pub(crate) fn rk4_held(
     demand: AxleForceDemand,
     c: f64,
     dist: impl Fn(f64) -> [f64; 3],
-    rho: f64,
-    load_form: bool,
+    form: RForm,
 ) -> (f64, StateVector) {
     let base = *state;
     let f = |x: &StateVector, t: f64| {
@@ -253,8 +275,7 @@ pub(crate) fn rk4_held(
             c,
             demand,
             dist(t),
-            rho,
-            load_form,
+            form,
         )
     };
     let x0 = base.x;
@@ -322,8 +343,7 @@ impl Predictor<'_> {
                     self.demand,
                     c,
                     |t| self.disturbance_at(t0 + t),
-                    self.robust_box,
-                    false,
+                    RForm::spring(self.robust_box),
                 )
             } else {
                 // The last state: one evaluation for R (counted as a step).
@@ -333,8 +353,7 @@ impl Predictor<'_> {
                     c,
                     self.demand,
                     self.disturbance_at(t0),
-                    self.robust_box,
-                    false,
+                    RForm::spring(self.robust_box),
                 );
                 (r, d)
             };
@@ -512,8 +531,7 @@ impl RacPredictive {
             input.demand,
             in_force,
             |t| pred.disturbance_at(t),
-            pred.robust_box,
-            false,
+            RForm::spring(pred.robust_box),
         );
         *budget = budget.saturating_sub(1);
         let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;
