@@ -309,15 +309,14 @@ impl RunFigures {
 }
 
 /// The scenario of the demo recording, relative to the repository root.
-pub const DEMO_SCENARIO: &str = "scenarios/pylon_course_rac_discrete.toml";
+pub const DEMO_SCENARIO: &str = "scenarios/pylon_course_rac_backup.toml";
 
 /// The demo recording (`examples/demo_drive/`): [`DEMO_SCENARIO`] driven by
-/// its scripted path follower with its RAC, every step's command recorded
-/// ([`Recording::from_scripted`]). The path stored in it is relative, so the
-/// file does not depend on where the repository lies.
+/// its scripted path follower with its RAC (`rac-backup`, the drive's
+/// default), every step's command recorded ([`Recording::from_scripted`]). The path stored in
+/// it is relative, so the file does not depend on where the repository lies.
 pub fn demo_recording(root: &std::path::Path) -> anyhow::Result<Recording> {
-    let sc = rollsim_core::scenario::Scenario::load(&root.join(DEMO_SCENARIO))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let sc = rollsim_core::scenario::Scenario::load(&root.join(DEMO_SCENARIO))?;
     let mut rec = Recording::from_scripted(&sc, None)?;
     rec.scenario_path = DEMO_SCENARIO.into();
     Ok(rec)
