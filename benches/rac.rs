@@ -16,12 +16,12 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{BatchSize, Criterion};
-use rollsim::core::control::adversarial::{
-    build_case, generate_case, ControllerChoice, SuiteConfig,
-};
 use rollsim::core::control::{
     ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacDiscrete,
     RacDiscreteParams, RacPredictive, RacPredictiveParams, SampleInput, SteeringController,
+};
+use rollsim::core::experiments::adversarial::{
+    build_case, generate_case, ControllerChoice, SuiteConfig,
 };
 use rollsim::core::scenario::{ControllerSection, Scenario};
 use rollsim::core::sim::{Simulation, SteeringMode};

@@ -311,12 +311,23 @@ impl RunFigures {
 /// The scenario of the demo recording, relative to the repository root.
 pub const DEMO_SCENARIO: &str = "scenarios/pylon_course_rac_backup.toml";
 
-/// The demo recording (`examples/demo_drive/`): [`DEMO_SCENARIO`] driven by
+/// Overrides of [`DEMO_SCENARIO`] for the demo: 1 km/h above the course
+/// speed, where the same driver inputs roll the truck over without the RAC
+/// (at the course's 87 km/h the ghost only lifts its wheels).
+pub const DEMO_OVERRIDES: [&str; 1] = ["initial.speed_kmh=88"];
+
+/// The demo recording (`examples/demo_drive/`): [`DEMO_SCENARIO`] with
+/// [`DEMO_OVERRIDES`] driven by
 /// its scripted path follower with its RAC (`rac-backup`, the drive's
 /// default), every step's command recorded ([`Recording::from_scripted`]). The path stored in
 /// it is relative, so the file does not depend on where the repository lies.
 pub fn demo_recording(root: &std::path::Path) -> anyhow::Result<Recording> {
-    let sc = rollsim_core::scenario::Scenario::load(&root.join(DEMO_SCENARIO))?;
+    let overrides: Vec<rollsim_core::scenario::Override> = DEMO_OVERRIDES
+        .iter()
+        .map(|o| o.parse().map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<_>>()?;
+    let sc = rollsim_core::scenario::Scenario::load(&root.join(DEMO_SCENARIO))?
+        .with_overrides(&overrides)?;
     let mut rec = Recording::from_scripted(&sc, None)?;
     rec.scenario_path = DEMO_SCENARIO.into();
     Ok(rec)

@@ -18,12 +18,12 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rollsim_core::control::adversarial::{
+use rollsim_core::control::design::{design, DesignConfig};
+use rollsim_core::control::Handback;
+use rollsim_core::experiments::adversarial::{
     authority_ceiling, generate_case, lifted_indices, run_case_timed, AuthorityCeiling, CaseRun,
     ControllerChoice, SuiteConfig, SuiteReport,
 };
-use rollsim_core::control::design::{design, DesignConfig};
-use rollsim_core::control::Handback;
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::vehicle::{Preset, VehicleParams};

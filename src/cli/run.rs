@@ -296,7 +296,7 @@ mod tests {
         assert!(describe(&summary, &out).contains("DIVERGED"));
         let e = fail_if_diverged(&summary).unwrap_err().to_string();
         assert!(
-            e.starts_with("pylon_course: the simulation diverged at step 8003 (t = 8.003 s): |v| = 1875 m/s is beyond the bound 150 m/s"),
+            e.starts_with("pylon_course: the simulation diverged at step 8109 (t = 8.109 s): |beta| = 6.571 rad is beyond the bound 3.142 rad"),
             "{e}"
         );
         assert!(e.ends_with("(dt ≤ 4.826e-4 s): use a smaller dt"), "{e}");

@@ -11,6 +11,7 @@
 //! loaded; R = +1 lifts the left wheels.
 pub mod control;
 pub mod driver;
+pub mod experiments;
 pub mod numerics;
 pub mod numfmt;
 pub mod scenario;

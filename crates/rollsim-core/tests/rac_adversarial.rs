@@ -1,4 +1,4 @@
-//! The seeded adversarial suite (control::adversarial): drives built to lift
+//! The seeded adversarial suite (experiments::adversarial): drives built to lift
 //! the wheels, random parameter errors on the plant (controllers keep the
 //! nominal model), speeds 50–90 km/h, both presets, 5 s each at dt = 2 ms
 //! (`suite_dt_2ms_agrees_with_1ms` shows that 2 ms gives the same outcomes).
@@ -6,10 +6,10 @@
 //! Numbers are printed (`cargo test -- --nocapture`) so the lift table can be read off.
 
 use rayon::prelude::*;
-use rollsim_core::control::adversarial::{
+use rollsim_core::control::Handback;
+use rollsim_core::experiments::adversarial::{
     generate_suite, run_case, AdversarialCase, ControllerChoice, SuiteConfig, SuiteStats,
 };
-use rollsim_core::control::Handback;
 use rollsim_core::sim::Summary;
 
 /// Cases of the main suite (each run with three controllers: 1200 runs).
@@ -65,7 +65,7 @@ fn suite_generation_is_seeded_and_covers_all_drive_kinds() {
             );
         }
     }
-    for kind in rollsim_core::control::adversarial::DriveKind::ALL {
+    for kind in rollsim_core::experiments::adversarial::DriveKind::ALL {
         assert!(a.iter().filter(|c| c.kind == kind).count() >= 10);
     }
     assert!(a

@@ -8,11 +8,11 @@
 mod common;
 
 use rayon::prelude::*;
-use rollsim_core::control::adversarial::{
+use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
+use rollsim_core::experiments::adversarial::{
     authority_ceiling, generate_suite, lifted_indices, run_case_timed, AdversarialCase, CaseRun,
     ControllerChoice, SuiteConfig, SuiteReport,
 };
-use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
 use rollsim_core::vehicle::Preset;

@@ -193,7 +193,7 @@ fn a_divergence_at_run_time_ends_the_run_as_diverged() {
     let d = s.divergence.expect("the divergence");
     assert_eq!(
         d.message,
-        "the simulation diverged at step 8003 (t = 8.003 s): |v| = 1875 m/s is beyond the bound 150 m/s (x = 195 m, y = -1.916 m, v = -1875 m/s, β = -4735 rad, r = -3.52e-5 rad/s, φ = 0.7419 rad, φ̇ = -1814 rad/s). Likely cause: the step dt = 0.001 s is larger than the roll mode allows for RK4 (dt ≤ 4.826e-4 s): use a smaller dt"
+        "the simulation diverged at step 8109 (t = 8.109 s): |beta| = 6.571 rad is beyond the bound 3.142 rad (x = 196 m, y = -1.873 m, v = -102.9 m/s, β = -6.571 rad, r = 1.158e-4 rad/s, φ = 0.01941 rad, φ̇ = -199 rad/s). Likely cause: the step dt = 0.001 s is larger than the roll mode allows for RK4 (dt ≤ 4.826e-4 s): use a smaller dt"
     );
     // Every recorded number is real.
     let rows = sim.telemetry();

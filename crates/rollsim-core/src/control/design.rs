@@ -33,8 +33,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::adversarial::ERROR_PARAMS;
 use crate::vehicle::chassis::LOW_SPEED_GUARD;
+use crate::vehicle::ERROR_PARAMS;
 use crate::vehicle::{Actuator, AxleForceDemand, ChassisState, VehicleModel, VehicleParams};
 
 /// Settings of the design tool.

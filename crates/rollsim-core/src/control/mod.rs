@@ -64,7 +64,6 @@ pub mod rac_predictive;
 pub use rac_backup::{BackupChecker, BackupPolicy, RacBackup};
 pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
 pub use rac_predictive::{Prediction, Predictor, RacPredictive};
-pub mod adversarial;
 pub mod design;
 pub mod smoothness;
 pub use smoothness::{command_smoothness, Smoothness};

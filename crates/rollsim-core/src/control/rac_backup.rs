@@ -64,8 +64,8 @@ use super::rac_predictive::{
 use super::{
     invariance_angle, ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController,
 };
-use crate::sim::ContactPhase;
 use crate::vehicle::chassis::front_unload_angle;
+use crate::vehicle::ContactPhase;
 use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].

@@ -32,8 +32,8 @@ use super::{
     ControllerStats, Decision, Handback, RacDiscreteParams, SampleInput, SteeringController,
 };
 use crate::numerics::{brent, golden_min, BrentTolerance};
-use crate::sim::ContactPhase;
 use crate::vehicle::chassis::front_unload_angle;
+use crate::vehicle::ContactPhase;
 use crate::vehicle::{idx, AxleForceDemand, ChassisState, VehicleModel};
 
 /// Stop the root finder once |R(δ) − target| is at most this.

@@ -57,8 +57,8 @@ use super::{
     invariance_angle, ControllerStats, Decision, RacPredictiveParams, SampleInput,
     SteeringController,
 };
-use crate::sim::ContactPhase;
 use crate::vehicle::chassis::{front_unload_angle, load_accelerations, rollover_balance};
+use crate::vehicle::ContactPhase;
 use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleState};
 
 /// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
@@ -254,7 +254,7 @@ pub(crate) fn derivative_disturbed(
     (d, if r_load.abs() > r.abs() { r_load } else { r })
 }
 
-/// One RK4 step like [`crate::sim::rk4_vehicle`] with a constant command and
+/// One RK4 step like [`crate::vehicle::rk4_vehicle`] with a constant command and
 /// the disturbance `dist(t)` (t from the start of the step), returning R and the
 /// derivative at the start of the step.
 #[inline]

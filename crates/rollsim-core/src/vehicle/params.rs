@@ -185,6 +185,19 @@ fn range_of(name: &str) -> Range {
     }
 }
 
+/// The parameters that get random relative errors in parameter-error
+/// studies (the box ℛ of eq. 11; the adversarial suite's plants), by scenario name.
+pub const ERROR_PARAMS: [&str; 8] = [
+    "m2",
+    "h",
+    "j_x",
+    "c_phi",
+    "d_phi",
+    "c_alpha_f",
+    "c_alpha_r",
+    "mu0",
+];
+
 impl VehicleParams {
     /// The `truck` preset (model.md §2).
     pub fn truck() -> Self {

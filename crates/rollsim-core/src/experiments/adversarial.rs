@@ -19,26 +19,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::{
+use crate::control::{
     EpsilonSpec, Handback, RacBackup, RacBackupParams, RacDiscrete, RacDiscreteParams,
     RacPredictive, RacPredictiveParams, SteeringController,
 };
 use crate::driver::{ProfileDriver, SteeringProfile};
 use crate::sim::{SimConfig, Simulation, Summary};
-use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState};
+use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, ERROR_PARAMS};
 use crate::world::{Course, Road};
-
-/// The parameters that get random errors (the box ℛ), by scenario name.
-pub const ERROR_PARAMS: [&str; 8] = [
-    "m2",
-    "h",
-    "j_x",
-    "c_phi",
-    "d_phi",
-    "c_alpha_f",
-    "c_alpha_r",
-    "mu0",
-];
 
 /// Largest fishhook / sweep amplitude at the steering wheel \[deg].
 pub const MAX_MANOEUVRE_DEG: f64 = 270.0;
@@ -507,7 +495,7 @@ impl SteeringController for TimedController {
     fn epsilon(&self) -> f64 {
         self.inner.epsilon()
     }
-    fn sample(&mut self, input: &super::SampleInput<'_>) -> super::Decision {
+    fn sample(&mut self, input: &crate::control::SampleInput<'_>) -> crate::control::Decision {
         let t = std::time::Instant::now();
         let d = self.inner.sample(input);
         let e = t.elapsed().as_secs_f64();
@@ -518,7 +506,7 @@ impl SteeringController for TimedController {
         }
         d
     }
-    fn stats(&self) -> super::ControllerStats {
+    fn stats(&self) -> crate::control::ControllerStats {
         self.inner.stats()
     }
 }
