@@ -35,8 +35,8 @@ fn _rollsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
             .split(',')
             .collect::<Vec<_>>(),
     )?;
-    // The off-screen renderer is not part of this build (no wgpu/winit).
-    m.add("HAS_RENDER", false)?;
+    // The off-screen renderer is only in builds with the `render` feature.
+    m.add("HAS_RENDER", cfg!(feature = "render"))?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -312,6 +312,8 @@ impl PyRun {
 pub struct PySimulation {
     sim: Mutex<Simulation>,
     errors: Option<Arc<ErrorSlot>>,
+    #[cfg(feature = "render")]
+    renderer: Mutex<Option<rollsim_render::OffscreenRenderer>>,
 }
 
 impl PySimulation {
@@ -343,6 +345,8 @@ impl PySimulation {
         Ok(Self {
             sim: Mutex::new(b.sim),
             errors: b.errors,
+            #[cfg(feature = "render")]
+            renderer: Mutex::new(None),
         })
     }
     /// Advances `steps` physics steps (default 1). `command`: the driver's
@@ -489,6 +493,55 @@ impl PySimulation {
             sim.set_controller_enabled(on);
             Ok(())
         })
+    }
+    /// The current state drawn by the off-screen renderer as an
+    /// (height, width, 3) uint8 array (needs a build with the `render`
+    /// feature, `rollsim.HAS_RENDER`). `camera`: `"chase"` or `"driver"`.
+    /// The renderer (adapter, device) is created at the first call and kept;
+    /// a new size makes a new one.
+    #[pyo3(signature = (width = 640, height = 360, camera = "chase"))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+        camera: &str,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        #[cfg(feature = "render")]
+        {
+            let kind: rollsim_render::CameraKind = camera.parse().map_err(PyValueError::new_err)?;
+            let (scene, snap) = self.with(|sim| Ok((sim.scene_info(), sim.snapshot())))?;
+            let mut slot = self
+                .renderer
+                .lock()
+                .map_err(|_| PyRuntimeError::new_err("renderer poisoned"))?;
+            let img = py.detach(|| -> Result<_, rollsim_render::RenderError> {
+                if slot.as_ref().map(|r| r.size()) != Some([width, height]) {
+                    *slot = Some(rollsim_render::OffscreenRenderer::new(width, height)?);
+                }
+                let r = slot.as_mut().expect("renderer just made");
+                r.render_png(&scene, &snap, kind)
+            });
+            let img = img.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            let (w, h) = (img.width() as usize, img.height() as usize);
+            let rgb: Vec<u8> = img
+                .into_raw()
+                .chunks_exact(4)
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect();
+            let arr = numpy::ndarray::Array3::from_shape_vec((h, w, 3), rgb)
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            Ok(numpy::IntoPyArray::into_pyarray(arr, py))
+        }
+        #[cfg(not(feature = "render"))]
+        {
+            let _ = (py, width, height, camera);
+            Err(pyo3::exceptions::PyNotImplementedError::new_err(
+                "this build of rollsim has no off-screen renderer (rollsim.HAS_RENDER is False): \
+                 build the package with the `render` feature (wgpu), \
+                 `maturin develop --release --features render` in crates/rollsim-py",
+            ))
+        }
     }
     fn __repr__(&self) -> String {
         match self.sim.try_lock() {

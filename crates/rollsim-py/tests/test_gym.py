@@ -60,3 +60,19 @@ def test_rgb_array_is_refused_without_the_renderer():
         RolloverAvoidance(render_mode="rgb_array")
     with pytest.raises(ValueError):
         RolloverAvoidance(render_mode="human")
+
+
+def test_simulation_render():
+    sim = rollsim.Simulation(SCENARIOS / "pylon_course.toml")
+    sim.step(steps=100)
+    if not rollsim.HAS_RENDER:
+        with pytest.raises(NotImplementedError, match="no off-screen renderer"):
+            sim.render()
+        return
+    frame = sim.render(320, 180, "chase")
+    assert frame.shape == (180, 320, 3) and frame.dtype == np.uint8
+    assert frame.std() > 10  # not blank
+    env = RolloverAvoidance(render_mode="rgb_array", suite_size=2)
+    env.reset(seed=0)
+    img = env.render()
+    assert img.shape == (env.render_height, env.render_width, 3)

@@ -109,12 +109,14 @@ class RolloverAvoidance(gymnasium.Env):
                 raise NotImplementedError(
                     "render_mode='rgb_array' needs rollsim's off-screen renderer (wgpu), "
                     "and this build of rollsim has none (rollsim.HAS_RENDER is False): "
-                    "the Python package is the core only. Render recorded runs with "
-                    "`rollsim render SCENARIO --at T` from the CLI instead."
+                    "the default package is the core only. Build it with the renderer: "
+                    "`maturin develop --release --features render` in crates/rollsim-py "
+                    "(needs a Vulkan/GL adapter or Mesa lavapipe)."
                 )
         if action_type not in ("angle", "override"):
             raise ValueError(f"action_type={action_type!r}: allowed are 'angle' and 'override'")
         self.render_mode = render_mode
+        self.render_width, self.render_height = 640, 360
         self.action_type = action_type
         self.authority_scale = float(authority_scale)
         self.lift_penalty = float(lift_penalty)
@@ -218,9 +220,10 @@ class RolloverAvoidance(gymnasium.Env):
         return self._observation(), float(reward), terminated, truncated, info
 
     def render(self) -> Optional[np.ndarray]:
-        if self.render_mode is None:
+        """The current frame (chase camera, 640 × 360) as an (H, W, 3) uint8 array."""
+        if self.render_mode is None or self._sim is None:
             return None
-        raise NotImplementedError("no off-screen renderer in this build (rollsim.HAS_RENDER)")
+        return self._sim.render(self.render_width, self.render_height, "chase")
 
     def close(self) -> None:
         self._sim = None
