@@ -71,30 +71,40 @@ def main() -> None:
         imp = median_time(lambda: subprocess.run([sys.executable, "-c", "import rollsim"], check=True), n)
         print(fmt("python -c 'import rollsim' (start-up alone)", imp))
 
-    print("== Python controller overhead, pylon_course.toml, 1 ms sample period")
+    print("== Python controller overhead (30 alternated runs each, minima)")
+    sys.path.insert(0, str(ROOT / "examples" / "python"))
+    from python_rac import DiscreteRac
+
     sc = ROOT / "scenarios" / "pylon_course.toml"
-    calls = []
+    scr = rollsim.Scenario.load(ROOT / "scenarios" / "pylon_course_rac_discrete.toml")
+    rac = DiscreteRac(scr.nominal_model())
 
     def none_ctrl(state, delta_drv):
         return None
 
-    base = median_time(lambda: rollsim.run(sc), n)
-    withpy = median_time(lambda: calls.append(rollsim.run(sc, controller=none_ctrl, sample_period=0.001)), n)
-    samples = calls[-1].summary["controller_stats"]["samples"]
-    per_call = (withpy[0] - base[0]) / samples
-    print(fmt("no controller", base))
-    print(fmt(f"Python controller returning None ({samples} calls)", withpy))
-    print(f"  overhead per call: {per_call * 1e6:.2f} µs (GIL taken, State built, call, result read)")
-    sys.path.insert(0, str(ROOT / "examples" / "python"))
-    from python_rac import DiscreteRac
-
-    scr = rollsim.Scenario.load(ROOT / "scenarios" / "pylon_course_rac_discrete.toml")
-    rac = DiscreteRac(scr.nominal_model())
-    builtin = median_time(lambda: rollsim.run(scr), n)
-    py = median_time(lambda: rollsim.run(scr, controller=rac), n)
-    print(fmt("built-in rac-discrete", builtin))
-    print(fmt("Python DiscreteRac (examples/python/python_rac.py)", py))
-    print(f"  {(py[0] - builtin[0]) / 2717 * 1e6:.2f} µs more per 10 ms sample (2717 samples)")
+    cases = {
+        "pylon_course.toml, no controller": lambda: rollsim.run(sc),
+        "the same, Python controller returning None every 1 ms": lambda: rollsim.run(
+            sc, controller=none_ctrl, sample_period=0.001
+        ),
+        "pylon_course_rac_discrete.toml, built-in rac-discrete": lambda: rollsim.run(scr),
+        "the same, Python DiscreteRac (examples/python/python_rac.py)": lambda: rollsim.run(
+            scr, controller=rac
+        ),
+    }
+    best = {k: float("inf") for k in cases}
+    for _ in range(max(n, 30)):
+        for k, f in cases.items():
+            t0 = time.perf_counter()
+            f()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    for k, v in best.items():
+        print(f"{k:<62} min {v * 1e3:7.2f} ms")
+    k = list(best)
+    calls = rollsim.run(sc, controller=none_ctrl, sample_period=0.001).summary["controller_stats"]["samples"]
+    samples = rollsim.run(scr).summary["controller_stats"]["samples"]
+    print(f"  per call of a Python controller: {(best[k[1]] - best[k[0]]) / calls * 1e6:.2f} µs ({calls} calls)")
+    print(f"  Python DiscreteRac vs built-in: {(best[k[3]] - best[k[2]]) / samples * 1e6:.2f} µs per sample ({samples} samples)")
 
 
 if __name__ == "__main__":
