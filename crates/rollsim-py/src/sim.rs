@@ -86,7 +86,7 @@ pub fn build(
         (Some(c), Some(slot)) => Some(PyController::new(c, sample_period, slot.clone())?),
         _ => None,
     };
-    let mut sim = if let Some(drive) = &sc.drive {
+    let sim = if let Some(drive) = &sc.drive {
         // The drive's open-loop profile on the open road, as the core's
         // `adversarial::build_case` builds it, with the scenario's vehicle
         // as nominal model and its controller from the core's factory.
@@ -140,7 +140,6 @@ pub fn build(
             .build_with_plant(plant)
             .map_err(|e| scenario_error(py, &e))?
     };
-    sim.reserve_telemetry(0);
     Ok(Built { sim, errors })
 }
 
@@ -511,10 +510,11 @@ impl PySimulation {
         {
             let kind: rollsim_render::CameraKind = camera.parse().map_err(PyValueError::new_err)?;
             let (scene, snap) = self.with(|sim| Ok((sim.scene_info(), sim.snapshot())))?;
-            let mut slot = self
+            let mut guard = self
                 .renderer
                 .lock()
                 .map_err(|_| PyRuntimeError::new_err("renderer poisoned"))?;
+            let slot: &mut Option<rollsim_render::OffscreenRenderer> = &mut guard;
             let img = py.detach(|| -> Result<_, rollsim_render::RenderError> {
                 if slot.as_ref().map(|r| r.size()) != Some([width, height]) {
                     *slot = Some(rollsim_render::OffscreenRenderer::new(width, height)?);
