@@ -10,7 +10,7 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
-use rollsim_core::control::adversarial::{
+use rollsim_core::experiments::adversarial::{
     generate_suite, open_road, run_case, ControllerChoice, SuiteConfig,
 };
 use rollsim_core::control::Handback;
