@@ -33,6 +33,10 @@ use rollsim_core::vehicle::{Preset, VehicleParams};
 pub struct Args {
     /// Scenario whose vehicle (and controller sample period) to design for.
     pub scenario: Option<PathBuf>,
+    /// Override a key of the scenario, validated like the file (repeatable):
+    /// `--set vehicle.h=2.0`.
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "scenario")]
+    pub set: Vec<rollsim_core::scenario::Override>,
     /// Vehicle preset instead of a scenario: truck or truck-high-cg.
     #[arg(long, value_enum, conflicts_with = "scenario")]
     pub preset: Option<PresetArg>,
@@ -140,7 +144,7 @@ pub fn validate(args: &Args) -> anyhow::Result<()> {
 
 fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
     if let Some(path) = &args.scenario {
-        let sc = Scenario::load(path)?;
+        let sc = Scenario::load(path)?.with_overrides(&args.set)?;
         let p = sc.vehicle_params()?;
         let dt = match &sc.file.controller {
             ControllerSection::RacDiscrete(c) => Some(c.sample_period),

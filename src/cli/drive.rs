@@ -13,6 +13,10 @@ pub struct Args {
     /// Scenario file (default: the paper's pylon course).
     #[arg(default_value = "scenarios/pylon_course.toml")]
     pub scenario: PathBuf,
+    /// Override a scenario key, validated like the file (repeatable):
+    /// `--set initial.speed_kmh=80`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<rollsim_core::scenario::Override>,
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     pub size: String,
@@ -135,7 +139,8 @@ pub fn scripted_input(choice: &str, scenario: &mut Scenario) -> anyhow::Result<S
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut scenario = super::run::load_scenario(&args.scenario, None)?;
+    let mut scenario =
+        super::run::load_scenario(&args.scenario, None)?.with_overrides(&args.set)?;
     let scripted = args
         .scripted_input
         .as_deref()
