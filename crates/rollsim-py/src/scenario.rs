@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 use pyo3::exceptions::{PyKeyError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
-use rollsim_core::experiments::adversarial::{AdversarialCase, SuiteConfig, ERROR_PARAMS};
+use rollsim_core::experiments::adversarial::{AdversarialCase, SuiteConfig};
 use rollsim_core::scenario::Scenario as CoreScenario;
 use rollsim_core::vehicle::VehicleParams;
+use rollsim_core::vehicle::ERROR_PARAMS;
 use toml_edit::{Item, Table, TableLike, Value};
 
 use crate::errors::scenario_error;

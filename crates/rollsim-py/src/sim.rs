@@ -10,11 +10,11 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
+use rollsim_core::control::Handback;
+use rollsim_core::driver::{DriverCommand, ProfileDriver};
 use rollsim_core::experiments::adversarial::{
     generate_suite, open_road, run_case, ControllerChoice, SuiteConfig,
 };
-use rollsim_core::control::Handback;
-use rollsim_core::driver::{DriverCommand, ProfileDriver};
 use rollsim_core::sim::{write_csv, Simulation, TelemetryRow, TELEMETRY_HEADER};
 use rollsim_core::vehicle::{VehicleParams, VehicleState};
 

@@ -68,6 +68,29 @@ pub mod design;
 pub mod smoothness;
 pub use smoothness::{command_smoothness, Smoothness};
 
+/// The decision of a model-based RAC outside the four-wheel model's validity
+/// (§1.3): `None` on four wheels (decide normally); the driver once rolled
+/// over (nothing is left to protect); while tipping, eq. (13) with the
+/// four-wheel model towards the inner boundary `sgn(tip) · bound` on the
+/// tipping side.
+pub fn off_four_wheel_decision(
+    model: &crate::vehicle::VehicleModel,
+    input: &SampleInput<'_>,
+    bound: f64,
+    drv: f64,
+) -> Option<Decision> {
+    let st = input.state;
+    match st.phase {
+        crate::vehicle::ContactPhase::FourWheel => None,
+        crate::vehicle::ContactPhase::RolledOver => Some(Decision::Driver),
+        crate::vehicle::ContactPhase::Tipping => {
+            let target = st.tip_side * bound;
+            let inv = invariance_angle(model, &st.chassis(), input.demand, target, drv);
+            Some(Decision::Override(inv.angle))
+        }
+    }
+}
+
 /// ε of Theorem 2, eq. (12), for the nominal `model` and sample period Δt:
 /// ε = Ṙ^max (T^d + 2Δt) with T^d measured on the actuator (worst case over the
 /// angle changes the RAC can ask for) and Ṙ^max estimated over the operating

@@ -61,11 +61,8 @@ use super::rac_predictive::{
     interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL, DISTURBANCE_DECAY_TAU,
     TERMINAL_LOOKAHEAD,
 };
-use super::{
-    invariance_angle, ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController,
-};
+use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
 use crate::vehicle::chassis::front_unload_angle;
-use crate::vehicle::ContactPhase;
 use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].
@@ -399,16 +396,8 @@ impl RacBackup {
         let amax = self.model.actuator().angle_max;
         let bound = 1.0 - self.params.epsilon;
         let drv = input.delta_drv.clamp(-amax, amax);
-        match st.phase {
-            ContactPhase::RolledOver => return Decision::Driver,
-            ContactPhase::Tipping => {
-                // Beyond the model's validity (|R| = 1): eq. (13) with the
-                // four-wheel model, towards the inner boundary.
-                let target = st.tip_side * bound;
-                let inv = invariance_angle(&self.model, &st.chassis(), input.demand, target, drv);
-                return Decision::Override(inv.angle);
-            }
-            ContactPhase::FourWheel => {}
+        if let Some(d) = super::off_four_wheel_decision(&self.model, input, bound, drv) {
+            return d;
         }
         let chk = self.checker(input.demand);
         let policy = chk.policy;

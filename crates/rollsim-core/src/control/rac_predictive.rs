@@ -504,16 +504,8 @@ impl RacPredictive {
         let amax = self.model.actuator().angle_max;
         let bound = 1.0 - self.params.epsilon;
         let drv = input.delta_drv.clamp(-amax, amax);
-        match st.phase {
-            ContactPhase::RolledOver => return Decision::Driver,
-            ContactPhase::Tipping => {
-                // Beyond the model's validity (|R| = 1): the discrete RAC's
-                // eq. (13) with the four-wheel model, towards the inner boundary.
-                let target = st.tip_side * bound;
-                let inv = invariance_angle(&self.model, &st.chassis(), input.demand, target, drv);
-                return Decision::Override(inv.angle);
-            }
-            ContactPhase::FourWheel => {}
+        if let Some(d) = super::off_four_wheel_decision(&self.model, input, bound, drv) {
+            return d;
         }
         let pred = self.predictor(input.demand);
         // One sample late: the command in force now is held for one Δt first.
