@@ -280,10 +280,7 @@ pub(crate) fn rk4_held(
     };
     let x0 = base.x;
     let (k1, r) = f(&x0, 0.0);
-    let k2 = f(&(x0 + k1 * (0.5 * h)), 0.5 * h).0;
-    let k3 = f(&(x0 + k2 * (0.5 * h)), 0.5 * h).0;
-    let k4 = f(&(x0 + k3 * h), h).0;
-    state.x = x0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    state.x = crate::numerics::rk4_from_k1(x0, k1, h, |x, frac| f(x, frac * h).0);
     model.project(state);
     (r, k1)
 }
