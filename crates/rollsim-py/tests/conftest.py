@@ -82,7 +82,10 @@ def cli_error(cli: Path, path: Path) -> str:
 
 
 def without_wall_time(summary: dict) -> dict:
-    """A summary without its wall-clock time (the only figure that differs between runs)."""
+    """A summary's metrics without its wall-clock time (the only figure that
+    differs between runs) and without the `provenance` record that the CLI's
+    `summary.json` adds (version, git commit, the resolved scenario)."""
     s = dict(summary)
     s.pop("wall_time_s")
+    s.pop("provenance", None)
     return s

@@ -54,16 +54,19 @@ def test_telemetry_arrays_equal_the_cli_csv_parsed_exactly(name, cli_run):
 def test_overrides_equal_the_same_edit_in_the_file(cli_run, tmp_path):
     text = (SCENARIOS / "pylon_course.toml").read_text()
     edited = text.replace('preset = "truck-high-cg"', 'preset = "truck-high-cg"\nh = 1.5')
-    assert edited != text
+    edited = edited.replace("speed_kmh = 87.0", "speed_kmh = 70.0")
+    assert edited.count("h = 1.5") == 1 and "speed_kmh = 70.0" in edited
     path = tmp_path / "pylon_course.toml"
     path.write_text(edited)
     ref = cli_run(path)
     sc = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml")
     sc.set("vehicle.h", 1.5)
+    sc.set("initial.speed_kmh", 70.0)
     assert sc.nominal_model().params["h"] == 1.5
     assert rollsim.run(sc).telemetry_csv() == ref.csv
-    assert rollsim.run(SCENARIOS / "pylon_course.toml", vehicle__h=1.5).telemetry_csv() == ref.csv
-    # The override changed the drive: h = 1.5 m keeps the wheels on the ground.
+    got = rollsim.run(SCENARIOS / "pylon_course.toml", vehicle__h=1.5, initial__speed_kmh=70.0)
+    assert got.telemetry_csv() == ref.csv
+    # The overrides changed the drive: h = 1.5 m at 70 km/h keeps the wheels on the ground.
     base = rollsim.run(SCENARIOS / "pylon_course.toml").summary
     assert base["wheel_lift"] and not ref.summary["wheel_lift"]
 
