@@ -1,4 +1,4 @@
-//! Physics against closed-form results (model.md §6).
+//! Physics against closed-form results (docs/model.md §6).
 mod common;
 
 use rollsim_core::numerics::rk4_array;
@@ -119,7 +119,7 @@ fn ramp_steer_lift_off_matches_roll_compliant_threshold() {
 
 /// Roll free decay with the chassis held laterally (a_y = 0): the natural
 /// frequency and damping ratio of eq. (3) within 5 % of the closed form, and
-/// the closed form itself matches model.md §6 (0.814 Hz / 0.241, 0.620 Hz / 0.199).
+/// the closed form itself matches docs/model.md §6 (0.814 Hz / 0.241, 0.620 Hz / 0.199).
 #[test]
 fn roll_free_decay_matches_linearised_roll_equation() {
     for (preset, f_md, zeta_md) in [
@@ -252,7 +252,7 @@ fn actuator_gain_and_limits() {
     assert!(td > 0.1 && td < 1.0, "T^d = {td}");
 }
 
-/// Tip phase (model.md §1.3): the critical tilt is atan(T / (2 h_cg)) for an
+/// Tip phase (docs/model.md §1.3): the critical tilt is atan(T / (2 h_cg)) for an
 /// upright load; a J-turn lifts the wheels, then rolls the truck over, and the
 /// fallen truck ends on its side.
 #[test]

@@ -94,7 +94,7 @@ impl Default for RacPredictiveParams {
 }
 
 /// Parameters of rollsim's backup-manoeuvre safety filter
-/// (`controller.kind = "rac-backup"`, model.md §4.5, docs/rac_backup.md).
+/// (`controller.kind = "rac-backup"`, docs/model.md §4.5, docs/rac_backup.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RacBackupParams {

@@ -1,4 +1,4 @@
-//! rollsim's backup-manoeuvre safety filter (model.md §4.5, docs/rac_backup.md).
+//! rollsim's backup-manoeuvre safety filter (docs/model.md §4.5, docs/rac_backup.md).
 //!
 //! A predictive safety filter in the style of Wabersich & Zeilinger and of
 //! the backup control barrier functions of Gurriet et al.: the driver's

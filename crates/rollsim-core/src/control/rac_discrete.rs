@@ -1,4 +1,4 @@
-//! The paper's discrete-time RAC (Theorem 2, eqs. 11–16; model.md §4.1).
+//! The paper's discrete-time RAC (Theorem 2, eqs. 11–16; docs/model.md §4.1).
 //!
 //! Every sample period Δt the **decision unit** (eq. 16) evaluates the rollover
 //! coefficient of the measured state with the nominal model, `R(q_x,k, ξ1,k)`,

@@ -1,4 +1,4 @@
-//! rollsim's predictive RAC (model.md §4.3): a safety filter with a backup policy.
+//! rollsim's predictive RAC (docs/model.md §4.3): a safety filter with a backup policy.
 //!
 //! The paper's discrete RAC (§4.1) inverts the *instantaneous* R(q_x, δ). With
 //! a lagging, rate-limited actuator and roll momentum, R keeps rising after an
@@ -129,7 +129,7 @@ pub struct Predictor<'a> {
     pub robust_box: f64,
 }
 
-/// The rollover coefficient of model.md §1.1 from the accelerations, with the
+/// The rollover coefficient of docs/model.md §1.1 from the accelerations, with the
 /// largest magnitude over relative errors of ±`rho` on m2, c_φ and d_φ (the
 /// parameters that R's moment balance depends on directly, besides the
 /// geometry): R is linear in c_φ and d_φ and linear-fractional in m2, so the

@@ -1,4 +1,4 @@
-//! Standard steering manoeuvres (model.md §7). Angles are steering-wheel
+//! Standard steering manoeuvres (docs/model.md §7). Angles are steering-wheel
 //! angles \[rad]; positive = left. Amplitudes are usually given as a multiple
 //! of the angle that gives 0.3 g in a slow ramp (calibrated by the scenario).
 

@@ -83,7 +83,7 @@ impl DriverPreset {
     /// 0.1–0.25 s of neuromuscular models. The near point lies 15 m ahead of
     /// the CG (about 12 m ahead of the truck's cab; Salvucci & Gray's car
     /// drivers: about 8 m). Gains and near distance were tuned on the trucks
-    /// of model.md §2 (a grid search over the pylon course at 70–92 km/h):
+    /// of docs/model.md §2 (a grid search over the pylon course at 70–92 km/h):
     /// a near point closer than about 12 m or k_n ≥ 0.3 with these lags
     /// excites the roll mode (0.62 Hz for h = 1.8 m) and the loop oscillates.
     pub fn params(self) -> TwoPointParams {

@@ -9,7 +9,7 @@
 //! −2.785 ≤ z ≤ 0, on the imaginary axis for |z| ≤ 2√2 ≈ 2.83. The modes
 //! checked are the ones whose eigenvalues are known in closed form:
 //!
-//! - the roll mode of eq. (3) (model.md §6) with the lateral acceleration
+//! - the roll mode of eq. (3) (docs/model.md §6) with the lateral acceleration
 //!   free, as the run loop solves (1) and (3) together: inertia
 //!   J = J_x + m2 h² m1/m, stiffness c_φ − m2 g h, damping d_φ,
 //!   λ = (−d_φ ± sqrt(d_φ² − 4 J (c_φ − m2 g h))) / (2J). (With the chassis
@@ -192,7 +192,7 @@ pub struct Mode {
 /// The eigenvalues of the modes listed in the module docs (roll mode, actuator).
 pub fn modes(p: &VehicleParams) -> Vec<Mode> {
     let mut out = Vec::new();
-    // Roll mode, lateral acceleration free (model.md §6 with the reduced inertia).
+    // Roll mode, lateral acceleration free (docs/model.md §6 with the reduced inertia).
     let j = p.j_x + p.m2 * p.h * p.h * p.m1 / p.mass();
     let k = p.c_phi - p.m2 * G * p.h;
     let roll: &'static [&'static str] = &["c_phi", "d_phi", "j_x", "m2", "h", "m1"];

@@ -1,4 +1,4 @@
-//! Steer-by-wire actuator (model.md §3, paper eq. 1–2).
+//! Steer-by-wire actuator (docs/model.md §3, paper eq. 1–2).
 //!
 //! Input δ (commanded road-wheel angle), output ξ1 = δ^w. Normal form
 //! `ξ̇1 = ξ2, ξ̇2 = ξ3, ξ̇3 = L(ξ) + Γ δ` with

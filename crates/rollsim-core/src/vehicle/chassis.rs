@@ -1,5 +1,5 @@
 //! Chassis equations of the extended one-track model with roll mass
-//! (model.md §1, paper §5 / Fig. 3) and the rollover coefficient (§1.1, eq. 3).
+//! (docs/model.md §1, paper §5 / Fig. 3) and the rollover coefficient (§1.1, eq. 3).
 
 use super::params::{VehicleParams, G};
 use super::tyre::HsriTyre;
@@ -65,7 +65,7 @@ pub struct ChassisEval {
 }
 
 /// Lateral and vertical acceleration of the load m2 relative to the chassis
-/// frame (model.md §1.1) for roll angle `phi`, roll rate `phi_dot`, chassis
+/// frame (docs/model.md §1.1) for roll angle `phi`, roll rate `phi_dot`, chassis
 /// lateral acceleration `a_y` and roll acceleration `phi_ddot`:
 /// `(a_y2, a_z2) = (a_y − h (φ̈ cos φ − φ̇² sin φ), −h (φ̈ sin φ + φ̇² cos φ))`.
 #[inline]
@@ -82,7 +82,7 @@ pub fn load_accelerations(
     (a_y2, a_z2)
 }
 
-/// The rollover coefficient's moment balance (model.md §1.1):
+/// The rollover coefficient's moment balance (docs/model.md §1.1):
 /// `R = 2 (m1 z1 a_y + m2 h_R a_y2 + M_s + M_d) / (T ((m1 + m2) g + m2 a_z2))`
 /// with the load mass `m2`, the suspension's spring moment `spring` (c_φ φ)
 /// and damper moment `damper` (d_φ φ̇) given separately, so that callers can
@@ -130,7 +130,7 @@ pub const FIXED_POINT_TOL: f64 = 1e-12;
 
 impl Chassis {
     /// Builds the chassis from (validated) parameters. Per-wheel tyre stiffness
-    /// is half the axle stiffness (model.md §1.2).
+    /// is half the axle stiffness (docs/model.md §1.2).
     pub fn new(p: &VehicleParams) -> Self {
         Self {
             p: p.clone(),
@@ -184,7 +184,7 @@ impl Chassis {
         (coupling * a_y + torque) / inertia
     }
 
-    /// Rollover coefficient from the accelerations (model.md §1.1):
+    /// Rollover coefficient from the accelerations (docs/model.md §1.1):
     /// `R = 2 (m1 z1 a_y + m2 h_R a_y2 + c_φ φ + d_φ φ̇) / (T (m g + m2 a_z2))`
     /// with `a_y2 = a_y − h (φ̈ cos φ − φ̇² sin φ)`, `a_z2 = −h (φ̈ sin φ + φ̇² cos φ)`.
     #[inline]

@@ -1,7 +1,7 @@
 //! The contact phase of the vehicle: the paper's four-wheel model, the
-//! two-wheel tip phase and rolled over (model.md §1.3).
+//! two-wheel tip phase and rolled over (docs/model.md §1.3).
 
-/// Contact phase of the vehicle model (model.md §1.3).
+/// Contact phase of the vehicle model (docs/model.md §1.3).
 #[derive(
     Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
 )]

@@ -1,5 +1,5 @@
 //! Longitudinal dynamics inputs: pedals or the cruise controller → axle force
-//! demand (model.md issue 2: drive/brake force, rolling and air resistance).
+//! demand (docs/model.md §1.4: drive/brake force, rolling and air resistance).
 
 use super::chassis::{AxleForceDemand, Chassis};
 use super::params::VehicleParams;

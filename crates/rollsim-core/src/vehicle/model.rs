@@ -1,5 +1,5 @@
 //! The full plant: chassis + actuator + kinematics + tip phase, as one
-//! state vector integrated by the simulation (model.md §1, §1.3, §3).
+//! state vector integrated by the simulation (docs/model.md §1, §1.3, §3).
 
 use nalgebra::SVector;
 
@@ -136,7 +136,7 @@ impl VehicleModel {
         &self.actuator
     }
 
-    /// The rollover coefficient `R(q_x, ξ1)` of the paper (eq. 3, model.md §1.1)
+    /// The rollover coefficient `R(q_x, ξ1)` of the paper (eq. 3, docs/model.md §1.1)
     /// for chassis state `q` and front road-wheel angle `xi1` \[rad], with the
     /// longitudinal tyre forces of `demand`. Not clamped: |R| > 1 means the
     /// state would lift a wheel.
@@ -171,7 +171,7 @@ impl VehicleModel {
 
     /// Critical tip angle at which the composite CG passes over the outer
     /// contact line, for the load rolled by `phi` (reduces to atan(T/(2 h_cg))
-    /// at φ = 0; model.md §1.3).
+    /// at φ = 0; docs/model.md §1.3).
     pub fn critical_tip_angle(&self, phi: f64, side: f64) -> f64 {
         let g = self.tip_geometry(phi, side);
         let m = g.m[0] + g.m[1];
@@ -182,7 +182,7 @@ impl VehicleModel {
 
     /// Tip acceleration θ̈: inertial moment of the lateral acceleration minus
     /// gravity's restoring moment about the outer contact line, over the
-    /// inertia about that line (model.md §1.3).
+    /// inertia about that line (docs/model.md §1.3).
     fn tip_acceleration(&self, theta: f64, phi: f64, side: f64, a_y: f64) -> f64 {
         let g = self.tip_geometry(phi, side);
         let (s, c) = theta.sin_cos();
@@ -306,7 +306,7 @@ impl VehicleModel {
         }
     }
 
-    /// Phase transitions after a step (model.md §1.3). Returns the event, if any.
+    /// Phase transitions after a step (docs/model.md §1.3). Returns the event, if any.
     pub fn update_phase(
         &self,
         state: &mut VehicleState,

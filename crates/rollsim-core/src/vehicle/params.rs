@@ -1,4 +1,4 @@
-//! Vehicle parameters (model.md §2), presets and validation.
+//! Vehicle parameters (docs/model.md §2), presets and validation.
 //!
 //! All values SI: kg, m, kg m², N/rad, N m/rad, N m s/rad, s/m, rad, rad/s.
 
@@ -199,7 +199,7 @@ pub const ERROR_PARAMS: [&str; 8] = [
 ];
 
 impl VehicleParams {
-    /// The `truck` preset (model.md §2).
+    /// The `truck` preset (docs/model.md §2).
     pub fn truck() -> Self {
         Self {
             m1: 1800.0,
@@ -248,7 +248,7 @@ impl VehicleParams {
     pub fn wheelbase(&self) -> f64 {
         self.l_f + self.l_r
     }
-    /// Composite CG height h_cg = (m1 z1 + m2 (h_R + h)) / m \[m] (model.md §6).
+    /// Composite CG height h_cg = (m1 z1 + m2 (h_R + h)) / m \[m] (docs/model.md §6).
     pub fn h_cg(&self) -> f64 {
         (self.m1 * self.z1 + self.m2 * (self.h_roll + self.h)) / self.mass()
     }
@@ -257,7 +257,7 @@ impl VehicleParams {
         self.track / (2.0 * self.h_cg())
     }
     /// Understeer gradient K = (m/l)(l_r/C_α,f − l_f/C_α,r) \[s²/m]... in the
-    /// form of model.md §6: steady yaw rate r = v ξ1 / (l + K v²), K in \[s²].
+    /// form of docs/model.md §6: steady yaw rate r = v ξ1 / (l + K v²), K in \[s²/m].
     pub fn understeer_k(&self) -> f64 {
         self.mass() / self.wheelbase() * (self.l_r / self.c_alpha_f - self.l_f / self.c_alpha_r)
     }
@@ -269,7 +269,7 @@ impl VehicleParams {
     pub fn roll_gain(&self) -> f64 {
         self.m2 * self.h / self.net_roll_stiffness()
     }
-    /// Roll-compliant steady lift-off threshold a_y*/g (model.md §6).
+    /// Roll-compliant steady lift-off threshold a_y*/g (docs/model.md §6).
     pub fn steady_lift_threshold_g(&self) -> f64 {
         let m = self.mass();
         m * self.track
@@ -279,7 +279,7 @@ impl VehicleParams {
                     + self.m2 * self.m2 * G * self.h * self.h / self.net_roll_stiffness()))
     }
     /// Undamped natural frequency of the roll mode with the chassis held
-    /// laterally, ω_n = sqrt((c_φ − m2 g h)/(J_x + m2 h²)) \[rad/s] (model.md §6).
+    /// laterally, ω_n = sqrt((c_φ − m2 g h)/(J_x + m2 h²)) \[rad/s] (docs/model.md §6).
     pub fn roll_natural_frequency(&self) -> f64 {
         (self.net_roll_stiffness() / (self.j_x + self.m2 * self.h * self.h)).sqrt()
     }
@@ -386,7 +386,7 @@ impl VehicleParams {
 
     /// Checks every field against its documented range (finite, and within
     /// the bounds of `range_of`, e.g. `m2` in (0, 1e6] kg), and static roll
-    /// stability c_φ > m2 g h (model.md §1).
+    /// stability c_φ > m2 g h (docs/model.md §1).
     pub fn validate(&self) -> Result<(), ParamError> {
         let mut copy = self.clone();
         for name in Self::FIELDS {

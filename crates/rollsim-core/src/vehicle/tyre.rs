@@ -1,4 +1,4 @@
-//! HSRI tyre model (Dugoff–Fancher–Segel family), model.md §5.
+//! HSRI tyre model (Dugoff–Fancher–Segel family), docs/model.md §5.
 //!
 //! Per tyre with longitudinal slip s, slip angle α and load F_z:
 //! ```text

@@ -4,7 +4,7 @@
 //! # Sign convention
 //! The normalised torque is in −1..1 and **positive turns the steering wheel to the
 //! left**, like the steering-wheel angle. The rollover term is
-//! `τ_R = −F_max · R · |R|` (model.md §4.4, exponent 2): R > 0 means the right wheels
+//! `τ_R = −F_max · R · |R|` (docs/model.md §4.4, exponent 2): R > 0 means the right wheels
 //! carry more load, as in a left turn, so the wheel is pushed to the right, i.e. to
 //! steer **out of the turn**; its magnitude is `F_max · R²`. A centring spring
 //! `−k · θ` and a damper `−c · θ̇` (θ steering-wheel angle \[rad], θ̇ \[rad/s]) are added
