@@ -62,7 +62,7 @@ fn missing_file_gives_defaults() {
     let c = Calibration::load(&path).expect("missing is fine");
     assert_eq!(c, Calibration::default());
     assert_eq!(c.lock_to_lock_deg, 900.0);
-    assert_eq!(c.ffb.rate_hz, 250.0);
+    assert_eq!(c.ffb.rate_hz, 1000.0);
     // And a partial file fills the rest with defaults.
     let c = Calibration::from_toml_str("[ffb]\nf_max = 0.3\n", &path).expect("partial");
     assert_eq!(c.ffb.f_max, 0.3);
