@@ -201,42 +201,72 @@ impl RacDiscreteParams {
     }
 }
 
+/// The checks every predicting RAC shares: ε ∈ (0, 1), Δt ∈ (0, 0.1] s,
+/// H ∈ (0, 5] s, the prediction step in \[1e-4 s, `step_max`] (`step_allowed`
+/// says so in words) and `max_steps_per_sample` ∈ \[10, 100000], which bounds
+/// the work of one sample.
+fn check_prediction(
+    epsilon: f64,
+    sample_period: f64,
+    horizon: f64,
+    prediction_step: (f64, f64, &str),
+    max_steps_per_sample: u32,
+) -> Result<(), ControlParamError> {
+    let (step, step_max, step_allowed) = prediction_step;
+    check_sample_period(sample_period)?;
+    check(
+        epsilon > 0.0 && epsilon < 1.0,
+        "epsilon",
+        epsilon,
+        "must be in (0, 1)",
+    )?;
+    check(
+        horizon > 0.0 && horizon <= MAX_HORIZON,
+        "horizon",
+        horizon,
+        "must be in (0, 5] s",
+    )?;
+    check(
+        step >= MIN_PREDICTION_STEP && step <= step_max,
+        "prediction_step",
+        step,
+        step_allowed,
+    )?;
+    check(
+        STEPS_PER_SAMPLE_RANGE.contains(&max_steps_per_sample),
+        "max_steps_per_sample",
+        max_steps_per_sample as f64,
+        "must be in [10, 100000]",
+    )
+}
+
+/// A relative uncertainty box `field` ∈ \[0, 0.5).
+fn check_box(field: &'static str, value: f64) -> Result<(), ControlParamError> {
+    check(
+        (0.0..0.5).contains(&value),
+        field,
+        value,
+        "must be in [0, 0.5)",
+    )
+}
+
 impl RacPredictiveParams {
     /// Checks ε ∈ (0, 1), Δt ∈ (0, 0.1] s, H ∈ (0, 5] s, h_p ∈ \[1e-4 s, H],
     /// `max_steps_per_sample` ∈ \[10, 100000] and `robust_box` ∈ \[0, 0.5):
     /// the work of one sample is bounded by `max_steps_per_sample` model steps.
     pub fn validate(&self) -> Result<(), ControlParamError> {
-        check_sample_period(self.sample_period)?;
-        check(
-            self.epsilon > 0.0 && self.epsilon < 1.0,
-            "epsilon",
+        check_prediction(
             self.epsilon,
-            "must be in (0, 1)",
-        )?;
-        check(
-            self.horizon > 0.0 && self.horizon <= MAX_HORIZON,
-            "horizon",
+            self.sample_period,
             self.horizon,
-            "must be in (0, 5] s",
+            (
+                self.prediction_step,
+                self.horizon,
+                "must be ≥ 1e-4 s and ≤ horizon",
+            ),
+            self.max_steps_per_sample,
         )?;
-        check(
-            self.prediction_step >= MIN_PREDICTION_STEP && self.prediction_step <= self.horizon,
-            "prediction_step",
-            self.prediction_step,
-            "must be ≥ 1e-4 s and ≤ horizon",
-        )?;
-        check(
-            STEPS_PER_SAMPLE_RANGE.contains(&self.max_steps_per_sample),
-            "max_steps_per_sample",
-            self.max_steps_per_sample as f64,
-            "must be in [10, 100000]",
-        )?;
-        check(
-            (0.0..0.5).contains(&self.robust_box),
-            "robust_box",
-            self.robust_box,
-            "must be in [0, 0.5)",
-        )
+        check_box("robust_box", self.robust_box)
     }
 }
 
@@ -246,31 +276,16 @@ impl RacBackupParams {
     /// both boxes ∈ \[0, 0.5): the work of one sample is bounded by
     /// `max_steps_per_sample` model steps.
     pub fn validate(&self) -> Result<(), ControlParamError> {
-        check_sample_period(self.sample_period)?;
-        check(
-            self.epsilon > 0.0 && self.epsilon < 1.0,
-            "epsilon",
+        check_prediction(
             self.epsilon,
-            "must be in (0, 1)",
-        )?;
-        check(
-            self.horizon > 0.0 && self.horizon <= MAX_HORIZON,
-            "horizon",
+            self.sample_period,
             self.horizon,
-            "must be in (0, 5] s",
-        )?;
-        check(
-            self.prediction_step >= MIN_PREDICTION_STEP
-                && self.prediction_step <= self.horizon.min(0.05),
-            "prediction_step",
-            self.prediction_step,
-            "must be ≥ 1e-4 s and ≤ min(horizon, 0.05 s)",
-        )?;
-        check(
-            STEPS_PER_SAMPLE_RANGE.contains(&self.max_steps_per_sample),
-            "max_steps_per_sample",
-            self.max_steps_per_sample as f64,
-            "must be in [10, 100000]",
+            (
+                self.prediction_step,
+                self.horizon.min(0.05),
+                "must be ≥ 1e-4 s and ≤ min(horizon, 0.05 s)",
+            ),
+            self.max_steps_per_sample,
         )?;
         check(
             (0.0..=1.0).contains(&self.roll_rate_gain),
@@ -278,17 +293,7 @@ impl RacBackupParams {
             self.roll_rate_gain,
             "must be in [0, 1] s",
         )?;
-        check(
-            (0.0..0.5).contains(&self.robust_box),
-            "robust_box",
-            self.robust_box,
-            "must be in [0, 0.5)",
-        )?;
-        check(
-            (0.0..0.5).contains(&self.adaptive_box),
-            "adaptive_box",
-            self.adaptive_box,
-            "must be in [0, 0.5)",
-        )
+        check_box("robust_box", self.robust_box)?;
+        check_box("adaptive_box", self.adaptive_box)
     }
 }
