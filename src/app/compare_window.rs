@@ -14,7 +14,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use rollsim_render::{Camera, CameraKind, Frame, HudOptions};
+use rollsim_render::{CameraKind, HudOptions};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -290,31 +290,19 @@ impl App {
                 .into(),
         );
         let Some(gpu) = self.gpu.as_mut() else { return };
-        let Some(target) = gpu.presenter.acquire(&gpu.device) else {
-            return;
+        let options = HudOptions {
+            messages: &messages,
+            compare: Some(&hud),
+            ..HudOptions::default()
         };
-        let camera = Camera::for_kind(self.camera, &h.scene, &solid);
-        gpu.renderer.render(
-            &h.scene,
-            &solid,
-            Frame {
-                camera: Some(camera),
-                hud: HudOptions {
-                    messages: &messages,
-                    compare: Some(&hud),
-                    ..HudOptions::default()
-                },
-                egui_input: None,
-            },
-            &target.view,
-        );
-        if let Err(e) = gpu
-            .presenter
-            .present(&gpu.window, &gpu.device, &gpu.queue, target)
-        {
-            self.error = Some(e);
-            event_loop.exit();
-            return;
+        match gpu.draw(&h.scene, &solid, self.camera, options) {
+            Ok(true) => {}
+            Ok(false) => return,
+            Err(e) => {
+                self.error = Some(e);
+                event_loop.exit();
+                return;
+            }
         }
         let now = Instant::now();
         if let Some(last) = self.last_frame {

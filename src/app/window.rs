@@ -105,6 +105,35 @@ pub(crate) struct Gpu {
 }
 
 impl Gpu {
+    /// Renders `scene` at `snap` through `camera` with the HUD `hud` into the
+    /// next target and presents it. `Ok(false)`: no target was available
+    /// (nothing drawn this time).
+    pub(crate) fn draw(
+        &mut self,
+        scene: &SceneInfo,
+        snap: &Snapshot,
+        camera: CameraKind,
+        hud: HudOptions<'_>,
+    ) -> anyhow::Result<bool> {
+        let Some(target) = self.presenter.acquire(&self.device) else {
+            return Ok(false);
+        };
+        let camera = Camera::for_kind(camera, scene, snap);
+        self.renderer.render(
+            scene,
+            snap,
+            Frame {
+                camera: Some(camera),
+                hud,
+                egui_input: None,
+            },
+            &target.view,
+        );
+        self.presenter
+            .present(&self.window, &self.device, &self.queue, target)?;
+        Ok(true)
+    }
+
     /// Asks for the next redraw when the frame pacing allows it (call from
     /// `about_to_wait`): frame k at t0 + k·period, so the mean rate is the
     /// target whenever the renderer keeps up; more than a period behind, it
@@ -435,31 +464,19 @@ impl App {
                 });
         };
         let Some(gpu) = self.gpu.as_mut() else { return };
-        let Some(target) = gpu.presenter.acquire(&gpu.device) else {
-            return;
+        let hud = HudOptions {
+            messages: &messages,
+            extra: Some(&extra),
+            ..HudOptions::default()
         };
-        let camera = Camera::for_kind(self.camera, &self.scene, &snap);
-        gpu.renderer.render(
-            &self.scene,
-            &snap,
-            Frame {
-                camera: Some(camera),
-                hud: HudOptions {
-                    messages: &messages,
-                    extra: Some(&extra),
-                    ..HudOptions::default()
-                },
-                egui_input: None,
-            },
-            &target.view,
-        );
-        if let Err(e) = gpu
-            .presenter
-            .present(&gpu.window, &gpu.device, &gpu.queue, target)
-        {
-            self.error = Some(e);
-            event_loop.exit();
-            return;
+        match gpu.draw(&self.scene, &snap, self.camera, hud) {
+            Ok(true) => {}
+            Ok(false) => return,
+            Err(e) => {
+                self.error = Some(e);
+                event_loop.exit();
+                return;
+            }
         }
         let now = Instant::now();
         if let Some(sampled) = published.input_sampled {
