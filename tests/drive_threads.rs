@@ -1,9 +1,13 @@
 //! The interactive drive's threading: the physics does not depend on the
 //! renderer, and a windowed run under Xvfb shows a picture and exits cleanly.
+mod common;
+
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+use common::parse_xwd;
 
 use rand::{Rng, SeedableRng};
 use rollsim::app::{spawn_physics, CommandCell, PhysicsConfig, RacReplay, Recording, SnapshotCell};
@@ -178,32 +182,6 @@ fn the_scripted_course_driver_replays_bit_exactly() {
         replay.step();
     }
     assert!(csv(replay.telemetry()) == csv(&result.telemetry));
-}
-
-/// Reads an XWD screenshot (ZPixmap, 24/32 bits per pixel) into RGB pixels.
-fn parse_xwd(data: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
-    let be = |i: usize| u32::from_be_bytes(data[4 * i..4 * i + 4].try_into().unwrap());
-    let header = be(0) as usize;
-    let (w, h) = (be(4), be(5));
-    let byte_order = be(7);
-    let bpp = be(11) as usize;
-    let bpl = be(12) as usize;
-    let ncolors = be(19) as usize;
-    assert!(bpp == 32 || bpp == 24, "unexpected XWD depth {bpp}");
-    let start = header + 12 * ncolors;
-    let mut px = Vec::with_capacity((w * h) as usize);
-    for y in 0..h as usize {
-        for x in 0..w as usize {
-            let o = start + y * bpl + x * bpp / 8;
-            let b = &data[o..o + 3];
-            px.push(if byte_order == 0 {
-                [b[2], b[1], b[0]]
-            } else {
-                [b[0], b[1], b[2]]
-            });
-        }
-    }
-    (w, h, px)
 }
 
 /// Opens `rollsim drive` with scripted input under Xvfb (started by the
