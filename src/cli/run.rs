@@ -57,23 +57,9 @@ pub fn load_with_overrides(
     overrides: &ScenarioOverrides,
     dt: Option<f64>,
 ) -> anyhow::Result<(Scenario, Provenance)> {
-    let sc = overrides.apply(load_scenario(path, None)?)?;
-    let mut sc = load_dt(sc, dt)?;
-    let mut applied: Vec<String> = overrides.set.iter().map(|o| o.to_string()).collect();
-    applied.extend(
-        overrides
-            .controller
-            .iter()
-            .map(|c| format!("controller.kind={c}")),
-    );
-    applied.extend(
-        overrides
-            .epsilon
-            .iter()
-            .map(|e| format!("controller.epsilon={e}")),
-    );
+    let sc = load_dt(overrides.apply(Scenario::load(path)?)?, dt)?;
+    let mut applied = overrides.applied();
     applied.extend(dt.iter().map(|dt| format!("sim.dt={dt}")));
-    sc.path = path.to_path_buf();
     let prov = Provenance::of(&sc, applied)?;
     Ok((sc, prov))
 }

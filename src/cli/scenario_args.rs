@@ -34,4 +34,20 @@ impl ScenarioOverrides {
         }
         sc.with_controller(self.controller.as_deref(), self.epsilon)
     }
+
+    /// The overrides as `KEY=VALUE`, in the order they are applied (for the provenance).
+    pub fn applied(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.set.iter().map(|o| o.to_string()).collect();
+        v.extend(
+            self.controller
+                .iter()
+                .map(|c| format!("controller.kind={c}")),
+        );
+        v.extend(
+            self.epsilon
+                .iter()
+                .map(|e| format!("controller.epsilon={e}")),
+        );
+        v
+    }
 }
