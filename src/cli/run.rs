@@ -216,8 +216,15 @@ pub fn describe(s: &Summary, out: &Path) -> String {
         s.dt * 1e3,
         s.wall_time_s,
         s.sim_time_s / s.wall_time_s.max(1e-9),
-        s.end_reason.map(|r| format!("{r:?}").to_lowercase()).unwrap_or_else(|| "running".into()),
-        if s.completed { ", course completed on the road" } else { ", not completed" },
+        s.end_reason.map(|r| match r {
+            EndReason::Completed => "reached x_end".to_string(),
+            r => format!("{r:?}").to_lowercase(),
+        }).unwrap_or_else(|| "running".into()),
+        match (s.completed, s.left_road) {
+            (true, _) => ", course completed on the road",
+            (false, true) => ", not completed (a wheel left the road)",
+            (false, false) => ", not completed",
+        },
         out.display()
     )
 }
