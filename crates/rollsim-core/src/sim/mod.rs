@@ -1,10 +1,12 @@
 //! Fixed-step simulation loop (RK4), events, telemetry, summary and the
 //! snapshot types the outside world reads.
+mod controller_slot;
 pub mod divergence;
 mod events;
 pub mod limits;
 mod simulation;
 mod snapshot;
+mod stats;
 mod telemetry;
 
 pub use divergence::{Divergence, StiffnessError};
@@ -12,4 +14,5 @@ pub use events::*;
 pub use limits::SimConfigError;
 pub use simulation::*;
 pub use snapshot::*;
+pub use stats::Summary;
 pub use telemetry::*;

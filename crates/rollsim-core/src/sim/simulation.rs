@@ -1,18 +1,19 @@
 //! The deterministic run loop: vehicle + driver + optional controller on a
 //! fixed RK4 step.
 
-use serde::Serialize;
-
+use super::controller_slot::{ControllerSlot, ModeChange};
+use super::stats::{RunInfo, RunStats};
 use super::{
-    ContactPhase, EndReason, Event, SceneInfo, Snapshot, SteeringMode, TelemetryRow, VehicleDims,
+    ContactPhase, EndReason, Event, SceneInfo, Snapshot, SteeringMode, Summary, TelemetryRow,
+    VehicleDims,
 };
-use crate::control::{ControllerStats, Decision, SampleInput, SteeringController};
+use crate::control::{SampleInput, SteeringController};
 use crate::driver::{Driver, DriverCommand, Observation};
 use crate::vehicle::integrate::rk4_vehicle_with_eval;
 use crate::vehicle::longitudinal::{cruise_demand, pedal_demand};
 use crate::vehicle::rk4_vehicle;
 use crate::vehicle::{idx, AxleForceDemand, ChassisEval, PhaseEvent, VehicleModel, VehicleState};
-use crate::world::Course;
+use crate::world::{Course, Footprint, Pose};
 
 /// How a run is stepped and when it ends.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,86 +45,16 @@ impl Default for SimConfig {
     }
 }
 
-/// Figures of a finished (or running) simulation, written to `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Summary {
-    /// Scenario name.
-    pub scenario: String,
-    /// Controller name (`none` without one).
-    pub controller: String,
-    /// The controller's boundary-layer width ε (`null` without a controller).
-    pub epsilon: Option<f64>,
-    /// Largest |R| over the run (saturates at 1 once wheels lift).
-    pub max_abs_r: f64,
-    /// Smallest margin 1 − |R|.
-    pub min_margin: f64,
-    /// Wheels lifted at least once.
-    pub wheel_lift: bool,
-    /// Number of separate wheel-lift episodes.
-    pub wheel_lift_count: u32,
-    /// The truck rolled over.
-    pub rolled_over: bool,
-    /// Pylons hit.
-    pub pylons_hit: u32,
-    /// A wheel left the road: the outer face of a tyre (±width/2 beside the
-    /// front or rear axle) was beyond a road edge at some time.
-    pub left_road: bool,
-    /// Time with at least one wheel beyond a road edge \[s].
-    pub off_road_time_s: f64,
-    /// Largest lateral deviation |y − y_ref(x)| of the CG from the course's
-    /// reference path, measured across the road \[m].
-    pub max_lateral_deviation_m: f64,
-    /// Reached the end of the course (x_end, or the time limit) upright and
-    /// without a wheel ever leaving the road.
-    pub completed: bool,
-    /// Why the run ended (`null` if still running).
-    pub end_reason: Option<EndReason>,
-    /// Simulated time \[s].
-    pub sim_time_s: f64,
-    /// Wall-clock time the caller measured \[s] (0 if not set).
-    pub wall_time_s: f64,
-    /// Physics steps.
-    pub steps: u64,
-    /// Physics step \[s].
-    pub dt: f64,
-    /// Fraction of time the RAC overrode the driver.
-    pub override_fraction: f64,
-    /// Number of override episodes.
-    pub override_episodes: u32,
-    /// RMS of (δ_cmd − δ_drv) at the steering wheel over the whole run \[deg].
-    pub rms_override_deg: f64,
-    /// Lateral acceleration at the first lift-off \[m/s²] (`null` without lift).
-    pub lift_a_y: Option<f64>,
-    /// Largest |a_y| \[m/s²].
-    pub max_abs_a_y: f64,
-    /// Largest |φ| \[rad].
-    pub max_abs_phi: f64,
-    /// Mean model prediction steps per controller sample (predictive RAC).
-    pub mean_prediction_steps: f64,
-    /// Worst prediction steps in one sample.
-    pub worst_prediction_steps: u64,
-    /// Controller work counters.
-    pub controller_stats: ControllerStats,
-    /// Why the numbers are not real when `end_reason` is `diverged`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub divergence: Option<super::Divergence>,
-    /// Events in time order.
-    pub events: Vec<Event>,
-}
-
 /// A simulation: plant, driver, controller and course, stepped deterministically.
 pub struct Simulation {
     name: String,
     model: VehicleModel,
     state: VehicleState,
     course: Course,
+    footprint: Footprint,
     driver: Box<dyn Driver>,
-    controller: Option<Box<dyn SteeringController>>,
-    controller_enabled: bool,
+    controller: ControllerSlot,
     config: SimConfig,
-    sample_every: u64,
-    pending: std::collections::VecDeque<Decision>,
-    decision: Decision,
     t: f64,
     step: u64,
     v_set: f64,
@@ -138,18 +69,7 @@ pub struct Simulation {
     events: Vec<Event>,
     telemetry: Vec<TelemetryRow>,
     record: bool,
-    max_abs_r: f64,
-    max_abs_a_y: f64,
-    max_abs_phi: f64,
-    wheel_lift_count: u32,
-    lift_a_y: Option<f64>,
-    override_steps: u64,
-    override_episodes: u32,
-    override_sq_sum: f64,
-    pylon_hit: Vec<bool>,
-    left_road: bool,
-    off_road_steps: u64,
-    max_lateral_deviation: f64,
+    stats: RunStats,
     end: Option<EndReason>,
     divergence: Option<Box<super::Divergence>>,
 }
@@ -166,20 +86,18 @@ impl Simulation {
         controller: Option<Box<dyn SteeringController>>,
         config: SimConfig,
     ) -> Self {
-        let sample_every = sample_every(controller.as_deref(), config.dt);
-        let n_pylons = course.pylons.len();
+        let p = model.params();
+        let footprint = Footprint::new(p.l_f, p.l_r, p.width, p.length);
+        let stats = RunStats::new(course.pylons.len());
         let mut sim = Self {
             name: name.into(),
             model,
             v_set: initial.x[idx::V],
             state: initial,
             course,
+            footprint,
             driver,
-            controller,
-            controller_enabled: true,
-            sample_every,
-            pending: Default::default(),
-            decision: Decision::Driver,
+            controller: ControllerSlot::new(controller, config.dt, config.controller_delay_samples),
             t: 0.0,
             step: 0,
             last_cmd: DriverCommand::default(),
@@ -193,18 +111,7 @@ impl Simulation {
             events: Vec::new(),
             telemetry: Vec::new(),
             record: true,
-            max_abs_r: 0.0,
-            max_abs_a_y: 0.0,
-            max_abs_phi: 0.0,
-            wheel_lift_count: 0,
-            lift_a_y: None,
-            override_steps: 0,
-            override_episodes: 0,
-            override_sq_sum: 0.0,
-            pylon_hit: vec![false; n_pylons],
-            left_road: false,
-            off_road_steps: 0,
-            max_lateral_deviation: 0.0,
+            stats,
             end: None,
             divergence: None,
             config,
@@ -228,10 +135,7 @@ impl Simulation {
         &mut self,
         wrap: impl FnOnce(Box<dyn SteeringController>) -> Box<dyn SteeringController>,
     ) {
-        if let Some(c) = self.controller.take() {
-            self.controller = Some(wrap(c));
-        }
-        self.sample_every = sample_every(self.controller.as_deref(), self.config.dt);
+        self.controller.wrap(wrap, self.config.dt);
     }
 
     /// Allocates (and touches) room for `rows` telemetry rows up front, so a
@@ -248,15 +152,11 @@ impl Simulation {
     }
     /// Enables or disables the controller at run time (RAC on/off).
     pub fn set_controller_enabled(&mut self, on: bool) {
-        self.controller_enabled = on;
-        if !on {
-            self.decision = Decision::Driver;
-            self.pending.clear();
-        }
+        self.controller.set_enabled(on);
     }
     /// Whether a controller is present and enabled.
     pub fn controller_active(&self) -> bool {
-        self.controller.is_some() && self.controller_enabled
+        self.controller.active()
     }
     /// Simulation time \[s].
     pub fn time(&self) -> f64 {
@@ -332,12 +232,6 @@ impl Simulation {
     pub fn snapshot(&self) -> Snapshot {
         let x = &self.state.x;
         let i_s = self.model.params().steering_ratio;
-        let mut mask = 0u64;
-        for (i, &h) in self.pylon_hit.iter().enumerate().take(64) {
-            if h {
-                mask |= 1 << i;
-            }
-        }
         let controller_active = self.controller_active();
         Snapshot {
             t: self.t,
@@ -363,16 +257,12 @@ impl Simulation {
             brake: self.last_brake,
             mode: self.mode(),
             controller_active,
-            epsilon: if controller_active {
-                self.controller.as_ref().map(|c| c.epsilon())
-            } else {
-                None
-            },
-            pylons_hit: self.pylon_hit.iter().filter(|&&h| h).count() as u32,
-            pylon_hit_mask: mask,
-            wheel_lift: self.wheel_lift_count > 0,
+            epsilon: self.controller.active_epsilon(),
+            pylons_hit: self.stats.pylons_hit(),
+            pylon_hit_mask: self.stats.pylon_hit_mask(),
+            wheel_lift: self.stats.wheel_lift_count > 0,
             rolled_over: self.end == Some(EndReason::Rollover),
-            left_road: self.left_road,
+            left_road: self.stats.left_road,
             finished: self.end.is_some(),
         }
     }
@@ -387,10 +277,7 @@ impl Simulation {
     }
 
     fn mode(&self) -> SteeringMode {
-        match self.decision {
-            Decision::Driver => SteeringMode::Driver,
-            Decision::Override(_) => SteeringMode::Override,
-        }
+        self.controller.mode()
     }
 
     fn observation(&self) -> Observation {
@@ -479,36 +366,21 @@ impl Simulation {
         self.last_a_x = eval.a_x;
 
         // Controller sample (decision unit + calculation unit).
-        if self.controller_enabled && self.step % self.sample_every == 0 {
-            if let Some(c) = self.controller.as_mut() {
-                let d = c.sample(&SampleInput {
-                    t: self.t,
-                    state: &self.state,
-                    delta_drv,
-                    demand,
-                });
-                self.pending.push_back(d);
-                if self.pending.len() > self.config.controller_delay_samples as usize {
-                    let next = self.pending.pop_front().unwrap_or(Decision::Driver);
-                    let was = self.mode();
-                    self.decision = next;
-                    match (was, self.mode()) {
-                        (SteeringMode::Driver, SteeringMode::Override) => {
-                            self.override_episodes += 1;
-                            self.events.push(Event::OverrideStart { t: self.t });
-                        }
-                        (SteeringMode::Override, SteeringMode::Driver) => {
-                            self.events.push(Event::OverrideEnd { t: self.t })
-                        }
-                        _ => {}
-                    }
-                }
-            }
-        }
-        let override_angle = match self.decision {
-            Decision::Override(a) => Some(a),
-            Decision::Driver => None,
+        let input = SampleInput {
+            t: self.t,
+            state: &self.state,
+            delta_drv,
+            demand,
         };
+        match self.controller.sample(self.step, &input) {
+            Some(ModeChange::OverrideStart) => {
+                self.stats.override_episodes += 1;
+                self.events.push(Event::OverrideStart { t: self.t });
+            }
+            Some(ModeChange::OverrideEnd) => self.events.push(Event::OverrideEnd { t: self.t }),
+            None => {}
+        }
+        let override_angle = self.controller.override_angle();
         let delta_cmd = override_angle.unwrap_or(delta_drv);
         self.last_delta_drv = delta_drv;
         self.last_delta_cmd = delta_cmd;
@@ -516,15 +388,13 @@ impl Simulation {
         self.last_brake = brake;
 
         // Statistics and telemetry for this instant.
-        let r_abs = r_now.abs().min(1.0);
-        self.max_abs_r = self.max_abs_r.max(r_abs);
-        self.max_abs_a_y = self.max_abs_a_y.max(eval.a_y.abs());
-        self.max_abs_phi = self.max_abs_phi.max(self.state.x[idx::PHI].abs());
-        if override_angle.is_some() {
-            self.override_steps += 1;
-        }
-        let sw_diff = (delta_cmd - delta_drv) * i_s;
-        self.override_sq_sum += sw_diff * sw_diff;
+        self.stats.record_instant(
+            r_now,
+            eval.a_y,
+            self.state.x[idx::PHI],
+            override_angle.is_some(),
+            (delta_cmd - delta_drv) * i_s,
+        );
         if self.record && self.step % self.config.telemetry_every.max(1) as u64 == 0 {
             let row = TelemetryRow::from(&self.snapshot());
             self.telemetry.push(row);
@@ -575,11 +445,7 @@ impl Simulation {
     fn on_phase_event(&mut self, ev: PhaseEvent, a_y: f64) {
         match ev {
             PhaseEvent::WheelLift { side } => {
-                self.wheel_lift_count += 1;
-                if self.lift_a_y.is_none() {
-                    self.lift_a_y = Some(a_y);
-                }
-                self.max_abs_r = 1.0;
+                self.stats.on_wheel_lift(a_y);
                 self.events.push(Event::WheelLift {
                     t: self.t,
                     side,
@@ -605,55 +471,31 @@ impl Simulation {
     }
 
     /// Pylon contact (truck footprint vs cone base), road edges (wheels) and
-    /// the deviation from the reference path, after each step.
+    /// the deviation from the reference path, after each step
+    /// ([`crate::world::contact`]).
     fn check_world(&mut self) {
-        let p = self.model.params();
         let x = &self.state.x;
-        let (cx, cy, psi) = (x[idx::X], x[idx::Y], x[idx::PSI]);
-        let (s, c) = psi.sin_cos();
-        // Footprint: from the rear overhang to the front bumper.
-        let overhang = 0.5 * (p.length - p.wheelbase()).max(0.0);
-        let front = p.l_f + overhang;
-        let rear = p.l_r + overhang;
-        let half_w = 0.5 * p.width;
+        let pose = Pose {
+            x: x[idx::X],
+            y: x[idx::Y],
+            psi: x[idx::PSI],
+        };
         for (i, py) in self.course.pylons.iter().enumerate() {
-            if self.pylon_hit[i] || (py.x - cx).abs() > p.length + 2.0 {
-                continue;
-            }
-            let (dx, dy) = (py.x - cx, py.y - cy);
-            let lx = c * dx + s * dy;
-            let ly = -s * dx + c * dy;
-            let qx = lx.clamp(-rear, front);
-            let qy = ly.clamp(-half_w, half_w);
-            if (lx - qx).powi(2) + (ly - qy).powi(2) <= py.radius * py.radius {
-                self.pylon_hit[i] = true;
+            if !self.stats.pylon_hit[i]
+                && self.footprint.touches(pose, py)
+                && self.stats.hit_pylon(i)
+            {
                 self.events.push(Event::PylonHit {
                     t: self.t,
                     index: i,
                 });
             }
         }
-        // Road edges: the outer tyre faces beside both axles.
-        let road = &self.course.road;
-        let wheels = [
-            (p.l_f, half_w),
-            (p.l_f, -half_w),
-            (-p.l_r, half_w),
-            (-p.l_r, -half_w),
-        ];
-        let off = wheels.iter().any(|&(lx, ly)| {
-            let y = cy + s * lx + c * ly;
-            y > road.left_edge() || y < road.right_edge()
-        });
-        if off {
-            self.off_road_steps += 1;
-            if !self.left_road {
-                self.left_road = true;
-                self.events.push(Event::LeftRoad { t: self.t });
-            }
+        if self.footprint.off_road(pose, &self.course.road) && self.stats.off_road_step() {
+            self.events.push(Event::LeftRoad { t: self.t });
         }
-        let deviation = (cy - self.course.reference_y(cx)).abs();
-        self.max_lateral_deviation = self.max_lateral_deviation.max(deviation);
+        self.stats
+            .deviation((pose.y - self.course.reference_y(pose.x)).abs());
     }
 
     fn check_end(&mut self) {
@@ -673,59 +515,15 @@ impl Simulation {
 
     /// Summary figures so far. `wall_time_s` is left 0 for the caller to fill.
     pub fn summary(&self) -> Summary {
-        let stats = self
-            .controller
-            .as_ref()
-            .map(|c| c.stats())
-            .unwrap_or_default();
-        let steps = self.step.max(1) as f64;
-        Summary {
-            scenario: self.name.clone(),
-            controller: self
-                .controller
-                .as_ref()
-                .map(|c| c.name())
-                .unwrap_or("none")
-                .to_string(),
-            epsilon: self.controller.as_ref().map(|c| c.epsilon()),
-            max_abs_r: self.max_abs_r,
-            min_margin: 1.0 - self.max_abs_r,
-            wheel_lift: self.wheel_lift_count > 0,
-            wheel_lift_count: self.wheel_lift_count,
-            rolled_over: self.end == Some(EndReason::Rollover),
-            pylons_hit: self.pylon_hit.iter().filter(|&&h| h).count() as u32,
-            left_road: self.left_road,
-            off_road_time_s: self.off_road_steps as f64 * self.config.dt,
-            max_lateral_deviation_m: self.max_lateral_deviation,
-            completed: matches!(self.end, Some(EndReason::Completed | EndReason::TimeLimit))
-                && !self.left_road,
-            end_reason: self.end,
-            sim_time_s: self.t,
-            wall_time_s: 0.0,
+        self.stats.summary(RunInfo {
+            scenario: &self.name,
+            controller: self.controller.describe(),
+            end: self.end,
+            t: self.t,
             steps: self.step,
             dt: self.config.dt,
-            override_fraction: self.override_steps as f64 / steps,
-            override_episodes: self.override_episodes,
-            rms_override_deg: (self.override_sq_sum / steps).sqrt().to_degrees(),
-            lift_a_y: self.lift_a_y,
-            max_abs_a_y: self.max_abs_a_y,
-            max_abs_phi: self.max_abs_phi,
-            mean_prediction_steps: if stats.samples > 0 {
-                stats.prediction_steps as f64 / stats.samples as f64
-            } else {
-                0.0
-            },
-            worst_prediction_steps: stats.worst_prediction_steps,
-            controller_stats: stats,
-            divergence: self.divergence.as_deref().cloned(),
-            events: self.events.clone(),
-        }
+            divergence: self.divergence.as_deref(),
+            events: &self.events,
+        })
     }
-}
-
-/// Physics steps per controller sample (1 without a controller).
-fn sample_every(controller: Option<&dyn SteeringController>, dt: f64) -> u64 {
-    controller
-        .map(|c| ((c.sample_period() / dt).round() as u64).max(1))
-        .unwrap_or(1)
 }

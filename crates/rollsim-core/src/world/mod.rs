@@ -5,5 +5,7 @@
 //! y = 0 on the road's centre line. Lanes are numbered from the right: lane 0
 //! is the rightmost (the one the truck starts in when driving on the right).
 
+pub mod contact;
 mod course;
+pub use contact::{Footprint, Pose};
 pub use course::*;

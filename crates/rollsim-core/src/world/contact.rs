@@ -1,0 +1,85 @@
+//! Contact geometry of the truck with the world, as pure functions: the
+//! body footprint against a pylon's base, the tyres against the road edges.
+//!
+//! The truck is seen from above in its pose (CG position x, y and heading ψ);
+//! body coordinates are x forward from the CG, y to the left.
+
+use super::{Pylon, Road};
+
+/// Where the truck stands on the road: CG position and heading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// CG x along the road \[m].
+    pub x: f64,
+    /// CG y across the road \[m].
+    pub y: f64,
+    /// Heading ψ \[rad].
+    pub psi: f64,
+}
+
+/// The truck's outline for contact: a rectangle about the CG and the
+/// outer tyre faces beside both axles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    /// CG to the front bumper \[m].
+    pub front: f64,
+    /// CG to the rear end \[m].
+    pub rear: f64,
+    /// Half the body width \[m] (also the tyres' outer faces).
+    pub half_width: f64,
+    /// CG to the front axle l_f \[m].
+    pub l_f: f64,
+    /// CG to the rear axle l_r \[m].
+    pub l_r: f64,
+    /// Pylons farther than this along x from the CG are not tested \[m].
+    pub reach: f64,
+}
+
+impl Footprint {
+    /// The footprint of a body of `length` and `width` whose axles are
+    /// `l_f` ahead of and `l_r` behind the CG \[m]: the overhang beyond the
+    /// wheelbase is split equally between front and rear.
+    pub fn new(l_f: f64, l_r: f64, width: f64, length: f64) -> Self {
+        let overhang = 0.5 * (length - (l_f + l_r)).max(0.0);
+        Self {
+            front: l_f + overhang,
+            rear: l_r + overhang,
+            half_width: 0.5 * width,
+            l_f,
+            l_r,
+            reach: length + 2.0,
+        }
+    }
+
+    /// Whether the footprint at `pose` touches the base circle of `pylon`
+    /// (the closest point of the rectangle within the cone's radius).
+    pub fn touches(&self, pose: Pose, pylon: &Pylon) -> bool {
+        if (pylon.x - pose.x).abs() > self.reach {
+            return false;
+        }
+        let (s, c) = pose.psi.sin_cos();
+        let (dx, dy) = (pylon.x - pose.x, pylon.y - pose.y);
+        let lx = c * dx + s * dy;
+        let ly = -s * dx + c * dy;
+        let qx = lx.clamp(-self.rear, self.front);
+        let qy = ly.clamp(-self.half_width, self.half_width);
+        (lx - qx).powi(2) + (ly - qy).powi(2) <= pylon.radius * pylon.radius
+    }
+
+    /// Whether the outer face of a tyre (±half width beside the front or
+    /// rear axle) at `pose` is beyond an edge of `road`.
+    pub fn off_road(&self, pose: Pose, road: &Road) -> bool {
+        let (s, c) = pose.psi.sin_cos();
+        let hw = self.half_width;
+        let wheels = [
+            (self.l_f, hw),
+            (self.l_f, -hw),
+            (-self.l_r, hw),
+            (-self.l_r, -hw),
+        ];
+        wheels.iter().any(|&(lx, ly)| {
+            let y = pose.y + s * lx + c * ly;
+            y > road.left_edge() || y < road.right_edge()
+        })
+    }
+}
