@@ -83,3 +83,65 @@ impl Footprint {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cone(x: f64, y: f64) -> Pylon {
+        Pylon {
+            x,
+            y,
+            radius: 0.15,
+            height: 0.75,
+        }
+    }
+
+    /// An 8 m × 2.5 m body, axles 1.95 m ahead and 1.54 m behind the CG:
+    /// 2.255 m overhang each end, so the body spans x ∈ [−3.795, 4.205].
+    #[test]
+    fn footprint_touches_cones_at_its_outline_only() {
+        let fp = Footprint::new(1.95, 1.54, 2.5, 8.0);
+        assert!((fp.front - 4.205).abs() < 1e-12 && (fp.rear - 3.795).abs() < 1e-12);
+        let pose = Pose {
+            x: 100.0,
+            y: 0.0,
+            psi: 0.0,
+        };
+        // Beside the body: 1.25 m half width + 0.15 m radius.
+        assert!(fp.touches(pose, &cone(100.0, 1.39)));
+        assert!(!fp.touches(pose, &cone(100.0, 1.41)));
+        // Ahead of the front bumper, and behind the rear.
+        assert!(fp.touches(pose, &cone(104.35, 0.0)));
+        assert!(!fp.touches(pose, &cone(104.36, 0.0)));
+        assert!(!fp.touches(pose, &cone(100.0 - 3.95, 0.0)));
+        // Turned by 90° (heading +y): x is across the body, y along it.
+        let turned = Pose {
+            psi: std::f64::consts::FRAC_PI_2,
+            ..pose
+        };
+        assert!(fp.touches(turned, &cone(101.39, 0.0)));
+        assert!(!fp.touches(turned, &cone(101.41, 0.0)));
+        assert!(fp.touches(turned, &cone(100.0, 4.3)));
+        assert!(!fp.touches(pose, &cone(100.0, 4.3)));
+    }
+
+    #[test]
+    fn off_road_when_a_tyre_face_crosses_an_edge() {
+        let fp = Footprint::new(1.95, 1.54, 2.5, 8.0);
+        let road = Road {
+            length: 600.0,
+            lanes: 2,
+            lane_width: 3.75,
+        };
+        let at = |y: f64, psi: f64| Pose { x: 50.0, y, psi };
+        assert!(!fp.off_road(at(0.0, 0.0), &road));
+        // Left edge at 3.75 m: the left faces at y + 1.25.
+        assert!(!fp.off_road(at(2.49, 0.0), &road));
+        assert!(fp.off_road(at(2.51, 0.0), &road));
+        assert!(fp.off_road(at(-2.51, 0.0), &road));
+        // Yawed, the front axle swings out first.
+        assert!(fp.off_road(at(2.3, 0.2), &road));
+        assert!(!fp.off_road(at(2.3, 0.0), &road));
+    }
+}
