@@ -396,14 +396,10 @@ impl Scenario {
     pub fn vehicle_params(&self) -> Result<VehicleParams, ScenarioError> {
         let v = &self.file.vehicle;
         let mut p = v.preset.unwrap_or(Preset::Truck).params();
-        for (name, value) in v.overrides() {
-            if let Some(slot) = p.field_mut(name) {
-                *slot = value;
-            }
-        }
+        v.apply_to(&mut p);
         p.validate().map_err(|e| {
             let (_, field) = self.blame("vehicle", e.involves, "vehicle", e.field);
-            let value = p.field_mut(field).map(|x| *x).unwrap_or(e.value);
+            let value = p.field(field).unwrap_or(e.value);
             self.error(
                 "vehicle",
                 field,

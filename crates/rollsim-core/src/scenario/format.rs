@@ -5,20 +5,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlParamError, RacBackupParams, RacDiscreteParams, RacPredictiveParams};
 use crate::driver::{DriverPreset, TwoPointParams};
-use crate::vehicle::Preset;
+use crate::vehicle::params::vehicle_param_list;
+use crate::vehicle::{Preset, VehicleParams};
 
-macro_rules! overrides {
-    ($($f:ident),* $(,)?) => {
+/// Generates [`VehicleSection`] from [`crate::vehicle::params::vehicle_param_list`].
+macro_rules! vehicle_section {
+    ($($(#[doc = $doc:expr])* $f:ident,)*) => {
         /// `[vehicle]`: a preset plus any parameter overridden by name.
         #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields)]
         pub struct VehicleSection {
             /// `truck` or `truck-high-cg` (default `truck`).
             pub preset: Option<Preset>,
-            $(
-                #[allow(missing_docs)]
-                pub $f: Option<f64>,
-            )*
+            $($(#[doc = $doc])* pub $f: Option<f64>,)*
         }
         impl VehicleSection {
             /// (name, value) of every override that is set.
@@ -27,47 +26,16 @@ macro_rules! overrides {
                 $( if let Some(x) = self.$f { v.push((stringify!($f), x)); } )*
                 v
             }
+
+            /// `p` with every override that is set.
+            pub fn apply_to(&self, p: &mut VehicleParams) {
+                $( if let Some(x) = self.$f { p.$f = x; } )*
+            }
         }
     };
 }
 
-overrides!(
-    m1,
-    z1,
-    m2,
-    j_x,
-    j_z,
-    l_f,
-    l_r,
-    track,
-    h_roll,
-    h,
-    c_phi,
-    d_phi,
-    c_alpha_f,
-    c_alpha_r,
-    c_s_f,
-    c_s_r,
-    mu0,
-    a_s,
-    steering_ratio,
-    xi_max,
-    xi_rate_max,
-    actuator_fn_hz,
-    actuator_zeta,
-    actuator_fa_hz,
-    rolling_resistance,
-    drag_area,
-    air_density,
-    max_drive_power,
-    max_drive_force,
-    max_brake_decel,
-    brake_front_share,
-    cruise_gain,
-    width,
-    length,
-    wheel_radius,
-);
+vehicle_param_list!(vehicle_section);
 
 /// A whole scenario file.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -14,7 +14,7 @@ pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 pub use contact::ContactPhase;
 pub use integrate::rk4_vehicle;
 pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
-pub use params::{ParamError, Preset, VehicleParams, ERROR_PARAMS, G};
+pub use params::{param_name, ParamError, Preset, VehicleParams, ERROR_PARAMS, G, N_PARAMS};
 pub use tyre::HsriTyre;
 
 /// One RK4 step of the plant with a held command (benchmarks and tools).

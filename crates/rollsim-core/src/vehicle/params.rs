@@ -10,84 +10,145 @@ use crate::numfmt::Short;
 /// Gravitational acceleration \[m/s²].
 pub const G: f64 = 9.81;
 
-/// Parameters of the extended one-track model with roll mass, its tyres,
-/// steering actuator and longitudinal dynamics.
-///
-/// Every field can be overridden from a scenario file by its name.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VehicleParams {
-    /// Non-rolling (chassis) mass m1 \[kg].
-    pub m1: f64,
-    /// Height of the chassis CG above the road z1 \[m].
-    pub z1: f64,
-    /// Rolling load mass m2 \[kg].
-    pub m2: f64,
-    /// Roll inertia of m2 about its own CG J_x \[kg m²].
-    pub j_x: f64,
-    /// Yaw inertia of the whole vehicle J_z \[kg m²].
-    pub j_z: f64,
-    /// CG to front axle l_f \[m].
-    pub l_f: f64,
-    /// CG to rear axle l_r \[m].
-    pub l_r: f64,
-    /// Track width T \[m].
-    pub track: f64,
-    /// Roll-joint height above the road h_R \[m].
-    pub h_roll: f64,
-    /// Height of the m2 CG above the roll joint h \[m].
-    pub h: f64,
-    /// Roll stiffness c_φ \[N m/rad].
-    pub c_phi: f64,
-    /// Roll damping d_φ \[N m s/rad].
-    pub d_phi: f64,
-    /// Front axle cornering stiffness C_α,f \[N/rad].
-    pub c_alpha_f: f64,
-    /// Rear axle cornering stiffness C_α,r \[N/rad].
-    pub c_alpha_r: f64,
-    /// Front axle longitudinal slip stiffness C_s,f \[N].
-    pub c_s_f: f64,
-    /// Rear axle longitudinal slip stiffness C_s,r \[N].
-    pub c_s_r: f64,
-    /// Peak friction coefficient μ0 \[–].
-    pub mu0: f64,
-    /// Friction reduction with slip speed A_s \[s/m].
-    pub a_s: f64,
-    /// Steering ratio i_s (steering-wheel angle / road-wheel angle) \[–].
-    pub steering_ratio: f64,
-    /// Road-wheel angle limit ξ1,max \[rad].
-    pub xi_max: f64,
-    /// Road-wheel angle rate limit ξ̇1,max \[rad/s].
-    pub xi_rate_max: f64,
-    /// Actuator: natural frequency of the second-order part \[Hz].
-    pub actuator_fn_hz: f64,
-    /// Actuator: damping ratio of the second-order part \[–].
-    pub actuator_zeta: f64,
-    /// Actuator: corner frequency of the first-order part \[Hz].
-    pub actuator_fa_hz: f64,
-    /// Rolling resistance coefficient \[–].
-    pub rolling_resistance: f64,
-    /// Drag area c_d·A \[m²].
-    pub drag_area: f64,
-    /// Air density \[kg/m³].
-    pub air_density: f64,
-    /// Maximum drive power at the wheels \[W].
-    pub max_drive_power: f64,
-    /// Maximum drive force (traction limit of the driveline) \[N].
-    pub max_drive_force: f64,
-    /// Maximum braking deceleration at full pedal \[m/s²].
-    pub max_brake_decel: f64,
-    /// Share of the braking force on the front axle \[–].
-    pub brake_front_share: f64,
-    /// Cruise controller gain: commanded acceleration per speed error \[1/s].
-    pub cruise_gain: f64,
-    /// Overall body width for drawing and pylon contact \[m].
-    pub width: f64,
-    /// Overall body length \[m].
-    pub length: f64,
-    /// Tyre radius \[m].
-    pub wheel_radius: f64,
+/// The one declaration of the vehicle parameters: calls `$callback!` with
+/// every parameter (its doc comment, then its name as in the scenario file,
+/// all `f64` in SI units), in declaration order. [`VehicleParams`], its name
+/// list and by-name access, and the scenario format's `[vehicle]` keys are
+/// all generated from it.
+macro_rules! vehicle_param_list {
+    ($callback:ident) => {
+        $callback! {
+            /// Non-rolling (chassis) mass m1 \[kg].
+            m1,
+            /// Height of the chassis CG above the road z1 \[m].
+            z1,
+            /// Rolling load mass m2 \[kg].
+            m2,
+            /// Roll inertia of m2 about its own CG J_x \[kg m²].
+            j_x,
+            /// Yaw inertia of the whole vehicle J_z \[kg m²].
+            j_z,
+            /// CG to front axle l_f \[m].
+            l_f,
+            /// CG to rear axle l_r \[m].
+            l_r,
+            /// Track width T \[m].
+            track,
+            /// Roll-joint height above the road h_R \[m].
+            h_roll,
+            /// Height of the m2 CG above the roll joint h \[m].
+            h,
+            /// Roll stiffness c_φ \[N m/rad].
+            c_phi,
+            /// Roll damping d_φ \[N m s/rad].
+            d_phi,
+            /// Front axle cornering stiffness C_α,f \[N/rad].
+            c_alpha_f,
+            /// Rear axle cornering stiffness C_α,r \[N/rad].
+            c_alpha_r,
+            /// Front axle longitudinal slip stiffness C_s,f \[N].
+            c_s_f,
+            /// Rear axle longitudinal slip stiffness C_s,r \[N].
+            c_s_r,
+            /// Peak friction coefficient μ0 \[–].
+            mu0,
+            /// Friction reduction with slip speed A_s \[s/m].
+            a_s,
+            /// Steering ratio i_s (steering-wheel angle / road-wheel angle) \[–].
+            steering_ratio,
+            /// Road-wheel angle limit ξ1,max \[rad].
+            xi_max,
+            /// Road-wheel angle rate limit ξ̇1,max \[rad/s].
+            xi_rate_max,
+            /// Actuator: natural frequency of the second-order part \[Hz].
+            actuator_fn_hz,
+            /// Actuator: damping ratio of the second-order part \[–].
+            actuator_zeta,
+            /// Actuator: corner frequency of the first-order part \[Hz].
+            actuator_fa_hz,
+            /// Rolling resistance coefficient \[–].
+            rolling_resistance,
+            /// Drag area c_d·A \[m²].
+            drag_area,
+            /// Air density \[kg/m³].
+            air_density,
+            /// Maximum drive power at the wheels \[W].
+            max_drive_power,
+            /// Maximum drive force (traction limit of the driveline) \[N].
+            max_drive_force,
+            /// Maximum braking deceleration at full pedal \[m/s²].
+            max_brake_decel,
+            /// Share of the braking force on the front axle \[–].
+            brake_front_share,
+            /// Cruise controller gain: commanded acceleration per speed error \[1/s].
+            cruise_gain,
+            /// Overall body width for drawing and pylon contact \[m].
+            width,
+            /// Overall body length \[m].
+            length,
+            /// Tyre radius \[m].
+            wheel_radius,
+        }
+    };
 }
+pub(crate) use vehicle_param_list;
+
+/// Generates [`VehicleParams`], [`param_name`] and the by-name access from
+/// [`vehicle_param_list`].
+macro_rules! define_vehicle_params {
+    ($($(#[doc = $doc:expr])* $f:ident,)*) => {
+        /// Parameters of the extended one-track model with roll mass, its tyres,
+        /// steering actuator and longitudinal dynamics.
+        ///
+        /// Every field can be overridden from a scenario file by its name.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct VehicleParams {
+            $($(#[doc = $doc])* pub $f: f64,)*
+        }
+
+        /// The name of every vehicle parameter as in the scenario file, one
+        /// constant per field (a misspelt name does not compile).
+        #[allow(non_upper_case_globals)]
+        pub mod param_name {
+            $(
+                #[doc = concat!("`", stringify!($f), "`")]
+                pub const $f: &str = stringify!($f);
+            )*
+        }
+
+        /// Number of vehicle parameters.
+        pub const N_PARAMS: usize = [$(stringify!($f)),*].len();
+
+        impl VehicleParams {
+            /// Names of all fields, in declaration order.
+            pub const FIELDS: [&'static str; N_PARAMS] = [$(stringify!($f)),*];
+
+            /// Looks up a field by its scenario name (for overrides and error messages).
+            pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+                match name {
+                    $(stringify!($f) => Some(&mut self.$f),)*
+                    _ => None,
+                }
+            }
+
+            /// The value of the field of scenario name `name`.
+            pub fn field(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($f) => Some(self.$f),)*
+                    _ => None,
+                }
+            }
+
+            /// (name, value) of every field, in declaration order.
+            pub fn fields(&self) -> [(&'static str, f64); N_PARAMS] {
+                [$((stringify!($f), self.$f)),*]
+            }
+        }
+    };
+}
+
+vehicle_param_list!(define_vehicle_params);
 
 /// Named parameter sets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -137,7 +198,7 @@ pub struct ParamError {
 }
 
 /// The field names with a `'static` home (for [`ParamError::involves`]).
-static FIELD_NAMES: [&str; 35] = VehicleParams::FIELDS;
+static FIELD_NAMES: [&str; N_PARAMS] = VehicleParams::FIELDS;
 
 /// Admissible range of a vehicle parameter: `lo` (inclusive or not) to `hi` (inclusive).
 struct Range {
@@ -150,6 +211,7 @@ struct Range {
 /// The documented range of every field (SI units). Upper bounds are far
 /// beyond any real truck; they keep every derived number finite.
 fn range_of(name: &str) -> Range {
+    use param_name as n;
     let r = |lo: f64, lo_inclusive: bool, hi: f64, unit: &'static str| Range {
         lo,
         lo_inclusive,
@@ -157,30 +219,30 @@ fn range_of(name: &str) -> Range {
         unit,
     };
     match name {
-        "m1" | "m2" => r(0.0, false, 1e6, "kg"),
-        "z1" | "h_roll" | "h" => r(0.0, false, 10.0, "m"),
-        "j_x" | "j_z" => r(0.0, false, 1e8, "kg m²"),
-        "l_f" | "l_r" | "track" | "width" => r(0.0, false, 20.0, "m"),
-        "length" => r(0.0, false, 50.0, "m"),
-        "wheel_radius" => r(0.0, false, 5.0, "m"),
-        "c_phi" => r(0.0, false, 1e15, "N m/rad"),
-        "d_phi" => r(0.0, true, 1e15, "N m s/rad"),
-        "c_alpha_f" | "c_alpha_r" => r(0.0, false, 1e9, "N/rad"),
-        "c_s_f" | "c_s_r" => r(0.0, false, 1e9, "N"),
-        "mu0" => r(0.0, false, 2.0, ""),
-        "a_s" => r(0.0, true, 1.0, "s/m"),
-        "steering_ratio" => r(0.0, false, 100.0, ""),
-        "xi_max" => r(0.0, false, 1.5, "rad"),
-        "xi_rate_max" => r(0.0, false, 100.0, "rad/s"),
-        "actuator_fn_hz" | "actuator_fa_hz" => r(0.0, false, 1000.0, "Hz"),
-        "actuator_zeta" => r(0.0, false, 5.0, ""),
-        "rolling_resistance" | "brake_front_share" => r(0.0, true, 1.0, ""),
-        "drag_area" => r(0.0, true, 100.0, "m²"),
-        "air_density" => r(0.0, true, 10.0, "kg/m³"),
-        "max_drive_power" => r(0.0, false, 1e8, "W"),
-        "max_drive_force" => r(0.0, false, 1e7, "N"),
-        "max_brake_decel" => r(0.0, false, 50.0, "m/s²"),
-        "cruise_gain" => r(0.0, false, 100.0, "1/s"),
+        n::m1 | n::m2 => r(0.0, false, 1e6, "kg"),
+        n::z1 | n::h_roll | n::h => r(0.0, false, 10.0, "m"),
+        n::j_x | n::j_z => r(0.0, false, 1e8, "kg m²"),
+        n::l_f | n::l_r | n::track | n::width => r(0.0, false, 20.0, "m"),
+        n::length => r(0.0, false, 50.0, "m"),
+        n::wheel_radius => r(0.0, false, 5.0, "m"),
+        n::c_phi => r(0.0, false, 1e15, "N m/rad"),
+        n::d_phi => r(0.0, true, 1e15, "N m s/rad"),
+        n::c_alpha_f | n::c_alpha_r => r(0.0, false, 1e9, "N/rad"),
+        n::c_s_f | n::c_s_r => r(0.0, false, 1e9, "N"),
+        n::mu0 => r(0.0, false, 2.0, ""),
+        n::a_s => r(0.0, true, 1.0, "s/m"),
+        n::steering_ratio => r(0.0, false, 100.0, ""),
+        n::xi_max => r(0.0, false, 1.5, "rad"),
+        n::xi_rate_max => r(0.0, false, 100.0, "rad/s"),
+        n::actuator_fn_hz | n::actuator_fa_hz => r(0.0, false, 1000.0, "Hz"),
+        n::actuator_zeta => r(0.0, false, 5.0, ""),
+        n::rolling_resistance | n::brake_front_share => r(0.0, true, 1.0, ""),
+        n::drag_area => r(0.0, true, 100.0, "m²"),
+        n::air_density => r(0.0, true, 10.0, "kg/m³"),
+        n::max_drive_power => r(0.0, false, 1e8, "W"),
+        n::max_drive_force => r(0.0, false, 1e7, "N"),
+        n::max_brake_decel => r(0.0, false, 50.0, "m/s²"),
+        n::cruise_gain => r(0.0, false, 100.0, "1/s"),
         _ => r(0.0, false, f64::MAX, ""),
     }
 }
@@ -188,14 +250,14 @@ fn range_of(name: &str) -> Range {
 /// The parameters that get random relative errors in parameter-error
 /// studies (the box ℛ of eq. 11; the adversarial suite's plants), by scenario name.
 pub const ERROR_PARAMS: [&str; 8] = [
-    "m2",
-    "h",
-    "j_x",
-    "c_phi",
-    "d_phi",
-    "c_alpha_f",
-    "c_alpha_r",
-    "mu0",
+    param_name::m2,
+    param_name::h,
+    param_name::j_x,
+    param_name::c_phi,
+    param_name::d_phi,
+    param_name::c_alpha_f,
+    param_name::c_alpha_r,
+    param_name::mu0,
 ];
 
 impl VehicleParams {
@@ -289,48 +351,6 @@ impl VehicleParams {
             / (2.0 * (self.net_roll_stiffness() * (self.j_x + self.m2 * self.h * self.h)).sqrt())
     }
 
-    /// Looks up a field by its scenario name (for overrides and error messages).
-    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "m1" => &mut self.m1,
-            "z1" => &mut self.z1,
-            "m2" => &mut self.m2,
-            "j_x" => &mut self.j_x,
-            "j_z" => &mut self.j_z,
-            "l_f" => &mut self.l_f,
-            "l_r" => &mut self.l_r,
-            "track" => &mut self.track,
-            "h_roll" => &mut self.h_roll,
-            "h" => &mut self.h,
-            "c_phi" => &mut self.c_phi,
-            "d_phi" => &mut self.d_phi,
-            "c_alpha_f" => &mut self.c_alpha_f,
-            "c_alpha_r" => &mut self.c_alpha_r,
-            "c_s_f" => &mut self.c_s_f,
-            "c_s_r" => &mut self.c_s_r,
-            "mu0" => &mut self.mu0,
-            "a_s" => &mut self.a_s,
-            "steering_ratio" => &mut self.steering_ratio,
-            "xi_max" => &mut self.xi_max,
-            "xi_rate_max" => &mut self.xi_rate_max,
-            "actuator_fn_hz" => &mut self.actuator_fn_hz,
-            "actuator_zeta" => &mut self.actuator_zeta,
-            "actuator_fa_hz" => &mut self.actuator_fa_hz,
-            "rolling_resistance" => &mut self.rolling_resistance,
-            "drag_area" => &mut self.drag_area,
-            "air_density" => &mut self.air_density,
-            "max_drive_power" => &mut self.max_drive_power,
-            "max_drive_force" => &mut self.max_drive_force,
-            "max_brake_decel" => &mut self.max_brake_decel,
-            "brake_front_share" => &mut self.brake_front_share,
-            "cruise_gain" => &mut self.cruise_gain,
-            "width" => &mut self.width,
-            "length" => &mut self.length,
-            "wheel_radius" => &mut self.wheel_radius,
-            _ => return None,
-        })
-    }
-
     /// Scales fields by relative errors: for each `(name, e)` the field of
     /// that scenario name is multiplied by `1 + e` (names that are no field
     /// are skipped). Parameter-error studies build their plants with it.
@@ -345,57 +365,13 @@ impl VehicleParams {
         }
     }
 
-    /// Names of all fields, in declaration order.
-    pub const FIELDS: [&'static str; 35] = [
-        "m1",
-        "z1",
-        "m2",
-        "j_x",
-        "j_z",
-        "l_f",
-        "l_r",
-        "track",
-        "h_roll",
-        "h",
-        "c_phi",
-        "d_phi",
-        "c_alpha_f",
-        "c_alpha_r",
-        "c_s_f",
-        "c_s_r",
-        "mu0",
-        "a_s",
-        "steering_ratio",
-        "xi_max",
-        "xi_rate_max",
-        "actuator_fn_hz",
-        "actuator_zeta",
-        "actuator_fa_hz",
-        "rolling_resistance",
-        "drag_area",
-        "air_density",
-        "max_drive_power",
-        "max_drive_force",
-        "max_brake_decel",
-        "brake_front_share",
-        "cruise_gain",
-        "width",
-        "length",
-        "wheel_radius",
-    ];
-
     /// Checks every field against its documented range (finite, and within
     /// the bounds of `range_of`, e.g. `m2` in (0, 1e6] kg), and static roll
     /// stability c_φ > m2 g h (docs/model.md §1).
     pub fn validate(&self) -> Result<(), ParamError> {
-        let mut copy = self.clone();
-        for name in Self::FIELDS {
-            let value = *copy.field_mut(name).expect("field list matches field_mut");
+        for (i, (name, value)) in self.fields().into_iter().enumerate() {
             let field: &'static str = name;
-            let one: &'static [&'static str] = match FIELD_NAMES.iter().position(|f| *f == name) {
-                Some(i) => std::slice::from_ref(&FIELD_NAMES[i]),
-                None => &[],
-            };
+            let one: &'static [&'static str] = std::slice::from_ref(&FIELD_NAMES[i]);
             if !value.is_finite() {
                 return Err(ParamError {
                     field,
@@ -453,5 +429,54 @@ impl VehicleParams {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::VehicleSection;
+
+    /// The generated name list, the by-name access, serde's keys and the
+    /// scenario's `[vehicle]` keys all name the same fields in the same order.
+    #[test]
+    fn one_list_of_parameter_names() {
+        let mut p = VehicleParams::truck();
+        let json = serde_json::to_value(&p).expect("serialisable");
+        let keys: Vec<&str> = json
+            .as_object()
+            .expect("an object")
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        let mut sorted = VehicleParams::FIELDS.to_vec();
+        sorted.sort_unstable();
+        let mut keys_sorted = keys.clone();
+        keys_sorted.sort_unstable();
+        assert_eq!(keys_sorted, sorted);
+        assert_eq!(N_PARAMS, 35);
+        for (i, (name, value)) in p.clone().fields().into_iter().enumerate() {
+            assert_eq!(name, VehicleParams::FIELDS[i]);
+            assert_eq!(Some(value), p.field(name));
+            assert_eq!(json[name].as_f64(), Some(value), "{name}");
+            *p.field_mut(name).expect("a field") = i as f64;
+        }
+        for (i, name) in VehicleParams::FIELDS.into_iter().enumerate() {
+            assert_eq!(p.field(name), Some(i as f64), "{name}");
+        }
+        assert_eq!(p.field("mass"), None);
+        // Every parameter is a `[vehicle]` key and sets that field.
+        for name in VehicleParams::FIELDS {
+            let section: VehicleSection =
+                toml::from_str(&format!("{name} = 7.5")).expect("a [vehicle] key");
+            assert_eq!(section.overrides(), vec![(name, 7.5)]);
+            let mut q = VehicleParams::truck();
+            section.apply_to(&mut q);
+            assert_eq!(q.field(name), Some(7.5));
+            let mut expected = VehicleParams::truck();
+            *expected.field_mut(name).expect("a field") = 7.5;
+            assert_eq!(q, expected);
+        }
+        assert!(ERROR_PARAMS.iter().all(|n| p.field(n).is_some()));
     }
 }
