@@ -76,6 +76,114 @@ fn linear_regime_steady_state_matches_closed_form() {
     }
 }
 
+/// The scenario of the held-speed closed-form checks: `preset` at `kmh`,
+/// a steering-wheel angle ramped to `steer_deg` over 0.5–1.0 s and held.
+fn held_steady_state(preset: &str, kmh: f64, steer_deg: f64) -> rollsim_core::sim::Simulation {
+    common::run(&format!(
+        r#"
+        [vehicle]
+        preset = "{preset}"
+        longitudinal = "held"
+        [road]
+        lanes = 80
+        [initial]
+        speed_kmh = {kmh}
+        lane = 40
+        [driver]
+        kind = "profile"
+        points = [[0.0, 0.0], [0.5, 0.0], [1.0, {steer_deg}]]
+        [end]
+        t_max = 15.0
+        "#
+    ))
+}
+
+/// With `longitudinal = "held"` (no drive force in the tyres, no
+/// longitudinal load transfer) steady cornering matches the closed forms
+/// tightly, across both presets and three speeds: yaw rate
+/// r = v ξ1/(l + K v²) within 1e-4 (the tyres' small-angle remainder),
+/// roll φ = m2 h a_y/(c_φ − m2 g h) within 1e-3 (sin φ ≠ φ), the exact steady
+/// roll balance c_φ φ − m2 g h sin φ = m2 h cos φ · a_y within 1e-7, and the
+/// kinematics a_y = v r cos β within 1e-7.
+#[test]
+fn held_speed_steady_state_matches_closed_form() {
+    for preset in ["truck", "truck-high-cg"] {
+        for kmh in [40.0, 72.0, 90.0] {
+            let sim = held_steady_state(preset, kmh, 12.0);
+            let p = sim.model().params().clone();
+            let s = sim.snapshot();
+            let v = s.v;
+            let r_closed = v * s.delta_wheel / (p.wheelbase() + p.understeer_k() * v * v);
+            assert!(
+                rel(s.r, r_closed) < 1e-4,
+                "{preset} {kmh}: r = {} vs closed form {r_closed}",
+                s.r
+            );
+            let phi_closed = p.roll_gain() * v * s.r;
+            assert!(
+                rel(s.phi, phi_closed) < 1e-3,
+                "{preset} {kmh}: φ = {} vs closed form {phi_closed}",
+                s.phi
+            );
+            let spring = p.c_phi * s.phi - p.m2 * G * p.h * s.phi.sin();
+            let inertial = p.m2 * p.h * s.phi.cos() * s.a_y;
+            assert!(
+                rel(spring, inertial) < 1e-7,
+                "{preset} {kmh}: roll balance {spring} vs {inertial}"
+            );
+            let a_y_kin = v * s.r * s.beta.cos();
+            assert!(
+                rel(s.a_y, a_y_kin) < 1e-7,
+                "{preset} {kmh}: a_y = {} vs v r cos β = {a_y_kin}",
+                s.a_y
+            );
+            assert!(s.phi_dot.abs() < 1e-6, "{preset} {kmh}: not steady");
+        }
+    }
+}
+
+/// With the speed held, |v| is exactly the initial speed at every recorded
+/// instant, through a lane-change-like steer that with `cruise` slows the
+/// truck; and no drive or brake is recorded.
+#[test]
+fn held_speed_stays_exactly_constant() {
+    let text = |mode: &str| {
+        format!(
+            r#"
+            [vehicle]
+            preset = "truck-high-cg"
+            longitudinal = "{mode}"
+            [road]
+            lanes = 80
+            [initial]
+            speed_kmh = 72.0
+            lane = 40
+            [driver]
+            kind = "sine-with-dwell"
+            amplitude_deg = 40.0
+            [end]
+            t_max = 6.0
+            "#
+        )
+    };
+    let held = common::run(&text("held"));
+    let v0 = 72.0 / 3.6;
+    assert!(held.telemetry().len() > 5000);
+    for row in held.telemetry() {
+        assert_eq!(row.v, v0, "t = {}", row.t);
+        assert_eq!((row.throttle, row.brake), (0.0, 0.0));
+    }
+    assert_eq!(held.snapshot().v, v0);
+    // The same manoeuvre with the cruise controller does change the speed.
+    let cruise = common::run(&text("cruise"));
+    let dv = cruise
+        .telemetry()
+        .iter()
+        .map(|r| (r.v - v0).abs())
+        .fold(0.0, f64::max);
+    assert!(dv > 1e-3, "cruise speed error {dv}");
+}
+
 /// Ramp steer: lift-off lateral acceleration within 3 % of the roll-compliant
 /// steady threshold a_y*/g, for both presets.
 ///

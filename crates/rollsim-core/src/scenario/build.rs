@@ -15,7 +15,7 @@ use crate::numfmt::Short;
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
-use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, G};
+use crate::vehicle::{Longitudinal, Preset, VehicleModel, VehicleParams, VehicleState, G};
 use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
 /// Longest road \[m].
@@ -409,6 +409,11 @@ impl Scenario {
         Ok(p)
     }
 
+    /// How the speed evolves (`[vehicle] longitudinal`, default `cruise`).
+    pub fn longitudinal(&self) -> Longitudinal {
+        self.file.vehicle.longitudinal
+    }
+
     /// The road.
     pub fn road(&self) -> Road {
         let r = &self.file.road;
@@ -636,10 +641,13 @@ impl Scenario {
     /// Builds the simulation with `plant` parameters for the plant while the
     /// driver and controller keep the scenario's nominal model (parameter-error studies).
     pub fn build_with_plant(&self, plant: VehicleParams) -> Result<Simulation, ScenarioError> {
+        let longitudinal = self.longitudinal();
         let nominal = VehicleModel::new(self.vehicle_params()?)
-            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?;
-        let plant =
-            VehicleModel::new(plant).map_err(|e| self.error("vehicle", e.field, e.to_string()))?;
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_longitudinal(longitudinal);
+        let plant = VehicleModel::new(plant)
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_longitudinal(longitudinal);
         let driver = self.driver(&nominal)?;
         let controller = self.controller(&nominal)?;
         let (x, y) = self.start_position();

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{ControlParamError, RacBackupParams, RacDiscreteParams, RacPredictiveParams};
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::params::vehicle_param_list;
-use crate::vehicle::{Preset, VehicleParams};
+use crate::vehicle::{Longitudinal, Preset, VehicleParams};
 
 /// Generates [`VehicleSection`] from [`crate::vehicle::params::vehicle_param_list`].
 macro_rules! vehicle_section {
@@ -17,6 +17,10 @@ macro_rules! vehicle_section {
         pub struct VehicleSection {
             /// `truck` or `truck-high-cg` (default `truck`).
             pub preset: Option<Preset>,
+            /// `cruise` (default: the speed follows the drive and brake forces)
+            /// or `held` (|v| fixed, no drive or brake force in the tyres).
+            #[serde(default)]
+            pub longitudinal: Longitudinal,
             $($(#[doc = $doc])* pub $f: Option<f64>,)*
         }
         impl VehicleSection {

@@ -12,7 +12,9 @@ use crate::driver::{Driver, DriverCommand, Observation};
 use crate::vehicle::integrate::rk4_vehicle_with_eval;
 use crate::vehicle::longitudinal::{cruise_demand, pedal_demand};
 use crate::vehicle::rk4_vehicle;
-use crate::vehicle::{idx, AxleForceDemand, ChassisEval, PhaseEvent, VehicleModel, VehicleState};
+use crate::vehicle::{
+    idx, AxleForceDemand, ChassisEval, Longitudinal, PhaseEvent, VehicleModel, VehicleState,
+};
 use crate::world::{Course, Footprint, Pose};
 
 /// How a run is stepped and when it ends.
@@ -332,7 +334,9 @@ impl Simulation {
         };
         let v = self.state.x[idx::V];
         // Pedals or cruise control (held over the step, like a digital ECU).
-        let (demand, throttle, brake) = if cmd.pedals {
+        let (demand, throttle, brake) = if self.model.longitudinal() == Longitudinal::Held {
+            (AxleForceDemand::default(), 0.0, 0.0)
+        } else if cmd.pedals {
             (
                 pedal_demand(p, v, cmd.throttle, cmd.brake),
                 cmd.throttle.clamp(0.0, 1.0),

@@ -1,6 +1,7 @@
 //! Chassis equations of the extended one-track model with roll mass
 //! (docs/model.md §1, paper §5 / Fig. 3) and the rollover coefficient (§1.1, eq. 3).
 
+use super::longitudinal::Longitudinal;
 use super::params::{VehicleParams, G};
 use super::tyre::HsriTyre;
 
@@ -121,6 +122,7 @@ pub struct Chassis {
     h_cg: f64,
     front: HsriTyre,
     rear: HsriTyre,
+    longitudinal: Longitudinal,
 }
 
 /// Maximum tyre-force evaluations of the load fixed point per chassis evaluation.
@@ -149,7 +151,19 @@ impl Chassis {
                 mu0: p.mu0,
                 a_s: p.a_s,
             },
+            longitudinal: Longitudinal::Cruise,
         }
+    }
+
+    /// This chassis with the speed evolving as `mode` says.
+    pub fn with_longitudinal(mut self, mode: Longitudinal) -> Self {
+        self.longitudinal = mode;
+        self
+    }
+
+    /// How the speed evolves.
+    pub fn longitudinal(&self) -> Longitudinal {
+        self.longitudinal
     }
 
     /// The parameters.
@@ -228,6 +242,11 @@ impl Chassis {
     /// odd-symmetric. With `tip = Some((s, θ))` the inner wheels are unloaded
     /// (R = s, the tip phase of §1.3), no iteration is needed, and gravity in
     /// the roll equation acts on the load's absolute lean φ + s θ.
+    ///
+    /// With [`Longitudinal::Held`] the demand is ignored (free-rolling tyres),
+    /// the axle loads are the static ones, v̇ = 0, and the force that holds
+    /// the speed acts along the body x axis: β̇ = v̇_y / (v cos β) and
+    /// a_x = v̇_x − r v_y with v̇_x = −tan β · v̇_y (docs/model.md §1.4).
     pub fn evaluate(
         &self,
         q: &ChassisState,
@@ -236,6 +255,12 @@ impl Chassis {
         tip: Option<(f64, f64)>,
     ) -> ChassisEval {
         let p = &self.p;
+        let held = self.longitudinal == Longitudinal::Held;
+        let demand = if held {
+            AxleForceDemand::default()
+        } else {
+            demand
+        };
         let (sb, cb) = q.beta.sin_cos();
         let vx = q.v * cb;
         let vy = q.v * sb;
@@ -244,7 +269,11 @@ impl Chassis {
         let alpha_r = -(vy - p.l_r * q.r).atan2(vx_guard);
         let (tan_f, tan_r) = (alpha_f.tan(), alpha_r.tan());
         let resist = self.resistance(q.v);
-        let a_x_est = (demand.front + demand.rear - resist) / self.m;
+        let a_x_est = if held {
+            0.0
+        } else {
+            (demand.front + demand.rear - resist) / self.m
+        };
         let fz = self.axle_loads(a_x_est);
         // Wheel slip from the demanded axle force (linear inverse, |s| ≤ 0.5).
         let s_f = (demand.front / p.c_s_f).clamp(-0.5, 0.5);
@@ -325,12 +354,21 @@ impl Chassis {
             }
         };
         let r_dot = (p.l_f * fy_front - p.l_r * fy_rear) / p.j_z;
-        let a_x = (fx_total - resist) / self.m;
-        // v̇_x = a_x + r v_y, v̇_y = a_y − r v_x; v̇ and β̇ by rotation into the velocity frame.
-        let vx_dot = a_x + q.r * vy;
-        let vy_dot = a_y - q.r * vx;
-        let v_dot = cb * vx_dot + sb * vy_dot;
-        let beta_dot = (cb * vy_dot - sb * vx_dot) / q.v.max(LOW_SPEED_GUARD);
+        let (a_x, v_dot, beta_dot) = if held {
+            // v̇_y = a_y − r v_x from the tyres; v̇ = 0 fixes v̇_x = −tan β · v̇_y.
+            let vy_dot = a_y - q.r * vx;
+            let vx_dot = -sb / cb * vy_dot;
+            let beta_dot = vy_dot / (cb * q.v.max(LOW_SPEED_GUARD));
+            (vx_dot - q.r * vy, 0.0, beta_dot)
+        } else {
+            let a_x = (fx_total - resist) / self.m;
+            // v̇_x = a_x + r v_y, v̇_y = a_y − r v_x; v̇ and β̇ by rotation into the velocity frame.
+            let vx_dot = a_x + q.r * vy;
+            let vy_dot = a_y - q.r * vx;
+            let v_dot = cb * vx_dot + sb * vy_dot;
+            let beta_dot = (cb * vy_dot - sb * vx_dot) / q.v.max(LOW_SPEED_GUARD);
+            (a_x, v_dot, beta_dot)
+        };
         ChassisEval {
             a_y,
             a_x,

@@ -1,8 +1,36 @@
 //! Longitudinal dynamics inputs: pedals or the cruise controller → axle force
 //! demand (docs/model.md §1.4: drive/brake force, rolling and air resistance).
 
+use serde::{Deserialize, Serialize};
+
 use super::chassis::{AxleForceDemand, Chassis};
 use super::params::VehicleParams;
+
+/// How the speed evolves (`[vehicle] longitudinal`, docs/model.md §1.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Longitudinal {
+    /// The speed follows the drive and brake forces the pedals or the cruise
+    /// controller demand; those forces act in the tyres (they use up grip)
+    /// and transfer load between the axles.
+    #[default]
+    Cruise,
+    /// |v| is held fixed: v̇ = 0, no drive or brake force in the tyres and no
+    /// longitudinal load transfer (the closed forms' assumption, docs/model.md
+    /// §6). An ideal force along the body x axis, outside the tyres, holds
+    /// the speed; pedals and the cruise controller have no effect.
+    Held,
+}
+
+impl Longitudinal {
+    /// The scenario name (`cruise`, `held`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cruise => "cruise",
+            Self::Held => "held",
+        }
+    }
+}
 
 /// Axle force demand for pedal positions (throttle, brake in 0..1) at speed `v`.
 /// Drive acts on the rear axle, limited by force and power; braking is split

@@ -13,6 +13,7 @@ pub use actuator::Actuator;
 pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 pub use contact::ContactPhase;
 pub use integrate::rk4_vehicle;
+pub use longitudinal::Longitudinal;
 pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
 pub use params::{param_name, ParamError, Preset, VehicleParams, ERROR_PARAMS, G, N_PARAMS};
 pub use tyre::HsriTyre;

@@ -5,6 +5,7 @@ use nalgebra::SVector;
 
 use super::actuator::Actuator;
 use super::chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
+use super::longitudinal::Longitudinal;
 use super::params::{ParamError, VehicleParams, G};
 use super::ContactPhase;
 
@@ -122,6 +123,16 @@ impl VehicleModel {
             actuator: Actuator::new(&params),
             params,
         })
+    }
+    /// This model with the speed evolving as `mode` says (default
+    /// [`Longitudinal::Cruise`]).
+    pub fn with_longitudinal(mut self, mode: Longitudinal) -> Self {
+        self.chassis = self.chassis.with_longitudinal(mode);
+        self
+    }
+    /// How the speed evolves.
+    pub fn longitudinal(&self) -> Longitudinal {
+        self.chassis.longitudinal()
     }
     /// The parameters.
     pub fn params(&self) -> &VehicleParams {
