@@ -200,7 +200,6 @@ pub struct RacDiscrete {
     epsilon: f64,
     overriding: bool,
     stats: ControllerStats,
-    last: Option<InvarianceAngle>,
 }
 
 impl RacDiscrete {
@@ -212,18 +211,12 @@ impl RacDiscrete {
             epsilon,
             overriding: false,
             stats: ControllerStats::default(),
-            last: None,
         }
     }
 
     /// The nominal model the controller uses.
     pub fn model(&self) -> &VehicleModel {
         &self.model
-    }
-
-    /// The last invariance angle computed (`None` before the first override).
-    pub fn last_invariance_angle(&self) -> Option<InvarianceAngle> {
-        self.last
     }
 
     /// The rollover coefficient the decision unit sees for `input`:
@@ -247,7 +240,6 @@ impl RacDiscrete {
             target,
             input.delta_drv,
         );
-        self.last = Some(inv);
         self.overriding = true;
         Decision::Override(inv.angle)
     }

@@ -231,8 +231,7 @@ pub(crate) fn derivative_disturbed(
         robust_box: rho,
         load_form,
     } = form;
-    let (mut d, out) = model.derivative(s, c, demand);
-    let e = out.chassis;
+    let (mut d, e) = model.derivative(s, c, demand);
     if s.phase != ContactPhase::FourWheel || (dist == [0.0; 3] && rho <= 0.0) {
         return (d, e.rollover_coefficient);
     }
@@ -489,11 +488,6 @@ impl RacPredictive {
             disturbance_tau: DISTURBANCE_DECAY_TAU,
             robust_box: p.robust_box,
         }
-    }
-
-    /// The current disturbance estimate (β̇, ṙ, φ̈ channels).
-    pub fn disturbance(&self) -> [f64; 3] {
-        self.est.get()
     }
 
     fn decide(&mut self, input: &SampleInput<'_>, budget: &mut u64) -> Decision {

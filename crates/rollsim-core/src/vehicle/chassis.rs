@@ -61,8 +61,6 @@ pub struct ChassisEval {
     pub fz_axles: [f64; 2],
     /// Residual |R_out − R_in| of the load ↔ force fixed point when it stopped.
     pub fixed_point_residual: f64,
-    /// Number of tyre-force evaluations the fixed point took.
-    pub fixed_point_evals: u32,
 }
 
 /// Lateral and vertical acceleration of the load m2 relative to the chassis
@@ -310,12 +308,10 @@ impl Chassis {
             (a_y, phi_ddot)
         };
 
-        let mut evals = 0u32;
         let mut residual = 0.0;
         let (fy_front, fy_rear, fx_total, a_y, phi_ddot, r_out) = match tip {
             Some((side, _)) => {
                 let (ff, fr, ft, fx) = forces(side);
-                evals = 1;
                 let (a_y, phi_ddot) = solve(ft);
                 (ff, fr, fx, a_y, phi_ddot, side)
             }
@@ -330,7 +326,7 @@ impl Chassis {
                 let r0 = self.rollover_from_accelerations(q.phi, q.phi_dot, q.v * q.r, 0.0);
                 let mut x0 = r0;
                 let out0 = g(x0);
-                evals += 1;
+                let mut evals = 1u32;
                 let mut f0 = out0.0 - x0;
                 let mut x1 = out0.0;
                 let mut best = out0;
@@ -382,7 +378,6 @@ impl Chassis {
             fx_total,
             fz_axles: fz,
             fixed_point_residual: residual,
-            fixed_point_evals: evals,
         }
     }
 }

@@ -89,13 +89,6 @@ impl VehicleState {
     }
 }
 
-/// Outputs of one derivative evaluation besides the derivative itself.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs {
-    /// Chassis quantities (accelerations, R, forces).
-    pub chassis: ChassisEval,
-}
-
 /// Point-mass geometry of the tip phase, relative to the outer contact line:
 /// u inward (towards the lifted side), z up.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -207,13 +200,14 @@ impl VehicleModel {
     }
 
     /// Time derivative of the state for road-wheel command `delta` \[rad] and
-    /// axle force demand, plus the outputs of that evaluation.
+    /// axle force demand, plus the chassis evaluation it used (accelerations,
+    /// R, forces; for [`ContactPhase::RolledOver`] only R and a_x are set).
     pub fn derivative(
         &self,
         state: &VehicleState,
         delta: f64,
         demand: AxleForceDemand,
-    ) -> (StateVector, Outputs) {
+    ) -> (StateVector, ChassisEval) {
         match state.phase {
             ContactPhase::FourWheel | ContactPhase::Tipping => {
                 let tip = (state.phase == ContactPhase::Tipping)
@@ -221,10 +215,7 @@ impl VehicleModel {
                 let e = self
                     .chassis
                     .evaluate(&state.chassis(), state.x[idx::XI1], demand, tip);
-                (
-                    self.derivative_with_eval(state, delta, &e),
-                    Outputs { chassis: e },
-                )
+                (self.derivative_with_eval(state, delta, &e), e)
             }
             ContactPhase::RolledOver => {
                 let x = &state.x;
@@ -245,7 +236,7 @@ impl VehicleModel {
                     a_x: d[idx::V],
                     ..ChassisEval::default()
                 };
-                (d, Outputs { chassis: e })
+                (d, e)
             }
         }
     }
