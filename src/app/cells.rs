@@ -107,31 +107,3 @@ impl SnapshotCell {
         *self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
-
-/// Linear interpolation between two snapshots for display at fraction `a`
-/// (0 = `p`, 1 = `q`) of the way; discrete fields come from `q`.
-pub fn interpolate(p: &Snapshot, q: &Snapshot, a: f64) -> Snapshot {
-    let a = a.clamp(0.0, 1.0);
-    let l = |x: f64, y: f64| x + (y - x) * a;
-    Snapshot {
-        t: l(p.t, q.t),
-        x: l(p.x, q.x),
-        y: l(p.y, q.y),
-        psi: l(p.psi, q.psi),
-        v: l(p.v, q.v),
-        beta: l(p.beta, q.beta),
-        r: l(p.r, q.r),
-        phi: l(p.phi, q.phi),
-        phi_dot: l(p.phi_dot, q.phi_dot),
-        a_y: l(p.a_y, q.a_y),
-        a_x: l(p.a_x, q.a_x),
-        rollover_coefficient: l(p.rollover_coefficient, q.rollover_coefficient),
-        tip_angle: l(p.tip_angle, q.tip_angle),
-        steering_wheel_driver: l(p.steering_wheel_driver, q.steering_wheel_driver),
-        steering_wheel_command: l(p.steering_wheel_command, q.steering_wheel_command),
-        delta_drv: l(p.delta_drv, q.delta_drv),
-        delta_cmd: l(p.delta_cmd, q.delta_cmd),
-        delta_wheel: l(p.delta_wheel, q.delta_wheel),
-        ..*q
-    }
-}

@@ -17,7 +17,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
-use super::cells::{interpolate, CommandCell, SnapshotCell};
+use super::cells::{CommandCell, SnapshotCell};
 use super::input_thread::{spawn_input, InputThread, Messages, ScriptedInput, UiAction};
 use super::physics::{spawn_physics, PhysicsConfig, PhysicsHandle};
 use super::present::{FrameLimit, PresentPath, Presenter, ShmPresenter, SwapchainPresenter};
@@ -412,7 +412,7 @@ impl App {
             .as_secs_f64();
         let since = Instant::now().duration_since(published.at).as_secs_f64();
         let snap: Snapshot = if span > 0.0 {
-            interpolate(&published.previous, &published.current, since / span)
+            Snapshot::interpolate(&published.previous, &published.current, since / span)
         } else {
             published.current
         };
