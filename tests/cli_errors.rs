@@ -119,7 +119,7 @@ fn plot_puts_the_reason_on_the_first_line() {
     refused(
         &["plot", d.to_str().unwrap()],
         &format!(
-            "Error: cannot read {}/telemetry.csv: No such file or directory (os error 2)",
+            "Error: {}/telemetry.csv: cannot read: No such file or directory (os error 2)",
             d.display()
         ),
     );
@@ -127,8 +127,9 @@ fn plot_puts_the_reason_on_the_first_line() {
     refused(
         &["plot", d.to_str().unwrap()],
         &format!(
-            "Error: {}/telemetry.csv: telemetry.csv has no column `y`",
-            d.display()
+            "Error: {}/telemetry.csv:1: the header has no column `y` (expected `{}`)",
+            d.display(),
+            rollsim::core::sim::TELEMETRY_HEADER
         ),
     );
     std::fs::remove_dir_all(&d).ok();

@@ -13,13 +13,13 @@
 //! Text is drawn by plotters' default `ttf` feature with the system's
 //! "sans-serif" font (fontconfig; DejaVu Sans on Debian).
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use plotters::coord::cartesian::Cartesian2d;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use rollsim_core::sim::{read_csv, TelemetryRow};
 use rollsim_core::world::Course;
 
 /// Arguments of `rollsim plot`.
@@ -63,71 +63,40 @@ pub struct RunData {
     pub course: Option<Course>,
 }
 
-/// Parses telemetry CSV text (header row with the column names).
-pub fn parse_telemetry(text: &str) -> anyhow::Result<RunData> {
-    let mut lines = text.lines();
-    let header = lines.next().context("telemetry.csv is empty")?;
-    let cols: HashMap<&str, usize> = header
-        .split(',')
-        .enumerate()
-        .map(|(i, c)| (c.trim(), i))
+/// The figures' data from typed telemetry rows (the steering ratio is the
+/// median of steering-wheel / road-wheel angle where the driver steers).
+pub fn run_data(rows: &[TelemetryRow]) -> anyhow::Result<RunData> {
+    if rows.is_empty() {
+        bail!("no telemetry rows");
+    }
+    let mut ratio: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.delta_drv.abs() > 1e-4)
+        .map(|r| r.steer_drv / r.delta_drv)
         .collect();
-    let col = |name: &str| {
-        cols.get(name)
-            .copied()
-            .with_context(|| format!("telemetry.csv has no column `{name}`"))
-    };
-    let (ct, cx, cy, cr, cd, cc, cs) = (
-        col("t")?,
-        col("x")?,
-        col("y")?,
-        col("rollover_coefficient")?,
-        col("delta_drv")?,
-        col("delta_cmd")?,
-        col("steer_drv")?,
-    );
-    let mut d = RunData::default();
-    let mut ratio = Vec::new();
-    for (i, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let v: Vec<&str> = line.split(',').collect();
-        let get = |c: usize| -> anyhow::Result<f64> {
-            v.get(c)
-                .and_then(|s| s.trim().parse::<f64>().ok())
-                .with_context(|| format!("telemetry.csv line {}: bad number in column {c}", i + 2))
-        };
-        d.t.push(get(ct)?);
-        d.x.push(get(cx)?);
-        d.y.push(get(cy)?);
-        d.r.push(get(cr)?);
-        let drv = get(cd)?;
-        d.delta_drv.push(drv);
-        d.delta_cmd.push(get(cc)?);
-        let sw = get(cs)?;
-        if drv.abs() > 1e-4 {
-            ratio.push(sw / drv);
-        }
-    }
-    if d.t.is_empty() {
-        bail!("telemetry.csv has no rows");
-    }
-    d.steering_ratio = if ratio.is_empty() {
+    let steering_ratio = if ratio.is_empty() {
         20.0
     } else {
         ratio.sort_by(f64::total_cmp);
         ratio[ratio.len() / 2]
     };
-    Ok(d)
+    Ok(RunData {
+        steering_ratio,
+        t: rows.iter().map(|r| r.t).collect(),
+        x: rows.iter().map(|r| r.x).collect(),
+        y: rows.iter().map(|r| r.y).collect(),
+        r: rows.iter().map(|r| r.rollover_coefficient).collect(),
+        delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
+        delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
+        ..RunData::default()
+    })
 }
 
 /// Loads one output folder.
 pub fn load_run(dir: &Path) -> anyhow::Result<RunData> {
     let csv = dir.join("telemetry.csv");
-    let text =
-        std::fs::read_to_string(&csv).with_context(|| format!("cannot read {}", csv.display()))?;
-    let mut d = parse_telemetry(&text).with_context(|| format!("{}", csv.display()))?;
+    let rows = read_csv(&csv)?;
+    let mut d = run_data(&rows).with_context(|| format!("{}", csv.display()))?;
     d.controller = "none".into();
     let summary = dir.join("summary.json");
     if let Ok(s) = std::fs::read_to_string(&summary) {
@@ -441,15 +410,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parses_telemetry_by_column_name() {
-        let text = "t,x,y,psi,v,beta,r,phi,phi_dot,a_y,a_x,delta_drv,delta_cmd,delta_wheel,steer_drv,rollover_coefficient,tip_angle,throttle,brake,mode\n\
-                    0.000000,0e0,1e0,0,20,0,0,0,0,0,0,1e-2,5e-3,0,2e-1,5e-1,0,0,0,1\n";
-        let d = parse_telemetry(text).unwrap();
-        assert_eq!(d.t, vec![0.0]);
-        assert_eq!(d.y, vec![1.0]);
-        assert_eq!(d.r, vec![0.5]);
-        assert_eq!(d.delta_cmd, vec![5e-3]);
-        assert!((d.steering_ratio - 20.0).abs() < 1e-12);
-        assert!(parse_telemetry("t,x\n0,1\n").is_err());
+    fn run_data_takes_the_columns_and_the_median_steering_ratio() {
+        let row = |t: f64, d: f64| TelemetryRow {
+            t,
+            y: 1.0,
+            rollover_coefficient: 0.5,
+            delta_drv: d,
+            delta_cmd: d / 2.0,
+            steer_drv: 18.0 * d,
+            ..TelemetryRow::default()
+        };
+        let d = run_data(&[row(0.0, 0.0), row(0.001, 0.01), row(0.002, 0.02)]).unwrap();
+        assert_eq!(d.t, vec![0.0, 0.001, 0.002]);
+        assert_eq!(d.y, vec![1.0; 3]);
+        assert_eq!(d.r, vec![0.5; 3]);
+        assert_eq!(d.delta_cmd, vec![0.0, 0.005, 0.01]);
+        assert!((d.steering_ratio - 18.0).abs() < 1e-12);
+        assert!(run_data(&[]).is_err());
     }
 }

@@ -17,7 +17,7 @@ pub enum Decision {
 }
 
 /// Work counters of a controller, for the summary and benchmarks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ControllerStats {
     /// Samples taken.
     pub samples: u64,

@@ -42,7 +42,7 @@ pub const MAX_TIP_RATE: f64 = 100.0;
 pub const RK4_REAL_LIMIT: f64 = 2.785;
 
 /// The state at a divergence, in the units of the telemetry.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct DivergedState {
     /// x \[m].
     pub x: f64,
@@ -61,14 +61,14 @@ pub struct DivergedState {
 }
 
 /// A run stopped because its state left the possible bounds.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Divergence {
     /// The step after which the state was out of bounds.
     pub step: u64,
     /// Time at the end of that step \[s].
     pub t: f64,
     /// The first quantity out of bounds (`v`, `phi`, ..., or `state` for NaN/∞).
-    pub quantity: &'static str,
+    pub quantity: std::borrow::Cow<'static, str>,
     /// Its value.
     pub value: f64,
     /// Its bound (∞ for a non-finite value).
@@ -80,7 +80,7 @@ pub struct Divergence {
     /// The largest RK4-stable step of the modes checked at load time \[s].
     pub stable_dt: f64,
     /// The mode that sets `stable_dt`.
-    pub stiffest_mode: &'static str,
+    pub stiffest_mode: std::borrow::Cow<'static, str>,
     /// The whole message (what is printed and stored in `summary.json`).
     pub message: String,
 }
@@ -165,13 +165,13 @@ pub fn check_state(
     Some(Divergence {
         step,
         t,
-        quantity,
+        quantity: quantity.into(),
         value,
         bound,
         state: s,
         dt,
         stable_dt,
-        stiffest_mode: mode,
+        stiffest_mode: mode.into(),
         message,
     })
 }

@@ -1,7 +1,7 @@
 use serde::Serialize;
 
 /// Why a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EndReason {
     /// Reached the end of the course (x ≥ end x).
@@ -20,7 +20,7 @@ pub enum EndReason {
 }
 
 /// Something that happened during a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(tag = "event", rename_all = "kebab-case")]
 pub enum Event {
     /// Two wheels left the ground (|R| reached 1). side +1: left wheels.

@@ -45,7 +45,7 @@ impl Default for SimConfig {
 }
 
 /// Figures of a finished (or running) simulation, written to `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,

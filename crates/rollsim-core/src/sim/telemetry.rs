@@ -4,10 +4,11 @@
 //! The columns are declared once, in [`telemetry_columns!`]: their CSV name,
 //! type, the [`Snapshot`] field they come from, how they are written, their
 //! unit and doc. The snapshot's fields, [`TelemetryRow`], [`TELEMETRY_HEADER`],
-//! [`TELEMETRY_COLUMNS`] and the writer [`write_csv`] are all generated
-//! from that list.
+//! [`TELEMETRY_COLUMNS`], the writer [`write_csv`] and the reader
+//! [`read_csv`] are all generated from that list.
 
-use std::io::Write;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
 
 use super::{Snapshot, SteeringMode};
 
@@ -196,6 +197,28 @@ macro_rules! telemetry_row {
                 )*
                 line.push('\n');
             }
+
+            /// Parses the fields of one CSV line; `index[c]` is the field
+            /// that holds column `c`. Errors: (column, message).
+            fn parse_fields(
+                fields: &[&str],
+                index: &[usize; TELEMETRY_COLUMN_COUNT],
+            ) -> Result<Self, (usize, String)> {
+                let mut c = 0usize;
+                let mut next = || {
+                    c += 1;
+                    c - 1
+                };
+                Ok(Self {
+                    $(
+                        $col: {
+                            let c = next();
+                            <$fmt as ColumnFormat<$ty>>::parse(fields[index[c]])
+                                .map_err(|m| (c, m))?
+                        },
+                    )*
+                })
+            }
         }
     };
 }
@@ -227,4 +250,280 @@ pub fn write_csv<W: Write>(mut w: W, rows: &[TelemetryRow]) -> std::io::Result<(
         w.write_all(line.as_bytes())?;
     }
     Ok(())
+}
+
+/// Why a telemetry CSV could not be read. Every variant names the file;
+/// lines count from 1 (the header), columns by name and position from 1.
+#[derive(Debug, thiserror::Error)]
+pub enum TelemetryReadError {
+    /// The file could not be opened or read.
+    #[error("{}: cannot read", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// No header line.
+    #[error("{}: empty, expected the header line `{TELEMETRY_HEADER}`", file.display())]
+    Empty {
+        /// The file.
+        file: PathBuf,
+    },
+    /// A column is missing from the header.
+    #[error("{}:1: the header has no column `{column}` (expected `{TELEMETRY_HEADER}`)", file.display())]
+    MissingColumn {
+        /// The file.
+        file: PathBuf,
+        /// The missing column.
+        column: &'static str,
+    },
+    /// A column appears twice in the header.
+    #[error("{}:1: column `{column}` appears twice in the header", file.display())]
+    DuplicateColumn {
+        /// The file.
+        file: PathBuf,
+        /// The repeated column.
+        column: String,
+    },
+    /// A line has a different number of fields than the header.
+    #[error("{}:{line}: {found} field(s), but the header has {expected}", file.display())]
+    FieldCount {
+        /// The file.
+        file: PathBuf,
+        /// Line number (1 = header).
+        line: usize,
+        /// Fields in this line.
+        found: usize,
+        /// Fields in the header.
+        expected: usize,
+    },
+    /// A field does not parse as its column's type.
+    #[error("{}:{line}: column `{column}` (field {field}): {message}", file.display())]
+    BadValue {
+        /// The file.
+        file: PathBuf,
+        /// Line number (1 = header).
+        line: usize,
+        /// Column name.
+        column: &'static str,
+        /// Position of the field in the line, from 1.
+        field: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Reads a `telemetry.csv` written by [`write_csv`]. Columns are found by
+/// their header names (any order; extra columns are ignored), every column
+/// of [`TELEMETRY_COLUMNS`] must be there. Blank lines are skipped.
+///
+/// What [`write_csv`] writes reads back exactly, except `t`, which is
+/// written with 6 decimals; writing the rows read gives the same bytes.
+pub fn read_csv(path: &Path) -> Result<Vec<TelemetryRow>, TelemetryReadError> {
+    let file = std::fs::File::open(path).map_err(|source| TelemetryReadError::Io {
+        file: path.to_owned(),
+        source,
+    })?;
+    read_csv_from(std::io::BufReader::new(file), path)
+}
+
+/// Like [`read_csv`] from any reader; `file` names the source in errors.
+pub fn read_csv_from<R: BufRead>(
+    reader: R,
+    file: &Path,
+) -> Result<Vec<TelemetryRow>, TelemetryReadError> {
+    let io = |source| TelemetryReadError::Io {
+        file: file.to_owned(),
+        source,
+    };
+    let mut lines = reader.lines();
+    let header = match lines.next() {
+        Some(h) => h.map_err(io)?,
+        None => {
+            return Err(TelemetryReadError::Empty {
+                file: file.to_owned(),
+            })
+        }
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(TelemetryReadError::DuplicateColumn {
+                file: file.to_owned(),
+                column: (*n).to_owned(),
+            });
+        }
+    }
+    let mut index = [0usize; TELEMETRY_COLUMN_COUNT];
+    for (slot, col) in index.iter_mut().zip(TELEMETRY_COLUMNS) {
+        *slot = names.iter().position(|n| *n == col.name).ok_or_else(|| {
+            TelemetryReadError::MissingColumn {
+                file: file.to_owned(),
+                column: col.name,
+            }
+        })?;
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let line = line.map_err(io)?;
+        let number = i + 2;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != names.len() {
+            return Err(TelemetryReadError::FieldCount {
+                file: file.to_owned(),
+                line: number,
+                found: fields.len(),
+                expected: names.len(),
+            });
+        }
+        let row = TelemetryRow::parse_fields(&fields, &index).map_err(|(c, message)| {
+            TelemetryReadError::BadValue {
+                file: file.to_owned(),
+                line: number,
+                column: TELEMETRY_COLUMNS[c].name,
+                field: index[c] + 1,
+                message,
+            }
+        })?;
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(k: f64) -> TelemetryRow {
+        TelemetryRow {
+            t: 0.001 * k,
+            x: 1.0 / 3.0 + k,
+            y: -0.0,
+            psi: 1e-300,
+            v: 22.2,
+            beta: -1e-17,
+            r: f64::MIN_POSITIVE,
+            phi: 0.1 * k,
+            phi_dot: -2.5,
+            a_y: 9.81,
+            a_x: -0.5,
+            delta_drv: 0.01,
+            delta_cmd: 0.005,
+            delta_wheel: 0.004,
+            steer_drv: 0.2,
+            rollover_coefficient: -1.0,
+            tip_angle: 0.0,
+            throttle: 0.3,
+            brake: 0.0,
+            mode: if k > 1.0 {
+                SteeringMode::Override
+            } else {
+                SteeringMode::Driver
+            },
+        }
+    }
+
+    fn csv(rows: &[TelemetryRow]) -> Vec<u8> {
+        let mut out = Vec::new();
+        write_csv(&mut out, rows).unwrap();
+        out
+    }
+
+    #[test]
+    fn header_lists_every_column_once_in_order() {
+        let names: Vec<&str> = TELEMETRY_HEADER.split(',').collect();
+        let declared: Vec<&str> = TELEMETRY_COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(names, declared);
+        assert_eq!(names.len(), 20);
+        assert_eq!(names[0], "t");
+        assert_eq!(names[14], "steer_drv");
+        assert_eq!(names[19], "mode");
+        assert_eq!(TELEMETRY_COLUMNS[9].unit, "m/s²");
+    }
+
+    #[test]
+    fn rows_round_trip_exactly_but_time_to_a_microsecond() {
+        let rows: Vec<TelemetryRow> = (0..4).map(|k| row(k as f64)).collect();
+        let bytes = csv(&rows);
+        let back = read_csv_from(&bytes[..], Path::new("mem.csv")).unwrap();
+        assert_eq!(back.len(), rows.len());
+        for (a, b) in rows.iter().zip(&back) {
+            assert!((a.t - b.t).abs() <= 5e-7);
+            let (va, vb) = (a.values(), b.values());
+            for c in 1..TELEMETRY_COLUMN_COUNT {
+                assert_eq!(va[c].to_bits(), vb[c].to_bits(), "column {c}");
+            }
+            assert_eq!(a.mode, b.mode);
+        }
+        assert_eq!(
+            csv(&back),
+            bytes,
+            "writing what was read gives the same bytes"
+        );
+    }
+
+    #[test]
+    fn columns_are_found_by_name() {
+        let text = "mode,t,x,y,psi,v,beta,r,phi,phi_dot,a_y,a_x,delta_drv,delta_cmd,delta_wheel,steer_drv,rollover_coefficient,tip_angle,throttle,brake,extra\n\
+                    1,0.500000,0e0,1e0,0,20,0,0,0,0,0,0,1e-2,5e-3,0,2e-1,5e-1,0,0,0,hello\n\n";
+        let rows = read_csv_from(text.as_bytes(), Path::new("x.csv")).unwrap();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].t, 0.5);
+        assert_eq!(rows[0].y, 1.0);
+        assert_eq!(rows[0].rollover_coefficient, 0.5);
+        assert_eq!(rows[0].mode, SteeringMode::Override);
+    }
+
+    fn err(text: &str) -> String {
+        read_csv_from(text.as_bytes(), Path::new("run/telemetry.csv"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn errors_name_file_line_and_column() {
+        let good = String::from_utf8(csv(&[row(0.0), row(1.0)])).unwrap();
+        assert_eq!(
+            err(""),
+            format!("run/telemetry.csv: empty, expected the header line `{TELEMETRY_HEADER}`")
+        );
+        assert_eq!(
+            err("t,x\n0,1\n"),
+            format!(
+                "run/telemetry.csv:1: the header has no column `y` (expected `{TELEMETRY_HEADER}`)"
+            )
+        );
+        assert_eq!(
+            err(&format!("{TELEMETRY_HEADER},x\n")),
+            "run/telemetry.csv:1: column `x` appears twice in the header"
+        );
+        let bad = good
+            .replacen(",2.22e1,", ",fast,", 2)
+            .replacen(",fast,", ",2.22e1,", 1);
+        assert_eq!(
+            err(&bad),
+            "run/telemetry.csv:3: column `v` (field 5): `fast` is not a number"
+        );
+        let bad_mode = format!("{}2\n", good.trim_end().strip_suffix('0').unwrap());
+        assert_eq!(
+            err(&bad_mode),
+            "run/telemetry.csv:3: column `mode` (field 20): `2` is not a steering mode (0 driver, 1 override)"
+        );
+        let short = format!("{}0.002000,1\n", good);
+        assert_eq!(
+            err(&short),
+            "run/telemetry.csv:4: 2 field(s), but the header has 20"
+        );
+        let missing = read_csv(Path::new("/nonexistent/telemetry.csv")).unwrap_err();
+        assert_eq!(
+            missing.to_string(),
+            "/nonexistent/telemetry.csv: cannot read"
+        );
+        let source = std::error::Error::source(&missing).expect("the I/O error as source");
+        assert!(source.to_string().contains("No such file"), "{source}");
+    }
 }
