@@ -7,7 +7,7 @@ use super::{EndReason, Event};
 use crate::control::ControllerStats;
 
 /// Figures of a finished (or running) simulation, written to `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
