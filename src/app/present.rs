@@ -25,7 +25,7 @@ use rollsim_render::readback::ReadbackTexture;
 use winit::window::Window;
 
 /// Which presentation path `rollsim drive` uses (`--present`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum PresentPath {
     /// Shared memory for CPU adapters (lavapipe, llvmpipe), swapchain otherwise.
     #[default]

@@ -3,9 +3,13 @@
 use std::path::PathBuf;
 
 use rollsim::app::input_thread::{ScriptedInput, ScriptedSteering};
+use rollsim::app::PresentPath;
 use rollsim::app::{drive, DriveOptions};
 use rollsim::core::scenario::Scenario;
 use rollsim::render::CameraKind;
+
+use super::choices::{Camera, Scripted};
+use super::size::parse_size;
 
 /// Arguments of `rollsim drive`.
 #[derive(clap::Args, Debug)]
@@ -18,11 +22,11 @@ pub struct Args {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<rollsim_core::scenario::Override>,
     /// Window size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
-    pub size: String,
-    /// Initial camera: driver or chase.
-    #[arg(long, default_value = "driver")]
-    pub camera: String,
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Initial camera.
+    #[arg(long, value_enum, ignore_case = true, default_value_t = Camera::Driver)]
+    pub camera: Camera,
     /// Measure frame rate, missed physics deadlines and input-to-photon
     /// latency for SECONDS (after 1 s warm-up), print them and exit.
     #[arg(long, value_name = "SECONDS")]
@@ -36,12 +40,12 @@ pub struct Args {
     /// slalom with a 4 s period.
     #[arg(
         long,
-        value_name = "course|slalom",
+        value_enum,
         num_args = 0..=1,
         require_equals = true,
         default_missing_value = "course"
     )]
-    pub scripted_input: Option<String>,
+    pub scripted_input: Option<Scripted>,
     /// Show the debug overlay (F3) from the start.
     #[arg(long)]
     pub debug: bool,
@@ -56,8 +60,8 @@ pub struct Args {
     pub no_record: bool,
     /// How frames reach the window: auto (shared memory on a CPU rasteriser
     /// such as lavapipe, the swapchain on a GPU), swapchain or shm.
-    #[arg(long, default_value = "auto")]
-    pub present: String,
+    #[arg(long, value_enum, default_value_t = PresentPath::Auto)]
+    pub present: PresentPath,
     /// Frame-rate limit: display (the refresh rate: vsync, or paced on the
     /// shared-memory path), unlimited, or frames per second.
     #[arg(long, default_value = "display")]
@@ -74,66 +78,21 @@ pub struct Args {
     pub no_realtime: bool,
 }
 
-/// Why a `WIDTHxHEIGHT` size did not parse ([`parse_dimensions`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SizeError {
-    /// No `x` between the two numbers.
-    NotWidthByHeight,
-    /// The width is not a whole number.
-    Width,
-    /// The height is not a whole number.
-    Height,
-    /// A side is outside [`SIZE_RANGE`].
-    OutOfRange,
-}
-
-/// Window and image sides `drive --size` and `render --size` accept \[px].
-pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 16..=8192;
-
-/// Parses `WIDTHxHEIGHT` (`x` or `X`, sides in [`SIZE_RANGE`]); each
-/// subcommand words the error its own way.
-pub fn parse_dimensions(s: &str) -> Result<[u32; 2], SizeError> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or(SizeError::NotWidthByHeight)?;
-    let w: u32 = w.trim().parse().map_err(|_| SizeError::Width)?;
-    let h: u32 = h.trim().parse().map_err(|_| SizeError::Height)?;
-    if !SIZE_RANGE.contains(&w) || !SIZE_RANGE.contains(&h) {
-        return Err(SizeError::OutOfRange);
-    }
-    Ok([w, h])
-}
-
-/// Parses `--size WIDTHxHEIGHT`.
-pub fn parse_size(s: &str) -> anyhow::Result<[u32; 2]> {
-    parse_dimensions(s).map_err(|e| match e {
-        SizeError::NotWidthByHeight => {
-            anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, e.g. 1280x720")
-        }
-        SizeError::Width => anyhow::anyhow!("--size {s}: width must be a whole number"),
-        SizeError::Height => anyhow::anyhow!("--size {s}: height must be a whole number"),
-        SizeError::OutOfRange => {
-            anyhow::anyhow!("--size {s}: width and height must be between 16 and 8192")
-        }
-    })
-}
-
 /// The `--scripted-input` choice. `course` makes the scenario's driver the
 /// two-point path follower with the aggressive preset (keys the scenario
 /// sets itself still override the preset).
-pub fn scripted_input(choice: &str, scenario: &mut Scenario) -> anyhow::Result<ScriptedInput> {
+pub fn scripted_input(choice: Scripted, scenario: &mut Scenario) -> ScriptedInput {
     match choice {
-        "course" => {
+        Scripted::Course => {
             let d = &mut scenario.file.driver;
             d.kind = rollsim_core::scenario::DriverKind::PathFollower;
             d.preset = "aggressive".into();
-            Ok(ScriptedInput::Course)
+            ScriptedInput::Course
         }
-        "slalom" => Ok(ScriptedInput::Slalom(ScriptedSteering {
+        Scripted::Slalom => ScriptedInput::Slalom(ScriptedSteering {
             amplitude: 60f64.to_radians(),
             period: 4.0,
-        })),
-        other => anyhow::bail!("--scripted-input={other}: expected course or slalom"),
+        }),
     }
 }
 
@@ -143,24 +102,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         super::run::load_scenario(&args.scenario, None)?.with_overrides(&args.set)?;
     let scripted = args
         .scripted_input
-        .as_deref()
-        .map(|s| scripted_input(s, &mut scenario))
-        .transpose()?;
+        .map(|s| scripted_input(s, &mut scenario));
     let controller = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
     let name = scenario.name();
-    let camera: CameraKind = args
-        .camera
-        .parse()
-        .map_err(|e: String| anyhow::anyhow!("--camera: {e}"))?;
+    let camera = CameraKind::from(args.camera);
     if let Some(b) = args.bench {
         if !(b > 0.0 && b.is_finite()) {
             anyhow::bail!("--bench {b}: must be a positive number of seconds");
         }
     }
-    let present = args
-        .present
-        .parse()
-        .map_err(|e: String| anyhow::anyhow!("--present: {e}"))?;
+    let present = args.present;
     let max_fps = args
         .max_fps
         .parse()
@@ -172,7 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         max_fps,
         present,
         scenario,
-        size: parse_size(&args.size)?,
+        size: [args.size.0, args.size.1],
         camera,
         bench_seconds: args.bench,
         exit_after: args.exit_after,
@@ -203,7 +154,7 @@ mod tests {
         let base = Scenario::load(&path).unwrap();
         let mut sc = base.clone();
         assert_eq!(
-            scripted_input("course", &mut sc).unwrap(),
+            scripted_input(Scripted::Course, &mut sc),
             ScriptedInput::Course
         );
         assert_eq!(
@@ -213,30 +164,50 @@ mod tests {
         assert_eq!(sc.file.driver.preset, "aggressive");
         let mut sc = base.clone();
         assert!(matches!(
-            scripted_input("slalom", &mut sc).unwrap(),
+            scripted_input(Scripted::Slalom, &mut sc),
             ScriptedInput::Slalom(_)
         ));
         assert_eq!(sc, base, "the slalom leaves the scenario alone");
-        assert_eq!(
-            scripted_input("weave", &mut sc).unwrap_err().to_string(),
-            "--scripted-input=weave: expected course or slalom"
-        );
+    }
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn parse(argv: &[&str]) -> Result<Args, clap::Error> {
+        use clap::Parser as _;
+        Cli::try_parse_from(std::iter::once("drive").chain(argv.iter().copied())).map(|c| c.args)
     }
 
     #[test]
-    fn sizes_parse_with_drive_wording() {
-        assert_eq!(parse_size("1280x720").unwrap(), [1280, 720]);
-        assert_eq!(parse_size(" 640 X 360 ").unwrap(), [640, 360]);
-        let e = |s: &str| parse_size(s).unwrap_err().to_string();
+    fn closed_choices_parse_as_enums() {
+        let a = parse(&["--scripted-input", "--no-ffb"]).unwrap();
+        assert_eq!(a.scripted_input, Some(Scripted::Course));
+        assert!(a.no_ffb);
+        let a = parse(&[
+            "--scripted-input=slalom",
+            "--camera",
+            "Chase",
+            "--present",
+            "shm",
+        ])
+        .unwrap();
+        assert_eq!(a.scripted_input, Some(Scripted::Slalom));
+        assert_eq!(a.camera, Camera::Chase);
+        assert_eq!(a.present, PresentPath::Shm);
+        let a = parse(&[]).unwrap();
         assert_eq!(
-            e("1280"),
-            "--size 1280: expected WIDTHxHEIGHT, e.g. 1280x720"
+            (a.scripted_input, a.camera, a.present, a.size),
+            (None, Camera::Driver, PresentPath::Auto, (1280, 720))
         );
-        assert_eq!(e("ax720"), "--size ax720: width must be a whole number");
-        assert_eq!(e("0xb"), "--size 0xb: height must be a whole number");
-        assert_eq!(
-            e("8x720"),
-            "--size 8x720: width and height must be between 16 and 8192"
+        let e = parse(&["--present", "vnc"]).unwrap_err().to_string();
+        assert!(e.contains("[possible values: auto, swapchain, shm]"), "{e}");
+        let e = parse(&["--size", "1280"]).unwrap_err().to_string();
+        assert!(
+            e.contains("`1280`: expected WIDTHxHEIGHT, e.g. 1280x720"),
+            "{e}"
         );
     }
 }

@@ -1,5 +1,6 @@
 //! Subcommands of the `rollsim` binary, one module each.
 pub mod calibrate;
+pub mod choices;
 pub mod design;
 pub mod drive;
 pub mod moments;
@@ -9,3 +10,4 @@ pub mod render;
 pub mod replay;
 pub mod run;
 pub mod scenario_args;
+pub mod size;

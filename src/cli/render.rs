@@ -22,7 +22,8 @@ use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::Simulation;
 use rollsim_render::{Camera, CameraKind, Frame, OffscreenRenderer};
 
-use super::drive::{parse_dimensions, SizeError};
+use super::choices::Camera as CameraArg;
+pub use super::size::parse_size;
 
 /// Seconds a `--every` sequence keeps going after the run has ended.
 pub const TAIL: f64 = 2.0;
@@ -50,32 +51,14 @@ pub struct Args {
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Camera: driver (the driver's eye, rolls with the cab) or chase.
-    #[arg(long, default_value = "driver", value_parser = parse_camera)]
-    pub camera: CameraKind,
+    #[arg(long, value_enum, ignore_case = true, default_value_t = CameraArg::Driver)]
+    pub camera: CameraArg,
     /// Leave the HUD out.
     #[arg(long)]
     pub no_hud: bool,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// Parses `WIDTHxHEIGHT`, e.g. `1280x720` (the parser of `drive --size`,
-/// with this subcommand's error wording).
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    match parse_dimensions(s) {
-        Ok([w, h]) => Ok((w, h)),
-        Err(SizeError::NotWidthByHeight) => {
-            Err(format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1280x720"))
-        }
-        Err(SizeError::Width | SizeError::Height | SizeError::OutOfRange) => Err(format!(
-            "`{s}`: each side must be a whole number of pixels in 16..=8192"
-        )),
-    }
-}
-
-fn parse_camera(s: &str) -> Result<CameraKind, String> {
-    s.parse()
 }
 
 /// File name of the frame at time `t` from `camera`, e.g. `frame_0012.500_chase.png`.
@@ -353,7 +336,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         advance_to(&mut sim, t, &mut finished_at);
         let snapshot = sim.snapshot();
         let frame = Frame {
-            camera: Some(Camera::for_kind(args.camera, &scene, &snapshot)),
+            camera: Some(Camera::for_kind(args.camera.into(), &scene, &snapshot)),
             hud: rollsim_render::HudOptions {
                 enabled: !args.no_hud,
                 ..Default::default()
@@ -361,7 +344,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             egui_input: None,
         };
         let img = renderer.render_frame(&scene, &snapshot, frame)?;
-        let path = args.out.join(frame_name(t, args.camera));
+        let path = args.out.join(frame_name(t, args.camera.into()));
         if !quiet {
             println!("{} (t = {:.3} s)", path.display(), snapshot.t);
         }
@@ -389,15 +372,6 @@ mod tests {
 
     fn drain(mut s: Schedule, finished_at: Option<f64>) -> Vec<f64> {
         std::iter::from_fn(|| s.next(finished_at)).collect()
-    }
-
-    #[test]
-    fn sizes_parse() {
-        assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
-        assert_eq!(parse_size("640X360"), Ok((640, 360)));
-        assert!(parse_size("1280").is_err());
-        assert!(parse_size("0x720").is_err());
-        assert!(parse_size("axb").is_err());
     }
 
     #[test]

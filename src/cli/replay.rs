@@ -12,11 +12,13 @@ use anyhow::Context as _;
 use plotters::prelude::*;
 use rollsim::app::compare::CompareHistory;
 use rollsim::app::compare_window::StartAt;
-use rollsim::app::{CompareReplay, RacReplay, Recording};
+use rollsim::app::{CompareReplay, PresentPath, RacReplay, Recording};
 use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
 
+use super::choices::Camera as CameraArg;
 use super::moments::{parse_moment, EventName, Moment};
 use super::plot::{self, RunData};
+use super::size::parse_size;
 
 /// Arguments of `rollsim replay`.
 #[derive(clap::Args, Debug)]
@@ -42,15 +44,15 @@ pub struct Args {
     /// ghost's wheel lift and its rollover are always rendered.
     #[arg(long, value_delimiter = ',', value_parser = parse_moment)]
     pub at: Vec<Moment>,
-    /// --compare: camera, chase or driver.
-    #[arg(long, default_value = "chase")]
-    pub camera: String,
+    /// --compare: camera.
+    #[arg(long, value_enum, ignore_case = true, default_value_t = CameraArg::Chase)]
+    pub camera: CameraArg,
     /// --compare: image or window size WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
-    pub size: String,
-    /// --compare window: how frames reach it (auto, swapchain, shm).
-    #[arg(long, default_value = "auto")]
-    pub present: String,
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// --compare window: how frames reach it.
+    #[arg(long, value_enum, default_value_t = PresentPath::Auto)]
+    pub present: PresentPath,
     /// --compare window: frame-rate limit (display, unlimited, HZ).
     #[arg(long, default_value = "display")]
     pub max_fps: String,
@@ -107,11 +109,8 @@ fn compare(args: Args) -> anyhow::Result<()> {
             "--rac and --compare exclude each other: --compare replays with the RAC on and off"
         );
     }
-    let camera: CameraKind = args
-        .camera
-        .parse()
-        .map_err(|e: String| anyhow::anyhow!("--camera: {e}"))?;
-    let size = super::drive::parse_size(&args.size)?;
+    let camera = CameraKind::from(args.camera);
+    let size = [args.size.0, args.size.1];
     let rec = Recording::load(&args.recording)?;
     let replay = CompareReplay::new(&rec, &args.controller)?;
     println!("rollsim replay --compare: {}", replay.controller_note);
@@ -133,10 +132,7 @@ fn compare(args: Args) -> anyhow::Result<()> {
                 replay,
                 size,
                 camera,
-                present: args
-                    .present
-                    .parse()
-                    .map_err(|e: String| anyhow::anyhow!("--present: {e}"))?,
+                present: args.present,
                 max_fps: args
                     .max_fps
                     .parse()
