@@ -331,6 +331,9 @@ fn run_data(
         delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
         delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
         course: Some(sim.course().clone()),
+        vehicle_width: Some(sim.model().params().width),
+        overrides: plot::override_intervals(rows),
+        ..RunData::default()
     }
 }
 
