@@ -337,7 +337,13 @@ pub fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
 /// `span` needs, a typographic minus, and never `-0` or `-0.0`.
 pub fn tick_label(v: f64, span: f64) -> String {
     let step = (span.abs() / 5.0).max(1e-12);
-    let decimals = (-step.log10().floor()).clamp(0.0, 6.0) as usize;
+    let mut decimals = (-step.log10().floor()).clamp(0.0, 6.0) as usize;
+    // A tick between the expected ones (0.25 on a 0.1 grid) gets the digits it needs.
+    while decimals < 8
+        && (format!("{v:.decimals$}").parse::<f64>().unwrap_or(v) - v).abs() > 1e-6 * span.abs()
+    {
+        decimals += 1;
+    }
     let s = format!("{v:.decimals$}");
     if s.parse::<f64>().map_or(true, |x| x == 0.0) {
         return "0".into();
@@ -733,14 +739,10 @@ impl Figure for Trajectory<'_> {
                 .map(|lane| c.road.right_edge() + lane as f64 * c.road.lane_width)
                 .filter(|y| *y >= yr.0 && *y <= yr.1)
                 .collect();
-            for &y in lanes.iter().filter(|_| lanes.len() <= 6) {
-                {
-                    line(
-                        &mut ch,
-                        [(x0, y), (x1, y)],
-                        st.line(RGBColor(185, 185, 185), THIN_PT),
-                        None,
-                    )?;
+            if lanes.len() <= 6 {
+                for &y in &lanes {
+                    let gray = st.line(RGBColor(185, 185, 185), THIN_PT);
+                    line(&mut ch, [(x0, y), (x1, y)], gray, None)?;
                 }
             }
         }
@@ -1129,7 +1131,8 @@ mod tests {
     fn tick_labels_have_no_negative_zero_and_a_real_minus() {
         assert_eq!(tick_label(-0.0, 2.2), "0");
         assert_eq!(tick_label(-1e-17, 2.2), "0");
-        assert_eq!(tick_label(-0.04, 2.2), "0");
+        assert_eq!(tick_label(-1e-9, 2.2), "0");
+        assert_eq!(tick_label(-0.04, 2.2), "−0.04");
         assert_eq!(tick_label(-0.5, 2.2), "−0.5");
         assert_eq!(tick_label(1.0, 2.2), "1.0");
         assert_eq!(tick_label(300.0, 600.0), "300");
