@@ -68,11 +68,13 @@ impl ControllerSlot {
     }
 
     /// A controller is present and enabled.
+    #[inline]
     pub fn active(&self) -> bool {
         self.controller.is_some() && self.enabled
     }
 
     /// Who steers now.
+    #[inline]
     pub fn mode(&self) -> SteeringMode {
         match self.decision {
             Decision::Driver => SteeringMode::Driver,
@@ -81,6 +83,7 @@ impl ControllerSlot {
     }
 
     /// The override road-wheel angle in force \[rad], if the RAC overrides.
+    #[inline]
     pub fn override_angle(&self) -> Option<f64> {
         match self.decision {
             Decision::Override(a) => Some(a),
@@ -91,6 +94,7 @@ impl ControllerSlot {
     /// At physics step `step`: samples the controller if it is enabled and
     /// due, and applies the decision whose delay has passed. Returns the
     /// change of steering authority this caused, if any.
+    #[inline]
     pub fn sample(&mut self, step: u64, input: &SampleInput<'_>) -> Option<ModeChange> {
         if !self.enabled || step % self.sample_every != 0 {
             return None;
@@ -110,6 +114,7 @@ impl ControllerSlot {
     }
 
     /// ε of the controller while it is active.
+    #[inline]
     pub fn active_epsilon(&self) -> Option<f64> {
         if self.active() {
             self.controller.as_ref().map(|c| c.epsilon())

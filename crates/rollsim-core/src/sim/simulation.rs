@@ -479,11 +479,7 @@ impl Simulation {
     /// ([`crate::world::contact`]).
     fn check_world(&mut self) {
         let x = &self.state.x;
-        let pose = Pose {
-            x: x[idx::X],
-            y: x[idx::Y],
-            psi: x[idx::PSI],
-        };
+        let pose = Pose::new(x[idx::X], x[idx::Y], x[idx::PSI]);
         for (i, py) in self.course.pylons.iter().enumerate() {
             if !self.stats.pylon_hit[i]
                 && self.footprint.touches(pose, py)

@@ -114,6 +114,7 @@ impl RunStats {
     /// Records one instant: rollover coefficient `r` (unclamped), lateral
     /// acceleration `a_y` \[m/s²], roll angle `phi` \[rad], whether the RAC
     /// overrides, and the override at the steering wheel `sw_diff` \[rad].
+    #[inline]
     pub fn record_instant(&mut self, r: f64, a_y: f64, phi: f64, overriding: bool, sw_diff: f64) {
         self.max_abs_r = self.max_abs_r.max(r.abs().min(1.0));
         self.max_abs_a_y = self.max_abs_a_y.max(a_y.abs());
@@ -134,27 +135,32 @@ impl RunStats {
     }
 
     /// Marks pylon `i` hit; true if it was not hit before.
+    #[inline]
     pub fn hit_pylon(&mut self, i: usize) -> bool {
         !std::mem::replace(&mut self.pylon_hit[i], true)
     }
 
     /// One step with a wheel off the road; true if it is the first.
+    #[inline]
     pub fn off_road_step(&mut self) -> bool {
         self.off_road_steps += 1;
         !std::mem::replace(&mut self.left_road, true)
     }
 
     /// A lateral deviation from the reference path \[m].
+    #[inline]
     pub fn deviation(&mut self, d: f64) {
         self.max_lateral_deviation = self.max_lateral_deviation.max(d);
     }
 
     /// Pylons hit.
+    #[inline]
     pub fn pylons_hit(&self) -> u32 {
         self.pylon_hit.iter().filter(|&&h| h).count() as u32
     }
 
     /// The hit pylons as a bit mask (the first 64).
+    #[inline]
     pub fn pylon_hit_mask(&self) -> u64 {
         let mut mask = 0u64;
         for (i, &h) in self.pylon_hit.iter().enumerate().take(64) {

@@ -252,13 +252,23 @@ impl Chassis {
         demand: AxleForceDemand,
         tip: Option<(f64, f64)>,
     ) -> ChassisEval {
+        match self.longitudinal {
+            Longitudinal::Cruise => self.evaluate_as::<false>(q, xi1, demand, tip),
+            Longitudinal::Held => self.evaluate_as::<true>(q, xi1, AxleForceDemand::default(), tip),
+        }
+    }
+
+    /// [`Self::evaluate`] for a held speed (`HELD`) or not, compiled apart so
+    /// that the cruise path carries no test of the mode.
+    #[inline(always)]
+    fn evaluate_as<const HELD: bool>(
+        &self,
+        q: &ChassisState,
+        xi1: f64,
+        demand: AxleForceDemand,
+        tip: Option<(f64, f64)>,
+    ) -> ChassisEval {
         let p = &self.p;
-        let held = self.longitudinal == Longitudinal::Held;
-        let demand = if held {
-            AxleForceDemand::default()
-        } else {
-            demand
-        };
         let (sb, cb) = q.beta.sin_cos();
         let vx = q.v * cb;
         let vy = q.v * sb;
@@ -267,7 +277,7 @@ impl Chassis {
         let alpha_r = -(vy - p.l_r * q.r).atan2(vx_guard);
         let (tan_f, tan_r) = (alpha_f.tan(), alpha_r.tan());
         let resist = self.resistance(q.v);
-        let a_x_est = if held {
+        let a_x_est = if HELD {
             0.0
         } else {
             (demand.front + demand.rear - resist) / self.m
@@ -350,7 +360,7 @@ impl Chassis {
             }
         };
         let r_dot = (p.l_f * fy_front - p.l_r * fy_rear) / p.j_z;
-        let (a_x, v_dot, beta_dot) = if held {
+        let (a_x, v_dot, beta_dot) = if HELD {
             // v̇_y = a_y − r v_x from the tyres; v̇ = 0 fixes v̇_x = −tan β · v̇_y.
             let vy_dot = a_y - q.r * vx;
             let vx_dot = -sb / cb * vy_dot;

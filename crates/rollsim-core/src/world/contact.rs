@@ -6,15 +6,32 @@
 
 use super::{Pylon, Road};
 
-/// Where the truck stands on the road: CG position and heading.
+/// Where the truck stands on the road: CG position and heading (its sine
+/// and cosine computed once for all contact tests of a step).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
     /// CG x along the road \[m].
     pub x: f64,
     /// CG y across the road \[m].
     pub y: f64,
-    /// Heading ψ \[rad].
-    pub psi: f64,
+    /// sin ψ of the heading ψ.
+    pub sin_psi: f64,
+    /// cos ψ of the heading ψ.
+    pub cos_psi: f64,
+}
+
+impl Pose {
+    /// The pose with the CG at (`x`, `y`) \[m] and heading `psi` \[rad].
+    #[inline]
+    pub fn new(x: f64, y: f64, psi: f64) -> Self {
+        let (sin_psi, cos_psi) = psi.sin_cos();
+        Self {
+            x,
+            y,
+            sin_psi,
+            cos_psi,
+        }
+    }
 }
 
 /// The truck's outline for contact: a rectangle about the CG and the
@@ -53,11 +70,12 @@ impl Footprint {
 
     /// Whether the footprint at `pose` touches the base circle of `pylon`
     /// (the closest point of the rectangle within the cone's radius).
+    #[inline]
     pub fn touches(&self, pose: Pose, pylon: &Pylon) -> bool {
         if (pylon.x - pose.x).abs() > self.reach {
             return false;
         }
-        let (s, c) = pose.psi.sin_cos();
+        let (s, c) = (pose.sin_psi, pose.cos_psi);
         let (dx, dy) = (pylon.x - pose.x, pylon.y - pose.y);
         let lx = c * dx + s * dy;
         let ly = -s * dx + c * dy;
@@ -68,8 +86,9 @@ impl Footprint {
 
     /// Whether the outer face of a tyre (±half width beside the front or
     /// rear axle) at `pose` is beyond an edge of `road`.
+    #[inline]
     pub fn off_road(&self, pose: Pose, road: &Road) -> bool {
-        let (s, c) = pose.psi.sin_cos();
+        let (s, c) = (pose.sin_psi, pose.cos_psi);
         let hw = self.half_width;
         let wheels = [
             (self.l_f, hw),
@@ -103,11 +122,7 @@ mod tests {
     fn footprint_touches_cones_at_its_outline_only() {
         let fp = Footprint::new(1.95, 1.54, 2.5, 8.0);
         assert!((fp.front - 4.205).abs() < 1e-12 && (fp.rear - 3.795).abs() < 1e-12);
-        let pose = Pose {
-            x: 100.0,
-            y: 0.0,
-            psi: 0.0,
-        };
+        let pose = Pose::new(100.0, 0.0, 0.0);
         // Beside the body: 1.25 m half width + 0.15 m radius.
         assert!(fp.touches(pose, &cone(100.0, 1.39)));
         assert!(!fp.touches(pose, &cone(100.0, 1.41)));
@@ -116,10 +131,7 @@ mod tests {
         assert!(!fp.touches(pose, &cone(104.36, 0.0)));
         assert!(!fp.touches(pose, &cone(100.0 - 3.95, 0.0)));
         // Turned by 90° (heading +y): x is across the body, y along it.
-        let turned = Pose {
-            psi: std::f64::consts::FRAC_PI_2,
-            ..pose
-        };
+        let turned = Pose::new(100.0, 0.0, std::f64::consts::FRAC_PI_2);
         assert!(fp.touches(turned, &cone(101.39, 0.0)));
         assert!(!fp.touches(turned, &cone(101.41, 0.0)));
         assert!(fp.touches(turned, &cone(100.0, 4.3)));
@@ -134,7 +146,7 @@ mod tests {
             lanes: 2,
             lane_width: 3.75,
         };
-        let at = |y: f64, psi: f64| Pose { x: 50.0, y, psi };
+        let at = |y: f64, psi: f64| Pose::new(50.0, y, psi);
         assert!(!fp.off_road(at(0.0, 0.0), &road));
         // Left edge at 3.75 m: the left faces at y + 1.25.
         assert!(!fp.off_road(at(2.49, 0.0), &road));
