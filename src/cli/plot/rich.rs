@@ -126,24 +126,25 @@ impl<B: DrawingBackend> DrawingBackend for Rich<B> {
             return self.0.draw_text(text, style, pos);
         }
         let segs = segments(text);
-        let mut widths = Vec::with_capacity(segs.len());
+        let mut placed = Vec::with_capacity(segs.len());
         for (s, sub) in &segs {
             let st = style_of(style, if *sub { SUB_SIZE } else { 1.0 }, HPos::Left);
-            widths.push(self.0.estimate_text_size(s, &st)?.0 as f64);
+            placed.push(self.measure(s, &st)?);
         }
-        let total: f64 = widths.iter().sum();
+        let total: f64 = placed.iter().map(|m| m.advance).sum();
         let mut along = match style.anchor().h_pos {
             HPos::Left => 0.0,
             HPos::Center => -total / 2.0,
             HPos::Right => -total,
         };
         let trans = style.transform();
-        for ((s, sub), w) in segs.iter().zip(widths) {
+        for ((s, sub), m) in segs.iter().zip(placed) {
             let drop = if *sub { SUB_DROP * style.size() } else { 0.0 };
-            let (dx, dy) = trans.transform(along.round() as i32, drop.round() as i32);
             let st = style_of(style, if *sub { SUB_SIZE } else { 1.0 }, HPos::Left);
-            self.0.draw_text(s, &st, (pos.0 + dx, pos.1 + dy))?;
-            along += w;
+            let x = (along + m.lead).round() as i32;
+            let (dx, dy) = trans.transform(x, drop.round() as i32);
+            self.0.draw_text(s.trim(), &st, (pos.0 + dx, pos.1 + dy))?;
+            along += m.advance;
         }
         Ok(())
     }
@@ -156,15 +157,50 @@ impl<B: DrawingBackend> DrawingBackend for Rich<B> {
         if !text.contains("_{") {
             return self.0.estimate_text_size(text, style);
         }
-        let (mut w, mut h) = (0u32, 0u32);
+        let (mut w, mut h) = (0.0f64, 0u32);
         for (s, sub) in segments(text) {
             let st = style_of(style, if sub { SUB_SIZE } else { 1.0 }, HPos::Left);
-            let (sw, sh) = self.0.estimate_text_size(s, &st)?;
-            w += sw;
+            w += self.measure(s, &st)?.advance;
+            let sh = self.0.estimate_text_size(s.trim(), &st)?.1;
             let drop = if sub { SUB_DROP * style.size() } else { 0.0 };
             h = h.max(sh + drop.round() as u32);
         }
-        Ok((w, h))
+        Ok((w.ceil() as u32, h))
+    }
+}
+
+/// Where a segment's glyphs start (after its leading blanks) and how far
+/// it advances, in backend units.
+struct Measure {
+    lead: f64,
+    advance: f64,
+}
+
+impl<B: DrawingBackend> Rich<B> {
+    /// Measures `s`: the text box of its glyphs plus its blanks at either
+    /// end (a text box need not count those, and SVG renderers drop them).
+    fn measure(
+        &self,
+        s: &str,
+        st: &TextStyle<'_>,
+    ) -> Result<Measure, DrawingErrorKind<B::ErrorType>> {
+        let glyphs = s.trim();
+        let (before, after) = (s.len() - s.trim_start().len(), s.len() - s.trim_end().len());
+        let width = |t: &str| self.0.estimate_text_size(t, st).map(|(w, _)| w as f64);
+        let space = if before + after > 0 {
+            width("x x")? - width("xx")?
+        } else {
+            0.0
+        };
+        let core = if glyphs.is_empty() {
+            0.0
+        } else {
+            width(glyphs)?
+        };
+        Ok(Measure {
+            lead: before as f64 * space,
+            advance: core + (before + after).min(s.len()) as f64 * space,
+        })
     }
 }
 

@@ -1,7 +1,7 @@
 //! Telemetry: one row per recorded step, written to and read from
 //! `telemetry.csv`.
 //!
-//! The columns are declared once, in [`telemetry_columns!`]: their CSV name,
+//! The columns are declared once, in `telemetry_columns!`: their CSV name,
 //! type, the [`Snapshot`] field they come from, how they are written, their
 //! unit and doc. The snapshot's fields, [`TelemetryRow`], [`TELEMETRY_HEADER`],
 //! [`TELEMETRY_COLUMNS`], the writer [`write_csv`] and the reader
