@@ -123,3 +123,44 @@ pub struct SceneInfo {
     /// Vehicle dimensions.
     pub vehicle: VehicleDims,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolate_blends_the_columns_and_takes_discrete_fields_from_the_newer() {
+        let p = Snapshot {
+            t: 1.0,
+            y: -2.0,
+            steering_wheel_driver: 0.5,
+            steering_wheel_command: 0.5,
+            throttle: 0.2,
+            mode: SteeringMode::Driver,
+            pylons_hit: 0,
+            ..Snapshot::default()
+        };
+        let q = Snapshot {
+            t: 2.0,
+            y: 2.0,
+            steering_wheel_driver: 1.5,
+            steering_wheel_command: -0.5,
+            throttle: 0.6,
+            mode: SteeringMode::Override,
+            pylons_hit: 3,
+            wheel_lift: true,
+            ..Snapshot::default()
+        };
+        let m = Snapshot::interpolate(&p, &q, 0.25);
+        assert_eq!(m.t, 1.25);
+        assert_eq!(m.y, -1.0);
+        assert_eq!(m.steering_wheel_driver, 0.75);
+        assert_eq!(m.steering_wheel_command, 0.25);
+        assert!((m.throttle - 0.3).abs() < 1e-15);
+        assert_eq!(m.mode, SteeringMode::Override);
+        assert_eq!(m.pylons_hit, 3);
+        assert!(m.wheel_lift);
+        assert_eq!(Snapshot::interpolate(&p, &q, 7.0), q);
+        assert_eq!(Snapshot::interpolate(&p, &q, -1.0).t, 1.0);
+    }
+}
