@@ -15,7 +15,7 @@ use crate::numfmt::Short;
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
-use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, G};
+use crate::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams, VehicleState, G};
 use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
 /// Longest road \[m].
@@ -41,6 +41,7 @@ impl Scenario {
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
         let f = &self.file;
         let params = self.vehicle_params()?;
+        self.actuator_order()?;
         let bad = |section: &str, key: &str, v: f64, allowed: &str| -> ScenarioError {
             self.error(
                 section,
@@ -392,6 +393,20 @@ impl Scenario {
             .unwrap_or((default_section, default_key))
     }
 
+    /// The steering actuator's order (`vehicle.actuator_order`, default 3).
+    pub fn actuator_order(&self) -> Result<ActuatorOrder, ScenarioError> {
+        match self.file.vehicle.actuator_order {
+            None => Ok(ActuatorOrder::Third),
+            Some(n) => ActuatorOrder::from_number(n).ok_or_else(|| {
+                self.error(
+                    "vehicle",
+                    "actuator_order",
+                    format!("{n} is not allowed: must be 2 or 3"),
+                )
+            }),
+        }
+    }
+
     /// The vehicle parameters: preset plus overrides, validated.
     pub fn vehicle_params(&self) -> Result<VehicleParams, ScenarioError> {
         let v = &self.file.vehicle;
@@ -640,10 +655,13 @@ impl Scenario {
     /// Builds the simulation with `plant` parameters for the plant while the
     /// driver and controller keep the scenario's nominal model (parameter-error studies).
     pub fn build_with_plant(&self, plant: VehicleParams) -> Result<Simulation, ScenarioError> {
+        let order = self.actuator_order()?;
         let nominal = VehicleModel::new(self.vehicle_params()?)
-            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?;
-        let plant =
-            VehicleModel::new(plant).map_err(|e| self.error("vehicle", e.field, e.to_string()))?;
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_actuator_order(order);
+        let plant = VehicleModel::new(plant)
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_actuator_order(order);
         let driver = self.driver(&nominal)?;
         let controller = self.controller(&nominal)?;
         let (x, y) = self.start_position();

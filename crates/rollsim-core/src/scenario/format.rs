@@ -15,6 +15,8 @@ macro_rules! overrides {
         pub struct VehicleSection {
             /// `truck` or `truck-high-cg` (default `truck`).
             pub preset: Option<Preset>,
+            /// Steering actuator order, 2 or 3 (default 3, the paper's).
+            pub actuator_order: Option<u8>,
             $(
                 #[allow(missing_docs)]
                 pub $f: Option<f64>,

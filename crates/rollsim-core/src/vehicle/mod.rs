@@ -9,7 +9,7 @@ pub mod model;
 pub mod params;
 pub mod tyre;
 
-pub use actuator::Actuator;
+pub use actuator::{Actuator, ActuatorOrder};
 pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 pub use contact::ContactPhase;
 pub use integrate::rk4_vehicle;

@@ -3,7 +3,7 @@
 
 use nalgebra::SVector;
 
-use super::actuator::Actuator;
+use super::actuator::{Actuator, ActuatorOrder};
 use super::chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
 use super::params::{ParamError, VehicleParams, G};
 use super::ContactPhase;
@@ -122,6 +122,16 @@ impl VehicleModel {
             actuator: Actuator::new(&params),
             params,
         })
+    }
+    /// The same model with a steering actuator of `order` (the parameters
+    /// are unchanged; [`ActuatorOrder::Third`] is what [`Self::new`] builds).
+    pub fn with_actuator_order(mut self, order: ActuatorOrder) -> Self {
+        self.actuator = Actuator::with_order(&self.params, order);
+        self
+    }
+    /// The steering actuator's order.
+    pub fn actuator_order(&self) -> ActuatorOrder {
+        self.actuator.order
     }
     /// The parameters.
     pub fn params(&self) -> &VehicleParams {
