@@ -150,6 +150,7 @@ fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> 
             ControllerSection::RacDiscrete(c) => Some(c.sample_period),
             ControllerSection::RacPredictive(c) => Some(c.sample_period),
             ControllerSection::RacBackup(c) => Some(c.sample_period),
+            ControllerSection::RacContinuous(c) => Some(c.sample_period),
             ControllerSection::None => None,
         };
         return Ok((sc.name(), p, dt));

@@ -59,6 +59,8 @@ pub trait SteeringController: Send {
 pub mod params;
 pub use params::*;
 pub mod rac_backup;
+pub mod rac_continuous;
+pub use rac_continuous::{RacContinuous, RacContinuousParams};
 pub mod rac_discrete;
 pub mod rac_predictive;
 pub use rac_backup::{BackupChecker, BackupPolicy, RacBackup};

@@ -20,12 +20,14 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::control::{
-    EpsilonSpec, Handback, RacBackup, RacBackupParams, RacDiscrete, RacDiscreteParams,
-    RacPredictive, RacPredictiveParams, SteeringController,
+    EpsilonSpec, Handback, RacBackup, RacBackupParams, RacContinuous, RacContinuousParams,
+    RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams, SteeringController,
 };
 use crate::driver::{ProfileDriver, SteeringProfile};
 use crate::sim::{SimConfig, Simulation, Summary};
-use crate::vehicle::{Preset, VehicleModel, VehicleParams, VehicleState, ERROR_PARAMS};
+use crate::vehicle::{
+    ActuatorOrder, Preset, VehicleModel, VehicleParams, VehicleState, ERROR_PARAMS,
+};
 use crate::world::{Course, Road};
 
 /// Largest fishhook / sweep amplitude at the steering wheel \[deg].
@@ -261,6 +263,13 @@ pub enum ControllerChoice {
     },
     /// The backup-manoeuvre safety filter with all parameters given.
     BackupWith(RacBackupParams),
+    /// The paper's continuous-time RAC with default parameters but ε.
+    Continuous {
+        /// ε.
+        epsilon: f64,
+    },
+    /// The continuous-time RAC with all parameters given.
+    ContinuousWith(RacContinuousParams),
 }
 
 impl ControllerChoice {
@@ -282,6 +291,13 @@ impl ControllerChoice {
                 p.epsilon, p.horizon, p.prediction_step, p.robust_box
             ),
             ControllerChoice::Backup { epsilon } => format!("rac-backup ε={epsilon:.2}"),
+            ControllerChoice::Continuous { epsilon } => format!("rac-continuous ε={epsilon:.2}"),
+            ControllerChoice::ContinuousWith(p) => format!(
+                "rac-continuous ε={:.2} Δt={:.3}{}",
+                p.epsilon,
+                p.sample_period,
+                p.u_bound.map(|u| format!(" U={u:.3}")).unwrap_or_default()
+            ),
             ControllerChoice::BackupWith(p) => format!(
                 "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}",
                 p.epsilon, p.horizon, p.prediction_step, p.roll_rate_gain, p.robust_box
@@ -321,6 +337,16 @@ impl ControllerChoice {
             ControllerChoice::BackupWith(p) => {
                 Some(Box::new(RacBackup::new(p.clone(), nominal.clone())))
             }
+            &ControllerChoice::Continuous { epsilon } => Some(Box::new(RacContinuous::new(
+                RacContinuousParams {
+                    epsilon,
+                    ..RacContinuousParams::default()
+                },
+                nominal.clone(),
+            ))),
+            ControllerChoice::ContinuousWith(p) => {
+                Some(Box::new(RacContinuous::new(p.clone(), nominal.clone())))
+            }
         }
     }
 }
@@ -344,9 +370,22 @@ pub fn build_case(
     choice: &ControllerChoice,
     cfg: &SuiteConfig,
 ) -> Simulation {
-    let nominal = VehicleModel::new(case.nominal_params()).expect("preset is valid");
-    let plant =
-        VehicleModel::new(case.plant_params()).expect("errors within the box keep the plant valid");
+    build_case_with_actuator(case, choice, cfg, ActuatorOrder::Third)
+}
+
+/// [`build_case`] with a steering actuator of `order` for plant and nominal model.
+pub fn build_case_with_actuator(
+    case: &AdversarialCase,
+    choice: &ControllerChoice,
+    cfg: &SuiteConfig,
+    order: ActuatorOrder,
+) -> Simulation {
+    let nominal = VehicleModel::new(case.nominal_params())
+        .expect("preset is valid")
+        .with_actuator_order(order);
+    let plant = VehicleModel::new(case.plant_params())
+        .expect("errors within the box keep the plant valid")
+        .with_actuator_order(order);
     let controller = choice.build(&nominal);
     let mut sim = Simulation::new(
         format!("adversarial-{}-{}", case.index, case.kind.name()),
@@ -528,7 +567,17 @@ pub fn run_case_timed(
     choice: &ControllerChoice,
     cfg: &SuiteConfig,
 ) -> CaseRun {
-    let mut sim = build_case(case, choice, cfg);
+    run_case_timed_with_actuator(case, choice, cfg, ActuatorOrder::Third)
+}
+
+/// [`run_case_timed`] with a steering actuator of `order` for plant and nominal model.
+pub fn run_case_timed_with_actuator(
+    case: &AdversarialCase,
+    choice: &ControllerChoice,
+    cfg: &SuiteConfig,
+    order: ActuatorOrder,
+) -> CaseRun {
+    let mut sim = build_case_with_actuator(case, choice, cfg, order);
     let timing = std::sync::Arc::new(std::sync::Mutex::new(SampleTiming::default()));
     sim.wrap_controller(|inner| Box::new(TimedController::new(inner, timing.clone())));
     sim.run_to_end();
@@ -625,9 +674,20 @@ pub struct AuthorityCeiling {
 
 /// Measures the [`AuthorityCeiling`] of `choice` on the nominal `preset`.
 pub fn authority_ceiling(preset: Preset, choice: &ControllerChoice) -> AuthorityCeiling {
+    authority_ceiling_with_actuator(preset, choice, ActuatorOrder::Third)
+}
+
+/// [`authority_ceiling`] with a steering actuator of `order`.
+pub fn authority_ceiling_with_actuator(
+    preset: Preset,
+    choice: &ControllerChoice,
+    order: ActuatorOrder,
+) -> AuthorityCeiling {
     use crate::driver::{OpenLoopManoeuvre, RampSteer};
     use crate::sim::SteeringMode;
-    let model = VehicleModel::new(preset.params()).expect("preset is valid");
+    let model = VehicleModel::new(preset.params())
+        .expect("preset is valid")
+        .with_actuator_order(order);
     let controller = choice.build(&model);
     let mut sim = Simulation::new(
         format!("authority-ceiling-{}", choice.label()),

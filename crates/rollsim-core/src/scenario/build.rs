@@ -6,7 +6,9 @@ use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
 use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError};
 use crate::control::MIN_PREDICTION_STEP;
-use crate::control::{EpsilonSpec, RacBackup, RacDiscrete, RacPredictive, SteeringController};
+use crate::control::{
+    EpsilonSpec, RacBackup, RacContinuous, RacDiscrete, RacPredictive, SteeringController,
+};
 use crate::driver::{
     Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
     SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
@@ -623,6 +625,9 @@ impl Scenario {
                     }
                 };
                 Some(Box::new(RacDiscrete::new(p.clone(), model.clone(), eps)))
+            }
+            ControllerSection::RacContinuous(p) => {
+                Some(Box::new(RacContinuous::new(p.clone(), model.clone())))
             }
             ControllerSection::RacPredictive(p) => {
                 Some(Box::new(RacPredictive::new(p.clone(), model.clone())))

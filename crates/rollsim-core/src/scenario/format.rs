@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlParamError, RacBackupParams, RacDiscreteParams, RacPredictiveParams};
+use crate::control::{
+    ControlParamError, RacBackupParams, RacContinuousParams, RacDiscreteParams, RacPredictiveParams,
+};
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::Preset;
 
@@ -395,7 +397,7 @@ impl DriverSection {
     }
 }
 
-/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup"` and its keys.
+/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup" | "rac-continuous"` and its keys.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ControllerSection {
@@ -408,6 +410,8 @@ pub enum ControllerSection {
     RacPredictive(RacPredictiveParams),
     /// rollsim's backup-manoeuvre safety filter.
     RacBackup(RacBackupParams),
+    /// The paper's continuous-time RAC (eqs. 4–10).
+    RacContinuous(RacContinuousParams),
 }
 
 impl ControllerSection {
@@ -417,6 +421,7 @@ impl ControllerSection {
         match self {
             Self::None => Ok(()),
             Self::RacDiscrete(p) => p.validate(),
+            Self::RacContinuous(p) => p.validate(),
             Self::RacPredictive(p) => p.validate(),
             Self::RacBackup(p) => p.validate(),
         }
@@ -427,6 +432,7 @@ impl ControllerSection {
         match self {
             Self::None => "none",
             Self::RacDiscrete(_) => "rac-discrete",
+            Self::RacContinuous(_) => "rac-continuous",
             Self::RacPredictive(_) => "rac-predictive",
             Self::RacBackup(_) => "rac-backup",
         }

@@ -1,0 +1,310 @@
+//! The continuous-time RAC (control::rac_continuous, docs/rac_continuous.md):
+//! each design step checked, and the paper's claims measured.
+//!
+//! Numbers are printed (`cargo test --test rac_continuous -- --nocapture`).
+
+use rayon::prelude::*;
+use rollsim_core::control::rac_continuous::{
+    design_u_bound, invariance_function, normal_form, smooth_state,
+};
+use rollsim_core::experiments::adversarial::{
+    generate_suite, run_case_timed_with_actuator, CaseRun, ControllerChoice, SuiteConfig,
+    SuiteReport,
+};
+use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::vehicle::{
+    rk4_vehicle, ActuatorOrder, AxleForceDemand, Preset, VehicleModel, VehicleState,
+};
+
+fn model(order: ActuatorOrder) -> VehicleModel {
+    VehicleModel::new(Preset::Truck.params())
+        .unwrap()
+        .with_actuator_order(order)
+}
+
+/// Errors of the normal form along a simulated drive against central
+/// differences of the simulated R at the physics step (1 ms): (z2 − Ṙ_fd,
+/// third − R̈_fd) per sample, with third = z3 (r = 3) or b + aδ (r = 2), and
+/// the drive's largest |Ṙ|, |R̈|.
+fn normal_form_errors(order: ActuatorOrder) -> (Vec<f64>, Vec<f64>, f64, f64) {
+    let m = model(order);
+    let dt = 1e-3;
+    let demand = AxleForceDemand::default();
+    let mut st = VehicleState::new(0.0, 0.0, 70.0 / 3.6);
+    // A 0.4 Hz sine of 0.06 rad at the road wheel: 0.15 rad/s, inside the
+    // rate limit, |R| up to ≈ 0.8 on four wheels.
+    let cmd = |t: f64| 0.06 * (2.0 * std::f64::consts::PI * 0.4 * t).sin();
+    let n = 4000;
+    let mut rs = Vec::with_capacity(n);
+    let mut nfs = Vec::with_capacity(n);
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let x = smooth_state(&st);
+        let nf = normal_form(&m, &x, demand, true);
+        rs.push(nf.z[0]);
+        nfs.push((nf, cmd(t)));
+        rk4_vehicle(&m, &mut st, dt, demand, |f| cmd(t + f * dt));
+    }
+    let max_r = rs.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+    assert!(max_r > 0.5 && max_r < 1.0, "max |R| {max_r}");
+    let (mut e2, mut e3, mut s2, mut s3) = (Vec::new(), Vec::new(), 0.0f64, 0.0f64);
+    for k in 2..n - 2 {
+        let rd = (rs[k + 1] - rs[k - 1]) / (2.0 * dt);
+        let rdd = (rs[k + 1] - 2.0 * rs[k] + rs[k - 1]) / (dt * dt);
+        let (nf, delta) = nfs[k];
+        let third = if order == ActuatorOrder::Third {
+            nf.z[2]
+        } else {
+            nf.b.unwrap() + nf.a.unwrap() * delta
+        };
+        e2.push((nf.z[1] - rd).abs());
+        e3.push((third - rdd).abs());
+        s2 = s2.max(rd.abs());
+        s3 = s3.max(rdd.abs());
+    }
+    (e2, e3, s2, s3)
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+/// z2 ≈ Ṙ and z3 ≈ R̈ (third order; b + aδ ≈ R̈ for the second order) along
+/// a simulated drive (70 km/h, 0.4 Hz steering sine, |R| up to 0.8) against
+/// central differences of the simulated R at 1 ms. Tolerances: z2 within
+/// 0.01 % of the drive's largest |Ṙ| everywhere; R̈ within 1 % of its largest
+/// |R̈| at 99 % of the samples and within 15 % everywhere: R̈ has kinks where
+/// a tyre's HSRI force law switches to sliding (the model is C¹ there, as the
+/// paper allows), and a 3-point difference across a kink is off for ~3
+/// samples.
+#[test]
+fn normal_form_coordinates_agree_with_finite_differences() {
+    for order in [ActuatorOrder::Second, ActuatorOrder::Third] {
+        let (e2, e3, s2, s3) = normal_form_errors(order);
+        let max2 = e2.iter().fold(0.0f64, |a, &b| a.max(b));
+        let max3 = e3.iter().fold(0.0f64, |a, &b| a.max(b));
+        let q3 = quantile(&e3, 0.99);
+        println!(
+            "{order:?}: max |z2 − Ṙ| {max2:.2e} (max |Ṙ| {s2:.2}); |R̈ error| 99 % {q3:.2e}, max {max3:.2e} (max |R̈| {s3:.2})"
+        );
+        assert!(
+            max2 <= 1e-4 * s2,
+            "{order:?}: z2 error {max2} vs max Ṙ {s2}"
+        );
+        assert!(
+            q3 <= 1e-2 * s3,
+            "{order:?}: R̈ error (99 %) {q3} vs max R̈ {s3}"
+        );
+        assert!(max3 <= 0.15 * s3, "{order:?}: R̈ error {max3} vs max R̈ {s3}");
+    }
+}
+
+#[test]
+fn invariance_function_closed_forms() {
+    // r = 2: the paper's Fig. 2, Υ = z1 + max(z2, 0)²/(2U).
+    let (y, t) = invariance_function(2, [-0.5, 2.0, 0.0], 8.0);
+    assert!((y - (-0.5 + 4.0 / 16.0)).abs() < 1e-15 && (t - 0.25).abs() < 1e-15);
+    assert_eq!(invariance_function(2, [-0.5, -1.0, 0.0], 8.0), (-0.5, 0.0));
+    // r = 3 against a brute-force integration of the braking chain.
+    for &(z, u) in &[
+        ([-0.3, 1.0, 2.0], 50.0),
+        ([-0.3, 1.0, -2.0], 50.0),
+        ([-0.1, -0.2, 3.0], 40.0),
+        ([-0.1, -0.2, -3.0], 40.0),
+    ] {
+        let (y, _) = invariance_function(3, z, u);
+        let (mut z1, mut z2, mut z3) = (z[0], z[1], z[2]);
+        let mut peak = z1;
+        let h = 1e-6;
+        for _ in 0..2_000_000 {
+            z1 += h * z2 + 0.5 * h * h * z3 - u * h * h * h / 6.0;
+            z2 += h * z3 - 0.5 * u * h * h;
+            z3 -= u * h;
+            peak = peak.max(z1);
+            if z2 < 0.0 && z3 < 0.0 {
+                break;
+            }
+        }
+        assert!((y - peak).abs() < 1e-6, "{z:?}: Υ {y} vs peak {peak}");
+    }
+}
+
+/// Design step 2 gives a finite positive U for both presets and orders,
+/// below a fifth of the instantaneous bound of eq. (8) (which ignores the rate
+/// limit), and Υ with that U predicts exactly the full-braking peak of the
+/// state that set it.
+#[test]
+fn design_u_bound_is_conservative_on_its_operating_set() {
+    for preset in [Preset::Truck, Preset::TruckHighCg] {
+        for order in [ActuatorOrder::Second, ActuatorOrder::Third] {
+            let m = VehicleModel::new(preset.params())
+                .unwrap()
+                .with_actuator_order(order);
+            let d = design_u_bound(&m, 0.1);
+            let w = d.worst.unwrap();
+            println!(
+                "{preset:?} {order:?}: U = {:.4} over {} states ({} infeasible), instantaneous min {:.1}; worst at {} km/h, amplitude {:.3} rad, R {:.3}, s·(R, Ṙ, R̈) {:.3?}, peak {:.3}",
+                d.u_bound, d.states, d.infeasible, d.instantaneous_min, w.speed_kmh, w.amplitude, w.r, w.z, w.r_peak
+            );
+            assert!(d.u_bound > 0.0 && d.u_bound.is_finite());
+            assert!(d.states >= 100);
+            assert!(d.u_bound < 0.2 * d.instantaneous_min);
+            let rise = w.r_peak.abs() - w.r.abs();
+            let (y, _) = invariance_function(order.number(), [0.0, w.z[1], w.z[2]], d.u_bound);
+            assert!(
+                (y - rise).abs() < 1e-6 * rise.max(1.0),
+                "Υ {y} vs rise {rise}"
+            );
+        }
+    }
+}
+
+fn suite(order: ActuatorOrder, error_box: f64, n: usize, choice: ControllerChoice) -> SuiteReport {
+    let cfg = SuiteConfig {
+        error_box,
+        ..SuiteConfig::default()
+    };
+    let cases = generate_suite(&cfg, n);
+    let runs: Vec<CaseRun> = cases
+        .par_iter()
+        .map(|c| run_case_timed_with_actuator(c, &choice, &cfg, order))
+        .collect();
+    let r = SuiteReport::from_runs(choice.label(), &runs, None);
+    println!(
+        "{order:?} ±{:.0} % {:<28} runs {:3} lifts {:3} rollovers {:3} override {:5.1} % RMS {:6.1}° max|R| {:.3} sample {:.1} µs (worst {:.0})  lifted {:?}",
+        100.0 * error_box,
+        r.stats.controller,
+        r.stats.runs,
+        r.stats.lifts,
+        r.stats.rollovers,
+        100.0 * r.stats.mean_override_fraction,
+        r.stats.mean_rms_override_deg,
+        r.stats.max_abs_r,
+        r.mean_sample_us,
+        r.worst_sample_us,
+        r.stats.lifted
+    );
+    r
+}
+
+fn run_scenario(file: &str, controller: &str, order: u8) -> rollsim_core::sim::Summary {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(file);
+    let sc = Scenario::load(&path).unwrap();
+    let o: Override = format!("vehicle.actuator_order={order}").parse().unwrap();
+    let sc = sc
+        .with_overrides(&[o])
+        .unwrap()
+        .with_controller(Some(controller), None)
+        .unwrap();
+    let mut sim = sc.build().unwrap();
+    sim.set_recording(false);
+    sim.run_to_end();
+    let s = sim.summary();
+    println!(
+        "{file} order {order} {controller:<15} lifts {} rollover {} override {:5.2} % RMS {:6.2}° min margin {:.3} max|R| {:.3} completed {}",
+        s.wheel_lift_count,
+        s.rolled_over,
+        100.0 * s.override_fraction,
+        s.rms_override_deg,
+        s.min_margin,
+        s.max_abs_r,
+        s.completed
+    );
+    s
+}
+
+/// The paper's autonomy claim, measured on the pylon course (truck-high-cg,
+/// 87 km/h) and the ISO double lane change (truck, 45 km/h) with the same
+/// actuator for both RACs (ε = 0.1 each). Measured (see the README):
+/// - double lane change, both orders: |R| stays below 0.61, neither RAC
+///   overrides (equal autonomy);
+/// - pylon course, second order: both keep the wheels down; the continuous
+///   RAC's RMS override is smaller (2.5° vs 3.9°) but its override fraction
+///   is larger (1.4 % vs 0.8 %): the claim holds for RMS, not for the fraction;
+/// - pylon course, third order: the continuous RAC's designed U for the
+///   high-CG truck is 0.25 s⁻³ (design step 2 finds states where full
+///   counter-steer barely changes the peak), it overrides 38 % of the time
+///   and the truck still rolls over; the discrete RAC keeps it upright.
+///
+/// Only what holds is asserted; the third-order pylon numbers are printed.
+#[test]
+fn autonomy_against_the_discrete_rac() {
+    for order in [2u8, 3] {
+        let f = "iso3888_double_lane_change.toml";
+        let (disc, cont) = (
+            run_scenario(f, "rac-discrete", order),
+            run_scenario(f, "rac-continuous", order),
+        );
+        assert!(!disc.wheel_lift && !cont.wheel_lift);
+        assert_eq!(cont.override_fraction, 0.0);
+        assert!(cont.override_fraction <= disc.override_fraction);
+        assert!(cont.rms_override_deg <= disc.rms_override_deg);
+    }
+    let f = "pylon_course.toml";
+    let none = run_scenario(f, "none", 2);
+    let (disc, cont) = (
+        run_scenario(f, "rac-discrete", 2),
+        run_scenario(f, "rac-continuous", 2),
+    );
+    assert!(
+        !none.wheel_lift && none.max_abs_r > 0.9,
+        "the drive nears the boundary"
+    );
+    assert!(!disc.wheel_lift && !cont.wheel_lift);
+    assert!(
+        cont.max_abs_r <= 1.0 - 0.1 + 1e-3,
+        "Ĝ kept: max |R| {}",
+        cont.max_abs_r
+    );
+    assert!(cont.rms_override_deg < disc.rms_override_deg);
+    assert!(
+        cont.override_fraction > disc.override_fraction,
+        "the measured contradiction of the claim (fraction) is still there; update the README"
+    );
+    let disc3 = run_scenario(f, "rac-discrete", 3);
+    let cont3 = run_scenario(f, "rac-continuous", 3);
+    assert!(!disc3.wheel_lift);
+    println!(
+        "pylon course, third order: continuous lifts {} rollover {} (discrete lifts {})",
+        cont3.wheel_lift_count, cont3.rolled_over, disc3.wheel_lift_count
+    );
+}
+
+/// Second-order actuator, exact plant (the paper's setting for its claim of
+/// no lift): measured 3 lifts in 100 drives (cases 22, 26, 78; 86 without a
+/// controller). The claim does not hold with the designed U: in those drives
+/// the RAC hands back, the wheel runs out to a saturating angle at the rate
+/// limit, roll momentum builds while |R| is still inside Ĝ, and full
+/// counter-steer (rate-limited, fronts saturated) no longer stops it.
+#[test]
+fn adversarial_second_order_exact_plant() {
+    let none = suite(ActuatorOrder::Second, 0.0, 100, ControllerChoice::None);
+    let r = suite(
+        ActuatorOrder::Second,
+        0.0,
+        100,
+        ControllerChoice::Continuous { epsilon: 0.1 },
+    );
+    assert!(none.stats.lifts >= 80);
+    assert!(r.stats.lifts <= 3, "lifted {:?}", r.stats.lifted);
+    assert_eq!(r.stats.rollovers, 0);
+}
+
+/// Third-order actuator, ±10 % plant errors: measured and reported, not
+/// asserted to be good (34 lifts and 16 rollovers in 100 drives, against 90
+/// and 74 without a controller).
+#[test]
+fn adversarial_third_order_ten_percent_measured() {
+    let none = suite(ActuatorOrder::Third, 0.1, 100, ControllerChoice::None);
+    let r = suite(
+        ActuatorOrder::Third,
+        0.1,
+        100,
+        ControllerChoice::Continuous { epsilon: 0.1 },
+    );
+    assert!(r.stats.lifts < none.stats.lifts && r.stats.rollovers < none.stats.rollovers);
+}
