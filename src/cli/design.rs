@@ -2,9 +2,13 @@
 //! discrete-time RAC (Theorem 2): T^d of the actuator, Ṙ^max over the
 //! operating set and the parameter box ℛ, ε of eq. (12) and what it means.
 //!
+//! `rollsim design --controller rac-continuous [SCENARIO | --preset NAME]
+//! [--actuator-order 2|3]`: design step 2 of the continuous-time RAC, the
+//! constant braking bound U of eq. (8) (`control::rac_continuous::design_u_bound`).
+//!
 //! `rollsim design --adversarial N [--seed S]`: the seeded adversarial suite
 //! (N drives) for no controller, rac-discrete over a grid of ε,
-//! rac-predictive and rac-backup: lifts, rollovers, override fraction on all
+//! rac-predictive, rac-backup and rac-continuous: lifts, rollovers, override fraction on all
 //! drives and on the drives that do not lift without a controller, RMS
 //! override, max |R|, the controller's cost per sample (wall clock, mean and
 //! worst) and its authority ceiling (the highest |R| a slow ramp steer on the
@@ -19,6 +23,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
+use rollsim_core::control::rac_continuous::design_u_bound;
 use rollsim_core::control::Handback;
 use rollsim_core::experiments::adversarial::{
     authority_ceiling, generate_case, lifted_indices, run_case_timed, AuthorityCeiling, CaseRun,
@@ -26,7 +31,7 @@ use rollsim_core::experiments::adversarial::{
 };
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
-use rollsim_core::vehicle::{Preset, VehicleParams};
+use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams};
 
 /// Arguments of `rollsim design`.
 #[derive(clap::Args, Debug)]
@@ -76,6 +81,19 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The controller to design: rac-discrete (Theorem 2's ε) or
+    /// rac-continuous (the constant bound U of eq. 8).
+    #[arg(long, default_value = "rac-discrete", value_parser = ["rac-discrete", "rac-continuous"])]
+    pub controller: String,
+    /// Steering actuator order for rac-continuous (default: the scenario's, else 3).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub actuator_order: Option<u8>,
+    /// ε of rac-continuous (its design and the suite).
+    #[arg(long, default_value_t = 0.1)]
+    pub continuous_epsilon: f64,
+    /// Leave rac-continuous out of the suite.
+    #[arg(long)]
+    pub no_continuous: bool,
 }
 
 /// Most random samples of the Ṙ^max search.
@@ -128,6 +146,12 @@ pub fn validate(args: &Args) -> anyhow::Result<()> {
     if let Some(e) = args.epsilons.iter().find(|e| !(**e > 0.0 && **e < 1.0)) {
         anyhow::bail!("--epsilons: {} is not in (0, 1)", Short(*e));
     }
+    if !(args.continuous_epsilon >= 0.0 && args.continuous_epsilon < 1.0) {
+        anyhow::bail!(
+            "--continuous-epsilon {}: must be in [0, 1)",
+            Short(args.continuous_epsilon)
+        );
+    }
     if args.delay > MAX_DELAY {
         anyhow::bail!("--delay {}: must be ≤ {MAX_DELAY} samples", args.delay);
     }
@@ -164,6 +188,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     validate(&args)?;
     if let Some(n) = args.adversarial {
         return adversarial(&args, n);
+    }
+    if args.controller == "rac-continuous" {
+        return continuous(&args);
     }
     let (name, params, scenario_dt) = vehicle(&args)?;
     let dt = args.sample_period.or(scenario_dt).unwrap_or(0.01);
@@ -256,6 +283,11 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     choices.push(ControllerChoice::Backup {
         epsilon: args.backup_epsilon,
     });
+    if !args.no_continuous {
+        choices.push(ControllerChoice::Continuous {
+            epsilon: args.continuous_epsilon,
+        });
+    }
     let total = (n * choices.len()) as u64;
     let pb = ProgressBar::new(total);
     pb.set_style(
@@ -361,6 +393,72 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             }
         );
     }
+    Ok(())
+}
+
+/// `rollsim design --controller rac-continuous`: design step 2 (U of eq. 8)
+/// for the scenario's or preset's vehicle and actuator order.
+fn continuous(args: &Args) -> anyhow::Result<()> {
+    let (name, params, _) = vehicle(args)?;
+    let scenario_order = match &args.scenario {
+        Some(path) => Some(
+            Scenario::load(path)?
+                .with_overrides(&args.set)?
+                .actuator_order()?,
+        ),
+        None => None,
+    };
+    let order = match args.actuator_order {
+        Some(n) => ActuatorOrder::from_number(n)
+            .ok_or_else(|| anyhow::anyhow!("--actuator-order {n}: must be 2 or 3"))?,
+        None => scenario_order.unwrap_or_default(),
+    };
+    let model = VehicleModel::new(params.clone())?.with_actuator_order(order);
+    let eps = args.continuous_epsilon;
+    let start = Instant::now();
+    let d = design_u_bound(&model, eps);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&d)?);
+        return Ok(());
+    }
+    let r = d.order;
+    println!(
+        "rollsim design --controller rac-continuous: {name} (h = {} m), actuator order {r} (relative degree r = {r}), ε = {eps}",
+        params.h
+    );
+    println!(
+        "  step 1: h = ±R − (1 − ε), z_j = L_f^(j−1) h (j = 1..{r}), ż_{r} = b + a δ, δ = (u − b)/a (eq. 6); Lie derivatives by central differences along f, step {} s",
+        rollsim_core::control::rac_continuous::LIE_STEP
+    );
+    println!(
+        "  step 2 (eq. 8): U = {:.4} 1/s^{r} (u ≥ −U), the smallest constant braking that predicts the full-braking peak over {} operating states ({} where no constant U > 0 does, left out)",
+        d.u_bound, d.states, d.infeasible
+    );
+    if let Some(w) = d.worst {
+        println!(
+            "    set by: {:.0} km/h, step {:.3} rad, R = {:.3}, s·(R, Ṙ, R̈) = ({:.3}, {:.3}, {:.3}), full-braking peak R = {:.3}",
+            w.speed_kmh, w.amplitude, w.r, w.z[0], w.z[1], w.z[2], w.r_peak
+        );
+    }
+    println!(
+        "    the instantaneous bound of eq. (8) with δ ∈ D alone, min over the set: {:.1} 1/s^{r} (it ignores the 0.6 rad/s rate limit)",
+        d.instantaneous_min
+    );
+    if r == 2 {
+        println!("  step 3: Υ(z) = z1 + max(z2, 0)²/(2U) (Fig. 2), Ĝ = {{Υ < 0}}");
+    } else {
+        println!(
+            "  step 3: Υ(z) = max(z1, z1(t*)), z1(t) = z1 + z2 t + z3 t²/2 − U t³/6, t* = (z3 + sqrt(z3² + 2U z2))/U; Ĝ = {{Υ < 0}}"
+        );
+    }
+    println!(
+        "  step 4 (eq. 10): δ^drv inside Ĝ and on ∂Ĝ while Υ̇(z, δ^drv) ≤ 0, else δ^inv from Υ̇ = 0 (eq. 9)"
+    );
+    println!(
+        "  ({:.2} s, {} chassis evaluations)",
+        start.elapsed().as_secs_f64(),
+        d.evaluations
+    );
     Ok(())
 }
 
