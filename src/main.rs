@@ -21,6 +21,8 @@ enum Command {
     Replay(cli::replay::Args),
     /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
     Design(cli::design::Args),
+    /// Run one scenario with every controller: one table, a CSV and a figure.
+    CompareControllers(cli::compare_controllers::Args),
     /// Plot the paper's Fig. 5 (trajectory) and Fig. 6 (R, steering) from run folders.
     Plot(cli::plot::Args),
     /// Render PNG frames of a scenario off-screen.
@@ -46,6 +48,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
         Command::Design(a) => cli::design::run(a),
+        Command::CompareControllers(a) => cli::compare_controllers::run(a),
         Command::Plot(a) => cli::plot::run(a),
         Command::Replay(a) => cli::replay::run(a),
         Command::Render(a) => cli::render::run(a),
