@@ -12,13 +12,18 @@
 //! `rac_backup/sample_adversarial_drives`: the inputs of whole adversarial
 //! drives replayed in order, so the filter's own state evolves as in the
 //! drive) and ≤ 0.5 ms worst.
+//! Issue 12: one rac-continuous evaluation ≤ 20 µs median, ≤ 100 µs worst
+//! (criterion `rac_continuous/sample_course_states`, and
+//! `rac_continuous/sample_on_boundary`: states where Υ ≥ 0, so that the
+//! linearising coefficients a, b are computed too — the most work).
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{BatchSize, Criterion};
 use rollsim::core::control::{
-    ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacDiscrete,
-    RacDiscreteParams, RacPredictive, RacPredictiveParams, SampleInput, SteeringController,
+    ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacContinuous,
+    RacContinuousParams, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
+    SampleInput, SteeringController,
 };
 use rollsim::core::experiments::adversarial::{
     build_case, generate_case, ControllerChoice, SuiteConfig,
@@ -120,6 +125,10 @@ fn timing_report() {
             "pylon course, rac-backup ε=0.1",
             ControllerSection::RacBackup(RacBackupParams::default()),
         ),
+        (
+            "pylon course, rac-continuous ε=0.1",
+            ControllerSection::RacContinuous(RacContinuousParams::default()),
+        ),
     ] {
         let mut sc = base.clone();
         sc.file.controller = section;
@@ -142,6 +151,7 @@ fn timing_report() {
         },
         ControllerChoice::Predictive { epsilon: 0.1 },
         ControllerChoice::Backup { epsilon: 0.1 },
+        ControllerChoice::Continuous { epsilon: 0.1 },
     ] {
         let mut all = Vec::new();
         let (mut sim_time, mut wall, mut steps, mut samples, mut worst_steps, mut ovr) =
@@ -349,6 +359,51 @@ fn benches(c: &mut Criterion) {
                 }))
             })
         });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("rac_continuous");
+    {
+        let mut ctl = RacContinuous::new(RacContinuousParams::default(), model.clone());
+        // The states where Υ ≥ 0 (the coefficients a, b are needed there).
+        let boundary: Vec<_> = states
+            .iter()
+            .filter(|(st, drv, demand, t)| {
+                ctl.sample(&SampleInput {
+                    t: *t,
+                    state: st,
+                    delta_drv: *drv,
+                    demand: *demand,
+                });
+                ctl.last_sample().is_some_and(|s| s.upsilon >= 0.0)
+            })
+            .cloned()
+            .collect();
+        println!(
+            "{} of {} course states on or beyond ∂Ĝ for rac-continuous",
+            boundary.len(),
+            states.len()
+        );
+        for (name, set) in [
+            ("sample_course_states", &states),
+            ("sample_on_boundary", &boundary),
+        ] {
+            if set.is_empty() {
+                continue;
+            }
+            let mut i = 0usize;
+            g.bench_function(name, |b| {
+                b.iter(|| {
+                    let (st, drv, demand, t) = &set[i % set.len()];
+                    i += 1;
+                    std::hint::black_box(ctl.sample(&SampleInput {
+                        t: *t,
+                        state: st,
+                        delta_drv: *drv,
+                        demand: *demand,
+                    }))
+                })
+            });
+        }
     }
     g.finish();
     let mut g = c.benchmark_group("rac_predictive");
