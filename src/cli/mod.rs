@@ -1,6 +1,7 @@
 //! Subcommands of the `rollsim` binary, one module each.
 pub mod calibrate;
 pub mod choices;
+pub mod compare_controllers;
 pub mod design;
 pub mod drive;
 pub mod moments;

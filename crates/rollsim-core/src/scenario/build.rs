@@ -6,7 +6,9 @@ use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
 use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError};
 use crate::control::MIN_PREDICTION_STEP;
-use crate::control::{EpsilonSpec, RacBackup, RacDiscrete, RacPredictive, SteeringController};
+use crate::control::{
+    EpsilonSpec, RacBackup, RacContinuous, RacDiscrete, RacPredictive, SteeringController,
+};
 use crate::driver::{
     Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
     SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
@@ -15,7 +17,9 @@ use crate::numfmt::Short;
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
-use crate::vehicle::{Longitudinal, Preset, VehicleModel, VehicleParams, VehicleState, G};
+use crate::vehicle::{
+    ActuatorOrder, Longitudinal, Preset, VehicleModel, VehicleParams, VehicleState, G,
+};
 use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
 /// Longest road \[m].
@@ -41,6 +45,7 @@ impl Scenario {
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
         let f = &self.file;
         let params = self.vehicle_params()?;
+        self.actuator_order()?;
         let bad = |section: &str, key: &str, v: f64, allowed: &str| -> ScenarioError {
             self.error(
                 section,
@@ -392,6 +397,20 @@ impl Scenario {
             .unwrap_or((default_section, default_key))
     }
 
+    /// The steering actuator's order (`vehicle.actuator_order`, default 3).
+    pub fn actuator_order(&self) -> Result<ActuatorOrder, ScenarioError> {
+        match self.file.vehicle.actuator_order {
+            None => Ok(ActuatorOrder::Third),
+            Some(n) => ActuatorOrder::from_number(n).ok_or_else(|| {
+                self.error(
+                    "vehicle",
+                    "actuator_order",
+                    format!("{n} is not allowed: must be 2 or 3"),
+                )
+            }),
+        }
+    }
+
     /// The vehicle parameters: preset plus overrides, validated.
     pub fn vehicle_params(&self) -> Result<VehicleParams, ScenarioError> {
         let v = &self.file.vehicle;
@@ -610,6 +629,9 @@ impl Scenario {
                 };
                 Some(Box::new(RacDiscrete::new(p.clone(), model.clone(), eps)))
             }
+            ControllerSection::RacContinuous(p) => {
+                Some(Box::new(RacContinuous::new(p.clone(), model.clone())))
+            }
             ControllerSection::RacPredictive(p) => {
                 Some(Box::new(RacPredictive::new(p.clone(), model.clone())))
             }
@@ -642,12 +664,15 @@ impl Scenario {
     /// driver and controller keep the scenario's nominal model (parameter-error studies).
     pub fn build_with_plant(&self, plant: VehicleParams) -> Result<Simulation, ScenarioError> {
         let longitudinal = self.longitudinal();
+        let order = self.actuator_order()?;
         let nominal = VehicleModel::new(self.vehicle_params()?)
             .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
-            .with_longitudinal(longitudinal);
+            .with_longitudinal(longitudinal)
+            .with_actuator_order(order);
         let plant = VehicleModel::new(plant)
             .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
-            .with_longitudinal(longitudinal);
+            .with_longitudinal(longitudinal)
+            .with_actuator_order(order);
         let driver = self.driver(&nominal)?;
         let controller = self.controller(&nominal)?;
         let (x, y) = self.start_position();

@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlParamError, RacBackupParams, RacDiscreteParams, RacPredictiveParams};
+use crate::control::{
+    ControlParamError, RacBackupParams, RacContinuousParams, RacDiscreteParams, RacPredictiveParams,
+};
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::params::vehicle_param_list;
 use crate::vehicle::{Longitudinal, Preset, VehicleParams};
@@ -21,6 +23,8 @@ macro_rules! vehicle_section {
             /// or `held` (|v| fixed, no drive or brake force in the tyres).
             #[serde(default)]
             pub longitudinal: Longitudinal,
+            /// Steering actuator order, 2 or 3 (default 3, the paper's).
+            pub actuator_order: Option<u8>,
             $($(#[doc = $doc])* pub $f: Option<f64>,)*
         }
         impl VehicleSection {
@@ -365,7 +369,7 @@ impl DriverSection {
     }
 }
 
-/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup"` and its keys.
+/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup" | "rac-continuous"` and its keys.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ControllerSection {
@@ -378,6 +382,8 @@ pub enum ControllerSection {
     RacPredictive(RacPredictiveParams),
     /// rollsim's backup-manoeuvre safety filter.
     RacBackup(RacBackupParams),
+    /// The paper's continuous-time RAC (eqs. 4–10).
+    RacContinuous(RacContinuousParams),
 }
 
 impl ControllerSection {
@@ -387,6 +393,7 @@ impl ControllerSection {
         match self {
             Self::None => Ok(()),
             Self::RacDiscrete(p) => p.validate(),
+            Self::RacContinuous(p) => p.validate(),
             Self::RacPredictive(p) => p.validate(),
             Self::RacBackup(p) => p.validate(),
         }
@@ -397,6 +404,7 @@ impl ControllerSection {
         match self {
             Self::None => "none",
             Self::RacDiscrete(_) => "rac-discrete",
+            Self::RacContinuous(_) => "rac-continuous",
             Self::RacPredictive(_) => "rac-predictive",
             Self::RacBackup(_) => "rac-backup",
         }
