@@ -19,6 +19,8 @@ enum Command {
     Run(cli::run::Args),
     /// Replay a recorded drive bit-exactly, with the RAC as recorded, on or off.
     Replay(cli::replay::Args),
+    /// Run a scenario over a grid of parameter values (and controllers): sweep.csv and heatmaps.
+    Sweep(cli::sweep::Args),
     /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
     Design(cli::design::Args),
     /// Plot the paper's Fig. 5 (trajectory) and Fig. 6 (R, steering) from run folders.
@@ -45,6 +47,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
         Command::Design(a) => cli::design::run(a),
         Command::Plot(a) => cli::plot::run(a),
         Command::Replay(a) => cli::replay::run(a),

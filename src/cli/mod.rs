@@ -2,6 +2,7 @@
 pub mod calibrate;
 pub mod design;
 pub mod drive;
+pub mod heatmap;
 pub mod moments;
 pub mod plot;
 pub mod provenance;
@@ -9,3 +10,5 @@ pub mod render;
 pub mod replay;
 pub mod run;
 pub mod scenario_args;
+pub mod shard;
+pub mod sweep;

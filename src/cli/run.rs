@@ -130,6 +130,28 @@ pub fn run_with_progress(sim: &mut Simulation, t_max: f64) {
     }
 }
 
+/// Builds `sc` and runs it to its end; returns the finished simulation and
+/// its summary with `wall_time_s` set. `record`: keep the telemetry
+/// (`rollsim sweep` runs its cells without it; the summary does not depend
+/// on it); `progress`: the progress bar of [`run_with_progress`].
+pub fn simulate(
+    sc: &Scenario,
+    record: bool,
+    progress: bool,
+) -> anyhow::Result<(Simulation, Summary)> {
+    let mut sim = sc.build()?;
+    sim.set_recording(record);
+    let start = Instant::now();
+    if progress {
+        run_with_progress(&mut sim, sc.file.end.t_max);
+    } else {
+        sim.run_to_end();
+    }
+    let mut summary = sim.summary();
+    summary.wall_time_s = start.elapsed().as_secs_f64();
+    Ok((sim, summary))
+}
+
 /// Runs a scenario to its end and writes `telemetry.csv`, `summary.json`
 /// (with `prov`) and `scene.json` into `out`. `wall_time_s` is the time the
 /// simulation took.
@@ -138,11 +160,7 @@ pub fn run_scenario(
     prov: Provenance,
     out: &Path,
 ) -> anyhow::Result<(Summary, SummaryFile)> {
-    let mut sim = sc.build()?;
-    let start = Instant::now();
-    run_with_progress(&mut sim, sc.file.end.t_max);
-    let mut summary = sim.summary();
-    summary.wall_time_s = start.elapsed().as_secs_f64();
+    let (sim, summary) = simulate(sc, true, true)?;
     let file = SummaryFile::new(&summary, prov)?;
     write_outputs(&sim, &file, out)?;
     Ok((summary, file))
