@@ -21,6 +21,8 @@ enum Command {
     Replay(cli::replay::Args),
     /// Run a scenario over a grid of parameter values (and controllers): sweep.csv and heatmaps.
     Sweep(cli::sweep::Args),
+    /// Join the slices of a sharded sweep or adversarial campaign (`--shard K/N`).
+    Merge(cli::merge::Args),
     /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
     Design(cli::design::Args),
     /// Plot the paper's Fig. 5 (trajectory) and Fig. 6 (R, steering) from run folders.
@@ -48,6 +50,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Design(a) => cli::design::run(a),
         Command::Plot(a) => cli::plot::run(a),
         Command::Replay(a) => cli::replay::run(a),

@@ -13,16 +13,17 @@
 //! results (all but the timing) do not depend on how rayon spreads the runs
 //! over threads.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::Handback;
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling, generate_case, lifted_indices, run_case_timed, AuthorityCeiling, CaseRun,
-    ControllerChoice, SuiteConfig, SuiteReport,
+    generate_case, run_case_timed, AuthorityCeiling, Campaign, CampaignConfig, CampaignController,
+    CampaignDrive, CaseRun, ControllerChoice, DriveMetrics, SuiteConfig, SuiteReport,
 };
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
@@ -76,6 +77,14 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write the campaign (every drive's metrics with every controller, the
+    /// table, dt) to DIR/campaign.json.
+    #[arg(long, value_name = "DIR", requires = "adversarial")]
+    pub out: Option<PathBuf>,
+    /// Run only the K-th of N deterministic slices of the drives (needs
+    /// --out; join the slices with `rollsim merge`).
+    #[arg(long, value_name = "K/N", requires = "out")]
+    pub shard: Option<super::shard::Shard>,
 }
 
 /// Most random samples of the Ṙ^max search.
@@ -227,14 +236,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
-    let cfg = SuiteConfig {
-        seed: args.seed,
-        error_box: args.error_box,
-        delay_samples: args.delay,
-        duration: args.duration,
-        ..SuiteConfig::default()
-    };
+/// The controllers of the suite, in the table's order (`none` first).
+fn choices(args: &Args) -> anyhow::Result<Vec<ControllerChoice>> {
     let mut choices = vec![ControllerChoice::None];
     for &e in &args.epsilons {
         choices.push(ControllerChoice::Discrete {
@@ -255,7 +258,50 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     choices.push(ControllerChoice::Backup {
         epsilon: args.backup_epsilon,
     });
-    let total = (n * choices.len()) as u64;
+    Ok(choices)
+}
+
+/// The campaign's definition from the command line.
+fn campaign_config(args: &Args, n: usize) -> anyhow::Result<CampaignConfig> {
+    let suite = SuiteConfig {
+        seed: args.seed,
+        error_box: args.error_box,
+        delay_samples: args.delay,
+        duration: args.duration,
+        ..SuiteConfig::default()
+    };
+    Ok(CampaignConfig {
+        seed: suite.seed,
+        drives: n,
+        error_box: suite.error_box,
+        duration: suite.duration,
+        dt: suite.dt,
+        delay_samples: suite.delay_samples,
+        speed_kmh: suite.speed_kmh,
+        controllers: choices(args)?
+            .iter()
+            .filter_map(CampaignController::of)
+            .collect(),
+    })
+}
+
+/// Writes `campaign.json` (pretty JSON, final line break) into `dir`.
+pub fn write_campaign(dir: &Path, campaign: &Campaign) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("campaign.json");
+    std::fs::write(&path, serde_json::to_string_pretty(campaign)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
+    let config = campaign_config(args, n)?;
+    let cfg = config.suite();
+    let choices = choices(args)?;
+    let indices: Vec<usize> = (0..n)
+        .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
+        .collect();
+    let total = (indices.len() * choices.len()) as u64;
     let pb = ProgressBar::new(total);
     pb.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})")
@@ -266,9 +312,9 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     for choice in &choices {
         // Cases are generated as they are run (each depends only on the seed
         // and its index), not allocated up front; the events are dropped.
-        let runs: Vec<CaseRun> = (0..n)
-            .into_par_iter()
-            .map(|i| {
+        let runs: Vec<CaseRun> = indices
+            .par_iter()
+            .map(|&i| {
                 let c = generate_case(&cfg, i);
                 let mut r = run_case_timed(&c, choice, &cfg);
                 r.summary.events = Vec::new();
@@ -279,20 +325,51 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         all.push((choice.clone(), runs));
     }
     pb.finish_and_clear();
-    // The drives that lift without a controller (the first choice is none).
-    let lifted = lifted_indices(&all[0].1);
-    let presets = [Preset::Truck, Preset::TruckHighCg];
-    let table: Vec<Row> = all
+    let drives: Vec<CampaignDrive> = indices
         .par_iter()
-        .map(|(choice, runs)| Row {
-            report: SuiteReport::from_runs(choice.label(), runs, Some(&lifted)),
-            ceiling: presets.map(|p| authority_ceiling(p, choice)),
+        .enumerate()
+        .map(|(j, &i)| {
+            let runs = all
+                .iter()
+                .map(|(choice, runs)| DriveMetrics::of(&choice.label(), &runs[j].summary))
+                .collect();
+            CampaignDrive::of(&generate_case(&cfg, i), runs)
+        })
+        .collect();
+    if let Some(shard) = args.shard {
+        let dir = args.out.as_deref().context("--shard needs --out DIR")?;
+        let campaign = Campaign::new(config, drives, false);
+        let path = write_campaign(dir, &campaign)?;
+        let text = serde_json::to_string_pretty(&super::sweep::ShardFile { shard })? + "\n";
+        std::fs::write(dir.join("shard.json"), text)?;
+        println!(
+            "adversarial campaign shard {shard}: {} of {n} drives × {} controllers at dt {} ms in {:.1} s; wrote {} (join the shards with `rollsim merge`)",
+            indices.len(),
+            choices.len(),
+            cfg.dt * 1e3,
+            start.elapsed().as_secs_f64(),
+            path.display()
+        );
+        return Ok(());
+    }
+    let campaign = Campaign::new(config, drives, true);
+    let written = match &args.out {
+        Some(dir) => Some(write_campaign(dir, &campaign)?),
+        None => None,
+    };
+    let table: Vec<Row> = all
+        .iter()
+        .zip(&campaign.table)
+        .map(|((choice, runs), row)| Row {
+            report: SuiteReport::from_runs(choice.label(), runs, Some(&campaign.table[0].lifted)),
+            ceiling: row.ceiling,
         })
         .collect();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&table)?);
         return Ok(());
     }
+    let lifted = &campaign.table[0].lifted;
     println!(
         "adversarial suite: {n} drives (seed {}), {} s each at dt {} ms, plant errors ±{:.0} %, controller delay {} sample(s); {:.1} s",
         cfg.seed,
@@ -359,6 +436,9 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
                 "-".into()
             }
         );
+    }
+    if let Some(path) = written {
+        println!("every drive's metrics: {}", path.display());
     }
     Ok(())
 }

@@ -3,6 +3,7 @@ pub mod calibrate;
 pub mod design;
 pub mod drive;
 pub mod heatmap;
+pub mod merge;
 pub mod moments;
 pub mod plot;
 pub mod provenance;

@@ -17,7 +17,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::{
     EpsilonSpec, Handback, RacBackup, RacBackupParams, RacDiscrete, RacDiscreteParams,
@@ -34,7 +34,7 @@ pub const MAX_MANOEUVRE_DEG: f64 = 270.0;
 pub const FISHHOOK_RATE_DEG_S: f64 = 720.0;
 
 /// The kind of an adversarial drive.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DriveKind {
     /// Random ramps and holds up to the actuator's limits.
@@ -613,7 +613,7 @@ impl SuiteReport {
 /// reaches in a slow ramp steer on the nominal truck before the first
 /// override (the setup of `scenarios/ramp_steer.toml`: 80 km/h, 6 °/s at the
 /// steering wheel from 0.5 s, up to 400°, until lift-off or 60 s).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AuthorityCeiling {
     /// Highest |R| before the first override (or over the whole run without one).
     pub max_abs_r: f64,
@@ -666,5 +666,313 @@ pub fn authority_ceiling(preset: Preset, choice: &ControllerChoice) -> Authority
         max_abs_r: max_abs_r.max(s.max_abs_r),
         first_override_t: None,
         lifted: s.wheel_lift,
+    }
+}
+
+/// A campaign's controller, as data (what [`ControllerChoice`] the
+/// command line builds): `none`, `rac-discrete` (state hand-back),
+/// `rac-predictive` or `rac-backup`, each with its ε.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignController {
+    /// The row's label ([`ControllerChoice::label`]).
+    pub label: String,
+    /// Scenario name of the controller.
+    pub kind: String,
+    /// ε (`None` for `none`).
+    pub epsilon: Option<f64>,
+}
+
+impl CampaignController {
+    /// Describes `choice`; `None` for the choices with all parameters given
+    /// (the command line never makes them).
+    pub fn of(choice: &ControllerChoice) -> Option<Self> {
+        let (kind, epsilon) = match *choice {
+            ControllerChoice::None => ("none", None),
+            ControllerChoice::Discrete {
+                epsilon,
+                handback: Handback::State,
+            } => ("rac-discrete", Some(epsilon)),
+            ControllerChoice::Predictive { epsilon } => ("rac-predictive", Some(epsilon)),
+            ControllerChoice::Backup { epsilon } => ("rac-backup", Some(epsilon)),
+            _ => return None,
+        };
+        Some(Self {
+            label: choice.label(),
+            kind: kind.into(),
+            epsilon,
+        })
+    }
+
+    /// The choice it describes (`None` for an unknown kind).
+    pub fn choice(&self) -> Option<ControllerChoice> {
+        let e = self.epsilon.unwrap_or(0.1);
+        Some(match self.kind.as_str() {
+            "none" => ControllerChoice::None,
+            "rac-discrete" => ControllerChoice::Discrete {
+                epsilon: e,
+                handback: Handback::State,
+            },
+            "rac-predictive" => ControllerChoice::Predictive { epsilon: e },
+            "rac-backup" => ControllerChoice::Backup { epsilon: e },
+            _ => return None,
+        })
+    }
+}
+
+/// What defines a campaign (equal for every shard of it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignConfig {
+    /// Master seed.
+    pub seed: u64,
+    /// Drives (indices `0..drives`).
+    pub drives: usize,
+    /// Relative plant error bound (0.1 = ±10 %).
+    pub error_box: f64,
+    /// Length of each drive \[s].
+    pub duration: f64,
+    /// Physics step \[s].
+    pub dt: f64,
+    /// Controller decisions delayed by this many samples.
+    pub delay_samples: u32,
+    /// Lowest and highest speed \[km/h].
+    pub speed_kmh: (f64, f64),
+    /// The controllers every drive runs with; the first is `none`.
+    pub controllers: Vec<CampaignController>,
+}
+
+impl CampaignConfig {
+    /// The suite configuration of the drives.
+    pub fn suite(&self) -> SuiteConfig {
+        SuiteConfig {
+            seed: self.seed,
+            error_box: self.error_box,
+            duration: self.duration,
+            dt: self.dt,
+            delay_samples: self.delay_samples,
+            speed_kmh: self.speed_kmh,
+        }
+    }
+}
+
+/// One drive with one controller: the summary's figures (no wall-clock timing).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriveMetrics {
+    /// Controller label.
+    pub controller: String,
+    /// A wheel lifted.
+    pub wheel_lift: bool,
+    /// Wheel lifts.
+    pub wheel_lift_count: u32,
+    /// Rolled over.
+    pub rolled_over: bool,
+    /// Largest |R|.
+    pub max_abs_r: f64,
+    /// Smallest margin 1 − |R|.
+    pub min_margin: f64,
+    /// Largest |φ| \[rad].
+    pub max_abs_phi: f64,
+    /// Largest |a_y| \[m/s²].
+    pub max_abs_a_y: f64,
+    /// Fraction of the time the controller overrode the driver.
+    pub override_fraction: f64,
+    /// Override episodes.
+    pub override_episodes: u32,
+    /// RMS override at the steering wheel \[deg].
+    pub rms_override_deg: f64,
+    /// Controller samples.
+    pub samples: u64,
+    /// Model prediction steps (predictive controllers).
+    pub prediction_steps: u64,
+    /// Most prediction steps in one sample.
+    pub worst_prediction_steps: u64,
+    /// Physics steps.
+    pub steps: u64,
+    /// Why the run ended (`completed`, `time-limit`, `rolled-over`, `diverged`, ...).
+    pub end_reason: String,
+}
+
+impl DriveMetrics {
+    /// The figures of a run's summary.
+    pub fn of(controller: &str, s: &Summary) -> Self {
+        Self {
+            controller: controller.to_string(),
+            wheel_lift: s.wheel_lift,
+            wheel_lift_count: s.wheel_lift_count,
+            rolled_over: s.rolled_over,
+            max_abs_r: s.max_abs_r,
+            min_margin: s.min_margin,
+            max_abs_phi: s.max_abs_phi,
+            max_abs_a_y: s.max_abs_a_y,
+            override_fraction: s.override_fraction,
+            override_episodes: s.override_episodes,
+            rms_override_deg: s.rms_override_deg,
+            samples: s.controller_stats.samples,
+            prediction_steps: s.controller_stats.prediction_steps,
+            worst_prediction_steps: s.worst_prediction_steps,
+            steps: s.steps,
+            end_reason: s
+                .end_reason
+                .and_then(|r| serde_json::to_value(r).ok())
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+        }
+    }
+}
+
+/// One drive of a campaign: how it was generated and its runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignDrive {
+    /// Index in the suite.
+    pub index: usize,
+    /// Drive kind.
+    pub kind: DriveKind,
+    /// Vehicle preset (the nominal model).
+    pub preset: Preset,
+    /// Initial and cruise speed \[km/h].
+    pub speed_kmh: f64,
+    /// The plant's relative parameter errors by name ([`ERROR_PARAMS`]).
+    pub plant_errors: std::collections::BTreeMap<String, f64>,
+    /// One entry per controller, in the campaign's order.
+    pub runs: Vec<DriveMetrics>,
+}
+
+impl CampaignDrive {
+    /// The drive of `case` with its runs (`summaries` in the controllers' order).
+    pub fn of(case: &AdversarialCase, runs: Vec<DriveMetrics>) -> Self {
+        Self {
+            index: case.index,
+            kind: case.kind,
+            preset: case.preset,
+            speed_kmh: case.speed_kmh,
+            plant_errors: ERROR_PARAMS
+                .iter()
+                .zip(case.errors)
+                .map(|(n, e)| (n.to_string(), e))
+                .collect(),
+            runs,
+        }
+    }
+}
+
+/// One controller's line of a campaign (no wall-clock figures, so a campaign
+/// is the same file however it was run).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignRow {
+    /// Controller label.
+    pub controller: String,
+    /// Drives run.
+    pub runs: usize,
+    /// Drives with a wheel lift.
+    pub lifts: usize,
+    /// Drives that rolled over.
+    pub rollovers: usize,
+    /// Mean override fraction over all drives.
+    pub mean_override_fraction: f64,
+    /// Drives that do not lift without a controller.
+    pub benign_runs: usize,
+    /// Mean override fraction on those (`None` without any).
+    pub benign_override_fraction: Option<f64>,
+    /// Mean RMS override at the steering wheel \[deg].
+    pub mean_rms_override_deg: f64,
+    /// Largest |R| over all drives.
+    pub max_abs_r: f64,
+    /// Mean prediction steps per sample.
+    pub mean_prediction_steps: f64,
+    /// Most prediction steps in a sample.
+    pub worst_prediction_steps: u64,
+    /// Indices of the drives that lifted.
+    pub lifted: Vec<usize>,
+    /// Authority ceiling on `truck` and `truck-high-cg`.
+    pub ceiling: [AuthorityCeiling; 2],
+}
+
+/// A campaign's file (`campaign.json`): its definition, the table (empty in
+/// a shard) and every drive's metrics with every controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Campaign {
+    /// What defines it.
+    pub config: CampaignConfig,
+    /// One row per controller (empty in a shard: `rollsim merge` fills it).
+    pub table: Vec<CampaignRow>,
+    /// The drives, by index.
+    pub drives: Vec<CampaignDrive>,
+}
+
+impl Campaign {
+    /// A campaign of `drives` (any order; sorted by index); `complete`: with
+    /// the table (aggregates over the drives, authority ceilings).
+    pub fn new(config: CampaignConfig, mut drives: Vec<CampaignDrive>, complete: bool) -> Self {
+        drives.sort_by_key(|d| d.index);
+        let table = if complete {
+            Self::table(&config, &drives)
+        } else {
+            Vec::new()
+        };
+        Self {
+            config,
+            table,
+            drives,
+        }
+    }
+
+    fn table(config: &CampaignConfig, drives: &[CampaignDrive]) -> Vec<CampaignRow> {
+        let open_loop_lifted: Vec<usize> = drives
+            .iter()
+            .filter(|d| d.runs.first().is_some_and(|r| r.wheel_lift))
+            .map(|d| d.index)
+            .collect();
+        let n = drives.len();
+        let nf = n.max(1) as f64;
+        config
+            .controllers
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let runs: Vec<(usize, &DriveMetrics)> = drives
+                    .iter()
+                    .filter_map(|d| d.runs.get(k).map(|r| (d.index, r)))
+                    .collect();
+                let lifted: Vec<usize> = runs
+                    .iter()
+                    .filter(|r| r.1.wheel_lift)
+                    .map(|r| r.0)
+                    .collect();
+                let benign: Vec<f64> = runs
+                    .iter()
+                    .filter(|r| open_loop_lifted.binary_search(&r.0).is_err())
+                    .map(|r| r.1.override_fraction)
+                    .collect();
+                let samples: u64 = runs.iter().map(|r| r.1.samples).sum();
+                let steps: u64 = runs.iter().map(|r| r.1.prediction_steps).sum();
+                let choice = c.choice().unwrap_or(ControllerChoice::None);
+                CampaignRow {
+                    controller: c.label.clone(),
+                    runs: n,
+                    lifts: lifted.len(),
+                    rollovers: runs.iter().filter(|r| r.1.rolled_over).count(),
+                    mean_override_fraction: runs.iter().map(|r| r.1.override_fraction).sum::<f64>()
+                        / nf,
+                    benign_runs: benign.len(),
+                    benign_override_fraction: (!benign.is_empty())
+                        .then(|| benign.iter().sum::<f64>() / benign.len() as f64),
+                    mean_rms_override_deg: runs.iter().map(|r| r.1.rms_override_deg).sum::<f64>()
+                        / nf,
+                    max_abs_r: runs.iter().map(|r| r.1.max_abs_r).fold(0.0, f64::max),
+                    mean_prediction_steps: if samples > 0 {
+                        steps as f64 / samples as f64
+                    } else {
+                        0.0
+                    },
+                    worst_prediction_steps: runs
+                        .iter()
+                        .map(|r| r.1.worst_prediction_steps)
+                        .max()
+                        .unwrap_or(0),
+                    lifted,
+                    ceiling: [Preset::Truck, Preset::TruckHighCg]
+                        .map(|p| authority_ceiling(p, &choice)),
+                }
+            })
+            .collect()
     }
 }

@@ -1,0 +1,188 @@
+//! `--shard K/N` and `rollsim merge` for sweeps and adversarial campaigns,
+//! from the outside.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn rollsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rollsim"))
+        .args(args)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("rollsim runs")
+}
+
+fn ok(o: std::process::Output) -> String {
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn err(o: std::process::Output) -> String {
+    assert!(
+        !o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rollsim-shard-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Every file of `a` is in `b` with the same bytes, and the other way round.
+fn assert_same_files(a: &Path, b: &Path) {
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(a), names(b));
+    for n in names(a) {
+        assert!(
+            std::fs::read(a.join(&n)).unwrap() == std::fs::read(b.join(&n)).unwrap(),
+            "{n} differs"
+        );
+    }
+}
+
+fn sweep(out: &Path, shard: Option<&str>) {
+    let mut a = vec![
+        "sweep",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "initial.speed_kmh=72:96:6",
+        "--set",
+        "vehicle.h=1.2:1.8:0.3",
+        "--controller",
+        "none,rac-discrete",
+        "--out",
+        s(out),
+    ];
+    if let Some(k) = shard {
+        a.extend(["--shard", k]);
+    }
+    ok(rollsim(&a));
+}
+
+#[test]
+fn merged_sweep_shards_are_the_unsharded_sweep_byte_for_byte() {
+    let root = tmp("sweep");
+    let full = root.join("full");
+    sweep(&full, None);
+    for n in [2, 3] {
+        let dirs: Vec<PathBuf> = (1..=n).map(|k| root.join(format!("{n}-{k}"))).collect();
+        for (k, d) in dirs.iter().enumerate() {
+            sweep(d, Some(&format!("{}/{n}", k + 1)));
+            assert!(d.join("shard.json").exists());
+            assert!(
+                !d.join("heatmap_outcome_none.png").exists(),
+                "a slice draws no heatmap"
+            );
+        }
+        let merged = root.join(format!("merged-{n}"));
+        let mut a = vec!["merge"];
+        a.extend(dirs.iter().map(|d| s(d)));
+        a.extend(["--out", s(&merged)]);
+        let said = ok(rollsim(&a));
+        assert!(said.contains("30 run(s)"), "{said}");
+        assert_same_files(&merged, &full);
+    }
+    // A missing slice, a slice twice, another sweep.
+    let e = err(rollsim(&[
+        "merge",
+        s(&root.join("3-1")),
+        s(&root.join("3-3")),
+        "--out",
+        s(&root.join("x")),
+    ]));
+    assert!(e.contains("shard(s) 2/3 missing"), "{e}");
+    let e = err(rollsim(&[
+        "merge",
+        s(&root.join("2-1")),
+        s(&root.join("2-1")),
+        "--out",
+        s(&root.join("x")),
+    ]));
+    assert!(e.contains("shard 1/2 is given twice"), "{e}");
+    let e = err(rollsim(&[
+        "merge",
+        s(&root.join("2-1")),
+        s(&root.join("3-2")),
+        "--out",
+        s(&root.join("x")),
+    ]));
+    assert!(e.contains("is of 3 slices, the others of 2"), "{e}");
+    std::fs::remove_dir_all(&root).ok();
+}
+
+fn campaign(extra: &[&str]) -> String {
+    let mut a = vec![
+        "design",
+        "--adversarial",
+        "16",
+        "--no-predictive",
+        "--epsilons",
+        "0.1,0.3",
+    ];
+    a.extend(extra);
+    ok(rollsim(&a))
+}
+
+#[test]
+fn merged_campaign_shards_are_the_unsharded_campaign_byte_for_byte() {
+    let root = tmp("campaign");
+    let full = root.join("full");
+    let said = campaign(&["--out", s(&full)]);
+    assert!(said.contains("at dt 2 ms"), "{said}");
+    let dirs: Vec<PathBuf> = (1..=3).map(|k| root.join(format!("s{k}"))).collect();
+    for (k, d) in dirs.iter().enumerate() {
+        campaign(&["--shard", &format!("{}/3", k + 1), "--out", s(d)]);
+    }
+    let merged = root.join("merged");
+    ok(rollsim(&[
+        "merge",
+        s(&dirs[0]),
+        s(&dirs[1]),
+        s(&dirs[2]),
+        "--out",
+        s(&merged),
+    ]));
+    let want = std::fs::read(full.join("campaign.json")).unwrap();
+    assert!(std::fs::read(merged.join("campaign.json")).unwrap() == want);
+    // Every drive with every controller, and the dt.
+    let c: serde_json::Value = serde_json::from_slice(&want).unwrap();
+    assert_eq!(c["config"]["dt"], 0.002);
+    let drives = c["drives"].as_array().unwrap();
+    assert_eq!(drives.len(), 16);
+    for (i, d) in drives.iter().enumerate() {
+        assert_eq!(d["index"], i);
+        assert_eq!(
+            d["runs"].as_array().unwrap().len(),
+            4,
+            "none, 2 × rac-discrete, rac-backup"
+        );
+    }
+    let lifted_none = drives
+        .iter()
+        .filter(|d| d["runs"][0]["wheel_lift"] == true)
+        .count();
+    assert_eq!(c["table"][0]["lifts"], lifted_none);
+    assert!(lifted_none > 0);
+    std::fs::remove_dir_all(&root).ok();
+}
