@@ -1,5 +1,5 @@
 //! `--shard K/N` and `rollsim merge` for sweeps and adversarial campaigns,
-//! from the outside.
+//! and `rollsim design --adversarial N --export K DIR`, from the outside.
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -184,5 +184,88 @@ fn merged_campaign_shards_are_the_unsharded_campaign_byte_for_byte() {
         .count();
     assert_eq!(c["table"][0]["lifts"], lifted_none);
     assert!(lifted_none > 0);
+    std::fs::remove_dir_all(&root).ok();
+}
+
+/// The exported drive, run by `rollsim run`, is its campaign row: without a
+/// controller and with rac-discrete ε = 0.1, every figure to the bit.
+#[test]
+fn an_exported_drive_reproduces_its_campaign_rows() {
+    let root = tmp("export");
+    let full = root.join("full");
+    campaign(&["--out", s(&full)]);
+    let c: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(full.join("campaign.json")).unwrap()).unwrap();
+    // A drive that lifts without a controller and one that does not, if any.
+    let drives = c["drives"].as_array().unwrap();
+    let mut picks: Vec<usize> = vec![drives
+        .iter()
+        .position(|d| d["runs"][0]["wheel_lift"] == true)
+        .unwrap()];
+    picks.extend(
+        drives
+            .iter()
+            .position(|d| d["runs"][1]["wheel_lift"] == false),
+    );
+    for k in picks {
+        let dir = root.join(format!("drive-{k}"));
+        let said = campaign(&["--export", &k.to_string(), s(&dir)]);
+        assert!(said.contains(&format!("drive {k} (")), "{said}");
+        for f in ["scenario.toml", "profile.csv", "campaign_drive.json"] {
+            assert!(dir.join(f).exists(), "{f}");
+        }
+        let exported: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("campaign_drive.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            exported, drives[k],
+            "the export's own row is the campaign's"
+        );
+        for (col, extra) in [
+            (0, vec![]),
+            (1, vec!["--controller", "rac-discrete", "--epsilon", "0.1"]),
+        ] {
+            let scenario = dir.join("scenario.toml");
+            let run_dir = dir.join(format!("run{col}"));
+            let mut a = vec!["run", s(&scenario)];
+            a.extend(extra.iter().copied());
+            a.extend(["--quiet", "--out", s(&run_dir)]);
+            let run: serde_json::Value = serde_json::from_str(&ok(rollsim(&a))).unwrap();
+            let row = &drives[k]["runs"][col];
+            for key in [
+                "wheel_lift",
+                "wheel_lift_count",
+                "rolled_over",
+                "max_abs_r",
+                "min_margin",
+                "max_abs_phi",
+                "max_abs_a_y",
+                "override_fraction",
+                "override_episodes",
+                "rms_override_deg",
+                "steps",
+                "end_reason",
+            ] {
+                assert_eq!(
+                    run[key], row[key],
+                    "drive {k}, {}: {key}",
+                    row["controller"]
+                );
+            }
+            assert_eq!(run["controller_stats"]["samples"], row["samples"]);
+        }
+    }
+    let e = err(rollsim(&[
+        "design",
+        "--adversarial",
+        "16",
+        "--export",
+        "16",
+        s(&root.join("x")),
+    ]));
+    assert!(
+        e.contains("--export 16: the campaign has drives 0..=15"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&root).ok();
 }

@@ -22,8 +22,9 @@ use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::Handback;
 use rollsim_core::experiments::adversarial::{
-    generate_case, run_case_timed, AuthorityCeiling, Campaign, CampaignConfig, CampaignController,
-    CampaignDrive, CaseRun, ControllerChoice, DriveMetrics, SuiteConfig, SuiteReport,
+    export_case, generate_case, run_case, run_case_timed, AuthorityCeiling, Campaign,
+    CampaignConfig, CampaignController, CampaignDrive, CaseRun, ControllerChoice, DriveMetrics,
+    SuiteConfig, SuiteReport, EXPORTED_PROFILE,
 };
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
@@ -85,6 +86,11 @@ pub struct Args {
     /// --out; join the slices with `rollsim merge`).
     #[arg(long, value_name = "K/N", requires = "out")]
     pub shard: Option<super::shard::Shard>,
+    /// Write drive K (0-based) as DIR/scenario.toml (plant errors in
+    /// `[plant]`) and DIR/profile.csv, with its campaign metrics in
+    /// DIR/campaign_drive.json, instead of running the campaign.
+    #[arg(long, num_args = 2, value_names = ["K", "DIR"], requires = "adversarial", conflicts_with_all = ["out", "shard", "json"])]
+    pub export: Option<Vec<String>>,
 }
 
 /// Most random samples of the Ṙ^max search.
@@ -298,6 +304,9 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     let config = campaign_config(args, n)?;
     let cfg = config.suite();
     let choices = choices(args)?;
+    if let Some((k, dir)) = export_target(args)? {
+        return export(&config, k, &dir);
+    }
     let indices: Vec<usize> = (0..n)
         .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
         .collect();
@@ -440,6 +449,73 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     if let Some(path) = written {
         println!("every drive's metrics: {}", path.display());
     }
+    Ok(())
+}
+
+/// `--export K DIR`, parsed.
+fn export_target(args: &Args) -> anyhow::Result<Option<(usize, PathBuf)>> {
+    let Some(v) = &args.export else {
+        return Ok(None);
+    };
+    let k: usize = v[0]
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--export {}: K is a drive index (0, 1, …)", v[0]))?;
+    Ok(Some((k, PathBuf::from(&v[1]))))
+}
+
+/// Writes drive `k` of the campaign as a scenario and its profile, and the
+/// drive's campaign metrics (it is run with every controller).
+fn export(config: &CampaignConfig, k: usize, dir: &Path) -> anyhow::Result<()> {
+    if k >= config.drives {
+        anyhow::bail!(
+            "--export {k}: the campaign has drives 0..={} (--adversarial {})",
+            config.drives - 1,
+            config.drives
+        );
+    }
+    let cfg = config.suite();
+    let case = generate_case(&cfg, k);
+    let files = export_case(&case, &cfg).map_err(anyhow::Error::msg)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let scenario = dir.join("scenario.toml");
+    std::fs::write(&scenario, &files.scenario_toml)
+        .with_context(|| format!("cannot write {}", scenario.display()))?;
+    std::fs::write(dir.join(EXPORTED_PROFILE), &files.profile_csv)
+        .with_context(|| format!("cannot write {}", dir.join(EXPORTED_PROFILE).display()))?;
+    let runs: Vec<DriveMetrics> = config
+        .controllers
+        .par_iter()
+        .map(|c| {
+            let choice = c.choice().unwrap_or(ControllerChoice::None);
+            DriveMetrics::of(&c.label, &run_case(&case, &choice, &cfg))
+        })
+        .collect();
+    let drive = CampaignDrive::of(&case, runs);
+    let json = dir.join("campaign_drive.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&drive)? + "\n")
+        .with_context(|| format!("cannot write {}", json.display()))?;
+    let none = &drive.runs[0];
+    println!(
+        "drive {k} ({}, {:?}, {:.1} km/h, {} s at dt {} s) of the campaign (seed {}): {} without a controller (max |R| {:.3}); wrote {}, {} and {}. `rollsim run {}` reruns it; add `--controller KIND --epsilon E` for a controller's run.",
+        case.kind.name(),
+        case.preset,
+        case.speed_kmh,
+        case.duration,
+        cfg.dt,
+        cfg.seed,
+        if none.rolled_over {
+            "rolls over"
+        } else if none.wheel_lift {
+            "lifts"
+        } else {
+            "stays down"
+        },
+        none.max_abs_r,
+        scenario.display(),
+        dir.join(EXPORTED_PROFILE).display(),
+        json.display(),
+        scenario.display()
+    );
     Ok(())
 }
 

@@ -41,7 +41,7 @@ impl Provenance {
             scenario_path: sc.path.clone(),
             overrides,
             scenario_toml,
-            vehicle: sc.vehicle_params()?,
+            vehicle: sc.plant_params()?,
             dt: sc.file.sim.dt,
         })
     }

@@ -32,6 +32,8 @@ pub const MAX_STEERING_WHEEL_DEG: f64 = 3600.0;
 pub const MAX_STEERING_RATE_DEG_S: f64 = 1e5;
 /// Largest manoeuvre `scalar` (× the 0.3 g steering-wheel angle).
 pub const MAX_SCALAR: f64 = 100.0;
+/// Largest relative plant error of `[plant]` (exclusive).
+pub const MAX_PLANT_ERROR: f64 = 0.9;
 
 impl Scenario {
     /// Checks every range that serde cannot: the same checks as
@@ -368,6 +370,27 @@ impl Scenario {
                 )
             })?;
         }
+        // The plant's errors and the plant they make.
+        for (key, e) in f.plant.errors() {
+            if !(e > -MAX_PLANT_ERROR && e < MAX_PLANT_ERROR) {
+                return Err(bad(
+                    "plant",
+                    key,
+                    e,
+                    "must be in (-0.9, 0.9) (a relative error)",
+                ));
+            }
+        }
+        if !f.plant.is_empty() {
+            let plant = self.plant_params()?;
+            check_step_stability(&plant, f.sim.dt, MIN_DT).map_err(|e| {
+                self.error(
+                    "sim",
+                    "dt",
+                    format!("the plant with its [plant] errors: {e}"),
+                )
+            })?;
+        }
         // The profile must load too.
         if d.kind == DriverKind::Profile {
             self.profile()?;
@@ -408,6 +431,29 @@ impl Scenario {
                 "vehicle",
                 field,
                 format!("{} is not allowed: {}", Short(value), e.allowed),
+            )
+        })?;
+        Ok(p)
+    }
+
+    /// The simulated plant's parameters: [`Self::vehicle_params`] with the
+    /// `[plant]` errors applied (the same without them), validated.
+    pub fn plant_params(&self) -> Result<VehicleParams, ScenarioError> {
+        let mut p = self.vehicle_params()?;
+        let errors = self.file.plant.errors();
+        if errors.is_empty() {
+            return Ok(p);
+        }
+        p.apply_relative_errors(errors.iter().copied());
+        p.validate().map_err(|e| {
+            self.error(
+                "plant",
+                e.field,
+                format!(
+                    "the plant with its errors is not valid: {} is not allowed: {}",
+                    Short(e.value),
+                    e.allowed
+                ),
             )
         })?;
         Ok(p)
@@ -631,9 +677,10 @@ impl Scenario {
         }
     }
 
-    /// Builds the simulation with the scenario's own vehicle as plant and nominal model.
+    /// Builds the simulation with the scenario's own vehicle as the nominal
+    /// model and, as the plant, the same with its `[plant]` errors.
     pub fn build(&self) -> Result<Simulation, ScenarioError> {
-        let params = self.vehicle_params()?;
+        let params = self.plant_params()?;
         self.build_with_plant(params)
     }
 

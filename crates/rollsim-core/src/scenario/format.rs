@@ -101,6 +101,80 @@ pub struct ScenarioFile {
     /// End conditions.
     #[serde(default)]
     pub end: EndSection,
+    /// Relative errors of the simulated plant (parameter-error studies).
+    #[serde(default, skip_serializing_if = "PlantSection::is_empty")]
+    pub plant: PlantSection,
+}
+
+/// `[plant]`: relative errors of the simulated plant's parameters, while the
+/// driver and the controller keep the `[vehicle]` model (`h = 0.05`: the
+/// plant's h is 5 % above the model's). The parameters are those of the
+/// adversarial suite's plant errors ([`crate::vehicle::ERROR_PARAMS`]);
+/// `rollsim design --adversarial N --export K DIR` writes them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSection {
+    /// Relative error of m2 (1 = +100 %).
+    pub m2: Option<f64>,
+    /// Relative error of h.
+    pub h: Option<f64>,
+    /// Relative error of J_x.
+    pub j_x: Option<f64>,
+    /// Relative error of c_φ.
+    pub c_phi: Option<f64>,
+    /// Relative error of d_φ.
+    pub d_phi: Option<f64>,
+    /// Relative error of C_α,f.
+    pub c_alpha_f: Option<f64>,
+    /// Relative error of C_α,r.
+    pub c_alpha_r: Option<f64>,
+    /// Relative error of μ0.
+    pub mu0: Option<f64>,
+}
+
+impl PlantSection {
+    /// (name, relative error) of every error that is set, in
+    /// [`crate::vehicle::ERROR_PARAMS`] order.
+    pub fn errors(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("m2", self.m2),
+            ("h", self.h),
+            ("j_x", self.j_x),
+            ("c_phi", self.c_phi),
+            ("d_phi", self.d_phi),
+            ("c_alpha_f", self.c_alpha_f),
+            ("c_alpha_r", self.c_alpha_r),
+            ("mu0", self.mu0),
+        ]
+        .into_iter()
+        .filter_map(|(n, e)| e.map(|e| (n, e)))
+        .collect()
+    }
+
+    /// The section sets no error.
+    pub fn is_empty(&self) -> bool {
+        self.errors().is_empty()
+    }
+
+    /// The section that sets `errors` (names of [`crate::vehicle::ERROR_PARAMS`]).
+    pub fn from_errors<'a>(errors: impl IntoIterator<Item = (&'a str, f64)>) -> Self {
+        let mut p = Self::default();
+        for (n, e) in errors {
+            let slot = match n {
+                "m2" => &mut p.m2,
+                "h" => &mut p.h,
+                "j_x" => &mut p.j_x,
+                "c_phi" => &mut p.c_phi,
+                "d_phi" => &mut p.d_phi,
+                "c_alpha_f" => &mut p.c_alpha_f,
+                "c_alpha_r" => &mut p.c_alpha_r,
+                "mu0" => &mut p.mu0,
+                _ => continue,
+            };
+            *slot = Some(e);
+        }
+        p
+    }
 }
 
 /// `[road]`.
