@@ -17,4 +17,5 @@ if [[ -z "${DISPLAY:-}" ]]; then
   sleep 1
 fi
 cargo test --workspace --all-targets --locked "$@"
+scripts/test-slurm.sh  # the cluster path: a one-node Slurm runs docs/cluster/slurm-array.sh (installs slurm-wlm, munge)
 scripts/test-python.sh  # the Python package (crates/rollsim-py): venv, maturin, pytest
