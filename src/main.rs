@@ -19,6 +19,10 @@ enum Command {
     Run(cli::run::Args),
     /// Replay a recorded drive bit-exactly, with the RAC as recorded, on or off.
     Replay(cli::replay::Args),
+    /// Run a scenario over a grid of parameter values (and controllers): sweep.csv and heatmaps.
+    Sweep(cli::sweep::Args),
+    /// Join the slices of a sharded sweep or adversarial campaign (`--shard K/N`).
+    Merge(cli::merge::Args),
     /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
     Design(cli::design::Args),
     /// Run one scenario with every controller: one table, a CSV and a figure.
@@ -47,6 +51,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Drive(a) => cli::drive::run(a),
         Command::Run(a) => cli::run::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Design(a) => cli::design::run(a),
         Command::CompareControllers(a) => cli::compare_controllers::run(a),
         Command::Plot(a) => cli::plot::run(a),
