@@ -13,7 +13,7 @@ use rollsim_core::world::Course;
 
 use super::pdf::PdfBackend;
 use super::rich::Rich;
-use super::{Format, RunData};
+use super::{Format, RunData, COLUMN_PT as COLUMN};
 
 /// Colours of further runs (after none / rac-discrete / rac-predictive / rac-backup).
 const PALETTE: [RGBColor; 5] = [
@@ -446,7 +446,8 @@ impl Trajectory<'_> {
 
 impl Figure for Trajectory<'_> {
     fn height_pt(&self, st: &Style) -> f64 {
-        st.width_pt * 0.62
+        // 0.62 of one column; wider figures grow less in height.
+        0.62 * COLUMN + 0.2 * (st.width_pt - COLUMN)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, st: &Style) -> anyhow::Result<()> {
@@ -576,7 +577,7 @@ impl Rollover<'_> {
 
 impl Figure for Rollover<'_> {
     fn height_pt(&self, st: &Style) -> f64 {
-        st.width_pt * 0.9
+        0.9 * COLUMN + 0.25 * (st.width_pt - COLUMN)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, st: &Style) -> anyhow::Result<()> {
