@@ -332,22 +332,7 @@ impl Simulation {
             Some(c) => c,
             None => self.driver.command(&obs, dt),
         };
-        let v = self.state.x[idx::V];
-        // Pedals or cruise control (held over the step, like a digital ECU).
-        let (demand, throttle, brake) = if self.model.longitudinal() == Longitudinal::Held {
-            (AxleForceDemand::default(), 0.0, 0.0)
-        } else if cmd.pedals {
-            (
-                pedal_demand(p, v, cmd.throttle, cmd.brake),
-                cmd.throttle.clamp(0.0, 1.0),
-                cmd.brake.clamp(0.0, 1.0),
-            )
-        } else {
-            if self.last_cmd.pedals {
-                self.v_set = v;
-            }
-            cruise_demand(p, self.model.chassis(), v, self.v_set)
-        };
+        let (demand, throttle, brake) = self.longitudinal_demand(&cmd);
         self.last_cmd = cmd;
         let delta_drv = cmd.steering_wheel_angle / i_s;
 
@@ -369,21 +354,7 @@ impl Simulation {
         self.last_a_y = eval.a_y;
         self.last_a_x = eval.a_x;
 
-        // Controller sample (decision unit + calculation unit).
-        let input = SampleInput {
-            t: self.t,
-            state: &self.state,
-            delta_drv,
-            demand,
-        };
-        match self.controller.sample(self.step, &input) {
-            Some(ModeChange::OverrideStart) => {
-                self.stats.override_episodes += 1;
-                self.events.push(Event::OverrideStart { t: self.t });
-            }
-            Some(ModeChange::OverrideEnd) => self.events.push(Event::OverrideEnd { t: self.t }),
-            None => {}
-        }
+        self.sample_controller(delta_drv, demand);
         let override_angle = self.controller.override_angle();
         let delta_cmd = override_angle.unwrap_or(delta_drv);
         self.last_delta_drv = delta_drv;
@@ -404,20 +375,8 @@ impl Simulation {
             self.telemetry.push(row);
         }
 
-        // Integrate: open-loop drivers are evaluated at the stage times.
-        let t0 = self.t;
-        let profile =
-            override_angle.is_none() && open_loop && self.driver.steering_at(t0).is_some();
-        if profile {
-            let driver = &self.driver;
-            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, &eval, |frac| {
-                driver.steering_at(t0 + frac * dt).unwrap_or(0.0) / i_s
-            });
-        } else {
-            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, &eval, |_| {
-                delta_cmd
-            });
-        }
+        let profile = override_angle.is_none() && open_loop;
+        self.integrate(demand, &eval, delta_cmd, profile);
         self.step += 1;
         self.t = self.step as f64 * dt;
         let params = self.model.params();
@@ -428,6 +387,73 @@ impl Simulation {
         }
         self.check_world();
         self.check_end();
+    }
+
+    /// The axle force demand and the (throttle, brake) it amounts to for the
+    /// driver's command `cmd`: pedals or cruise control (held over the step,
+    /// like a digital ECU), nothing with a held speed.
+    fn longitudinal_demand(&mut self, cmd: &DriverCommand) -> (AxleForceDemand, f64, f64) {
+        let p = self.model.params();
+        let v = self.state.x[idx::V];
+        if self.model.longitudinal() == Longitudinal::Held {
+            (AxleForceDemand::default(), 0.0, 0.0)
+        } else if cmd.pedals {
+            (
+                pedal_demand(p, v, cmd.throttle, cmd.brake),
+                cmd.throttle.clamp(0.0, 1.0),
+                cmd.brake.clamp(0.0, 1.0),
+            )
+        } else {
+            if self.last_cmd.pedals {
+                self.v_set = v;
+            }
+            cruise_demand(p, self.model.chassis(), v, self.v_set)
+        }
+    }
+
+    /// The controller sample of this step (decision unit + calculation
+    /// unit), if one is due, with the override episode it starts or ends.
+    fn sample_controller(&mut self, delta_drv: f64, demand: AxleForceDemand) {
+        let input = SampleInput {
+            t: self.t,
+            state: &self.state,
+            delta_drv,
+            demand,
+        };
+        match self.controller.sample(self.step, &input) {
+            Some(ModeChange::OverrideStart) => {
+                self.stats.override_episodes += 1;
+                self.events.push(Event::OverrideStart { t: self.t });
+            }
+            Some(ModeChange::OverrideEnd) => self.events.push(Event::OverrideEnd { t: self.t }),
+            None => {}
+        }
+    }
+
+    /// One RK4 step of the plant from the chassis evaluation `eval` of this
+    /// state, commanding `delta_cmd` \[rad]; with `open_loop_driver` and a
+    /// driver that has a steering profile, the profile is evaluated at the
+    /// stage times instead.
+    fn integrate(
+        &mut self,
+        demand: AxleForceDemand,
+        eval: &ChassisEval,
+        delta_cmd: f64,
+        open_loop_driver: bool,
+    ) {
+        let dt = self.config.dt;
+        let t0 = self.t;
+        let i_s = self.model.params().steering_ratio;
+        if open_loop_driver && self.driver.steering_at(t0).is_some() {
+            let driver = &self.driver;
+            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, eval, |frac| {
+                driver.steering_at(t0 + frac * dt).unwrap_or(0.0) / i_s
+            });
+        } else {
+            rk4_vehicle_with_eval(&self.model, &mut self.state, dt, demand, eval, |_| {
+                delta_cmd
+            });
+        }
     }
 
     /// After the end of a run only a rolled-over truck keeps moving: its fall
