@@ -446,3 +446,32 @@ impl Default for EndSection {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use crate::scenario::Scenario;
+    use crate::vehicle::Longitudinal;
+
+    fn load(text: &str) -> Result<Scenario, String> {
+        Scenario::from_str(text, Path::new("t.toml")).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn longitudinal_defaults_to_cruise_and_names_its_choices() {
+        assert_eq!(
+            load("[vehicle]\n").unwrap().longitudinal(),
+            Longitudinal::Cruise
+        );
+        let held = load("[vehicle]\nlongitudinal = \"held\"\n").unwrap();
+        assert_eq!(held.longitudinal(), Longitudinal::Held);
+        let sim = held.build().unwrap();
+        assert_eq!(sim.model().longitudinal(), Longitudinal::Held);
+        let e = load("[vehicle]\nlongitudinal = \"coast\"\n").unwrap_err();
+        assert_eq!(
+            e,
+            "t.toml:2:16: `vehicle.longitudinal`: unknown variant `coast`, expected `cruise` or `held`"
+        );
+    }
+}
