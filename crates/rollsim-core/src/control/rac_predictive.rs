@@ -186,7 +186,7 @@ pub fn interpolated_peak(r2: f64, r1: f64, r: f64) -> f64 {
 }
 
 /// How the predictions take R: the robust box and whether the load form is
-/// considered too (see [`derivative_disturbed`]).
+/// considered too (see `derivative_disturbed`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RForm {
     /// Relative box ρ on m2, c_φ, d_φ ([`robust_rollover`]).

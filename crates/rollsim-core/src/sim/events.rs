@@ -15,7 +15,7 @@ pub enum EndReason {
     /// Came to a standstill before the end.
     Stopped,
     /// The state left its possible bounds (NaN, ∞ or absurd values; see
-    /// [`crate::sim::check_state`]): the numbers of this run are not real.
+    /// [`crate::sim::divergence::check_state`]): the numbers of this run are not real.
     Diverged,
 }
 
