@@ -308,3 +308,62 @@ fn adversarial_third_order_ten_percent_measured() {
     );
     assert!(r.stats.lifts < none.stats.lifts && r.stats.rollovers < none.stats.rollovers);
 }
+
+/// `vehicle.actuator_order = 2`: critically damped (a1² = 4 a0), the same
+/// −3 dB bandwidth as the third-order actuator, unit DC gain, no overshoot
+/// on a small step, and the same rate and angle limits on a large one.
+#[test]
+fn second_order_actuator_has_the_third_orders_bandwidth_and_limits() {
+    use rollsim_core::numerics::rk4_array;
+    use rollsim_core::vehicle::actuator::bandwidth_third_order;
+    use rollsim_core::vehicle::Actuator;
+    let p = Preset::Truck.params();
+    let a3 = Actuator::new(&p);
+    let a2 = Actuator::with_order(&p, ActuatorOrder::Second);
+    assert_eq!(a2.order, ActuatorOrder::Second);
+    assert!((a2.a1 * a2.a1 - 4.0 * a2.a0).abs() < 1e-9 * a2.a0);
+    let wb = bandwidth_third_order(a3.a0, a3.a1, a3.a2);
+    let g3 = |w: f64| {
+        a3.a0 * a3.a0 / ((a3.a0 - a3.a2 * w * w).powi(2) + (a3.a1 * w - w * w * w).powi(2))
+    };
+    let g2 = |w: f64| a2.a0 * a2.a0 / ((a2.a0 - w * w).powi(2) + (a2.a1 * w).powi(2));
+    assert!((g3(wb) - 0.5).abs() < 1e-9 && (g2(wb) - 0.5).abs() < 1e-9);
+    assert!((wb - 15.77).abs() < 0.01, "ω_b = {wb}");
+    let step = |a: &Actuator, cmd: f64| {
+        let mut xi = [0.0; 3];
+        let (mut max1, mut max2) = (0.0f64, 0.0f64);
+        for _ in 0..3000 {
+            xi = rk4_array(xi, 1e-3, |x| a.derivative(x, cmd));
+            a.project(&mut xi);
+            max1 = max1.max(xi[0]);
+            max2 = max2.max(xi[1].abs());
+            assert_eq!(xi[2], 0.0, "ξ3 stays 0");
+        }
+        (xi, max1, max2)
+    };
+    let (xi, max1, _) = step(&a2, 0.01);
+    assert!((xi[0] - 0.01).abs() < 1e-6 && max1 <= 0.01 + 1e-12);
+    let (xi, max1, max2) = step(&a2, 1.0);
+    assert!((xi[0] - p.xi_max).abs() < 1e-9 && max1 <= p.xi_max);
+    assert!(max2 <= p.xi_rate_max && max2 > 0.99 * p.xi_rate_max);
+}
+
+#[test]
+fn the_actuator_order_key() {
+    let load = |text: &str| Scenario::from_str(text, std::path::Path::new("a.toml"));
+    for (text, order) in [
+        ("[vehicle]\n", ActuatorOrder::Third),
+        ("[vehicle]\nactuator_order = 3\n", ActuatorOrder::Third),
+        ("[vehicle]\nactuator_order = 2\n", ActuatorOrder::Second),
+    ] {
+        let sim = load(text).unwrap().build().unwrap();
+        assert_eq!(sim.model().actuator_order(), order, "{text}");
+    }
+    let e = load("[vehicle]\nactuator_order = 4\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("vehicle.actuator_order") && e.contains("must be 2 or 3"),
+        "{e}"
+    );
+}
