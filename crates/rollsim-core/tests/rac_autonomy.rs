@@ -58,7 +58,12 @@ fn gentle_drive_never_nears_the_boundary() {
 
 #[test]
 fn every_controller_passes_the_driver_unchanged_on_a_gentle_drive() {
-    for kind in ["rac-discrete", "rac-predictive", "rac-backup", "rac-continuous"] {
+    for kind in [
+        "rac-discrete",
+        "rac-predictive",
+        "rac-backup",
+        "rac-continuous",
+    ] {
         let mut sim = gentle(kind).build().unwrap();
         sim.run_to_end();
         let s = sim.summary();

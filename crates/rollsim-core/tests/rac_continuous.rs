@@ -367,3 +367,62 @@ fn the_actuator_order_key() {
         "{e}"
     );
 }
+
+/// Step 4 (eq. 10) on the states of a drive: inside Ĝ the driver steers;
+/// every override that is not clamped to the angle limit puts the chain on
+/// Υ̇ = −Υ/Δt (eq. 9 with the sampled correction) through eq. (6).
+#[test]
+fn switching_law_passes_the_driver_inside_and_overrides_with_the_invariance_input() {
+    use rollsim_core::control::rac_continuous::invariance_rate_terms;
+    use rollsim_core::control::{
+        Decision, RacContinuous, RacContinuousParams, SampleInput, SteeringController,
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/j_turn.toml");
+    let o: Override = "vehicle.actuator_order=2".parse().unwrap();
+    let mut sim = Scenario::load(&path)
+        .unwrap()
+        .with_overrides(&[o])
+        .unwrap()
+        .build()
+        .unwrap();
+    sim.set_recording(false);
+    let m = sim.model().clone();
+    let mut rac = RacContinuous::new(RacContinuousParams::default(), m.clone());
+    let amax = m.actuator().angle_max;
+    let (mut inside, mut checked) = (0, 0);
+    while !sim.is_finished() && sim.time() < 6.0 {
+        let st = *sim.state();
+        let drv = sim.snapshot().delta_drv;
+        if st.phase == rollsim_core::vehicle::ContactPhase::FourWheel {
+            let demand = AxleForceDemand::default();
+            let d = rac.sample(&SampleInput {
+                t: sim.time(),
+                state: &st,
+                delta_drv: drv,
+                demand,
+            });
+            let c = rac.last_sample().unwrap();
+            if c.upsilon < 0.0 {
+                assert_eq!(d, Decision::Driver);
+                inside += 1;
+            } else if let Decision::Override(delta) = d {
+                if delta.abs() < amax - 1e-9 {
+                    let nf = normal_form(&m, &smooth_state(&st), demand, true);
+                    let (_, t_star) = invariance_function(2, c.z, rac.u_bound());
+                    let (free, gain) = invariance_rate_terms(2, c.z, t_star);
+                    let u = c.side * (nf.b.unwrap() + nf.a.unwrap() * delta);
+                    let target = -c.upsilon / 1e-3;
+                    let ydot = free + gain * u;
+                    assert!(
+                        (ydot - target).abs() <= 1e-6 * target.abs().max(1.0),
+                        "Υ̇ {ydot} vs {target}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        sim.step();
+    }
+    println!("{inside} samples inside Ĝ, {checked} unclamped overrides checked");
+    assert!(inside > 1000 && checked > 10);
+}
