@@ -187,12 +187,35 @@ impl Lie<'_> {
             (self.d(k - 1, &xp, &fp) - self.d(k - 1, &xm, &fm)) / (2.0 * h)
         }
     }
+    /// (b, a) = (L_f^r R, ∂R/∂ξ1 Γ) at x, given f = f(x).
+    fn coefficients(&mut self, order: usize, x: &SmoothState, f: &SmoothState) -> (f64, f64) {
+        let b = self.d(order as u32, x, f);
+        let a = self.dr_dxi1(x) * self.model.actuator().input_gain();
+        (b, a)
+    }
     fn dr_dxi1(&mut self, x: &SmoothState) -> f64 {
         let (mut xp, mut xm) = (*x, *x);
         xp[5] += XI_STEP;
         xm[5] -= XI_STEP;
         (self.r(&xp) - self.r(&xm)) / (2.0 * XI_STEP)
     }
+}
+
+/// The linearising coefficients `(b, a)` of eq. (6) at `x` (in terms of R)
+/// and the chassis evaluations they took.
+pub fn linearising_coefficients(
+    model: &VehicleModel,
+    x: &SmoothState,
+    demand: AxleForceDemand,
+) -> (f64, f64, u32) {
+    let mut lie = Lie {
+        model,
+        demand,
+        evals: 0,
+    };
+    let (f, _) = lie.field(x);
+    let (b, a) = lie.coefficients(model.actuator_order().number(), x, &f);
+    (b, a, lie.evals)
 }
 
 /// The normal-form coordinates of `x` (`with_coefficients`: also a and b).
@@ -214,8 +237,7 @@ pub fn normal_form(
         z[2] = lie.d(2, x, &f);
     }
     let (b, a) = if with_coefficients {
-        let b = lie.d(order as u32, x, &f);
-        let a = lie.dr_dxi1(x) * model.actuator().input_gain();
+        let (b, a) = lie.coefficients(order, x, &f);
         (Some(b), Some(a))
     } else {
         (None, None)
@@ -647,12 +669,12 @@ impl RacContinuous {
             return Decision::Driver;
         }
         // On (or, sampled, just beyond) ∂Ĝ: the linearising coefficients.
-        let full = normal_form(&self.model, &x, input.demand, true);
-        self.evaluations += (nf.evaluations + full.evaluations) as u64;
-        nf.b = full.b;
-        nf.a = full.a;
+        let (b, a, evals) = linearising_coefficients(&self.model, &x, input.demand);
+        self.evaluations += (nf.evaluations + evals) as u64;
+        nf.b = Some(b);
+        nf.a = Some(a);
+        nf.evaluations += evals;
         sample.normal_form = nf;
-        let (b, a) = (full.b.unwrap_or(0.0), full.a.unwrap_or(0.0));
         let drv = input.delta_drv.clamp(-amax, amax);
         let u_drv = s * (b + a * drv);
         let (free, gain) = invariance_rate_terms(order, z, t_star);
