@@ -364,8 +364,8 @@ pub const DESIGN_REVERSALS_S: [f64; 3] = [f64::INFINITY, 0.6, 1.2];
 /// R rising slowly, where the rate-limited counter-steer takes longest).
 pub const DESIGN_RAMP_RATES: [f64; 2] = [f64::INFINITY, 0.25];
 
-/// Simulates one drive of the operating set (speed, amplitude, reversal
-/// time), adds its states and their full-braking peaks to `points`, and
+/// Simulates one drive of the operating set (speed \[km/h], amplitude
+/// \[rad], reversal time \[s], command rate × the rate limit), adds its states and their full-braking peaks to `points`, and
 /// returns the chassis evaluations spent.
 fn operating_points(
     model: &VehicleModel,
