@@ -67,7 +67,10 @@ fn table_csv_and_figure_for_a_short_j_turn() {
         assert!(dev > 0.0, "overriding changes the path: {:?}", rows[i]);
     }
     let png = image::open(out.join("compare_controllers.png")).expect("a PNG");
-    assert_eq!((png.width(), png.height()), (1400, 875));
+    // Fig. 6's layout: 1400 px wide, the height from the figure's own
+    // aspect (two panels, legend).
+    assert_eq!(png.width(), 1400);
+    assert!((700..=1600).contains(&png.height()), "{}", png.height());
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -174,8 +174,8 @@ fn merged_campaign_shards_are_the_unsharded_campaign_byte_for_byte() {
         assert_eq!(d["index"], i);
         assert_eq!(
             d["runs"].as_array().unwrap().len(),
-            4,
-            "none, 2 × rac-discrete, rac-backup"
+            5,
+            "none, 2 × rac-discrete, rac-backup, rac-continuous"
         );
     }
     let lifted_none = drives
