@@ -334,8 +334,8 @@ fn run_data(
 }
 
 /// The comparison figures: both trajectories on the road with the pylons,
-/// both R curves with ±(1 − ε) and the steering (as Fig. 6), and δ^drv
-/// against δ^cmd with the override intervals shaded. Returns the file names.
+/// both R curves with ±(1 − ε) and the steering (as Fig. 6), and δ_drv
+/// against δ_cmd with the override intervals shaded. Returns the file names.
 fn figures(
     h: &CompareHistory,
     on_sim: &rollsim::core::sim::Simulation,
@@ -362,7 +362,7 @@ fn figures(
     Ok(names.iter().map(|n| n.to_string()).collect())
 }
 
-/// δ^drv (the driver) against δ^cmd (what reached the actuator) of the
+/// δ_drv (the driver) against δ_cmd (what reached the actuator) of the
 /// controlled run at the steering wheel, with the override intervals shaded.
 fn draw_steering(
     run: &RunData,
@@ -409,7 +409,7 @@ fn draw_steering(
             .copied()
             .zip(run.delta_cmd.iter().map(|&v| deg(v))),
         RGBColor(230, 110, 0),
-        "δ^cmd (to the actuator)".to_owned(),
+        "δ_cmd (to the actuator)".to_owned(),
     )?;
     plot::draw_run_line(
         &mut chart,
@@ -418,7 +418,7 @@ fn draw_steering(
             .copied()
             .zip(run.delta_drv.iter().map(|&v| deg(v))),
         RGBColor(30, 90, 200),
-        "δ^drv (driver)".to_owned(),
+        "δ_drv (driver)".to_owned(),
     )?;
     plot::draw_legend(&mut chart, 15)?;
     root.present().map_err(plot::err)?;
