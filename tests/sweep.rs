@@ -245,10 +245,18 @@ fn sweep_errors_name_the_key() {
             "controller.kind",
         ),
         (vec!["--set", "vehicle.h=1.5", "--jobs", "0"], "--jobs 0"),
+        (
+            vec!["--set", "controller.kind=none,rac-discrete"],
+            "sweep controllers with --controller a,b,c",
+        ),
         (vec!["--set", "vehicle.h=1.5"], ""), // succeeds, and then:
         (
             vec!["--set", "vehicle.h=1.6"],
             "sweep.json: another sweep was run here",
+        ),
+        (
+            vec!["--set", "vehicle.h=1.5", "--shard", "1/2"],
+            "holds the whole sweep, not shard 1/2: use another --out",
         ),
         (
             vec!["--set", "vehicle.h=1.5", "--shard", "3/2"],
@@ -266,5 +274,27 @@ fn sweep_errors_name_the_key() {
         assert!(!r.status.success(), "{args:?} succeeded");
         assert!(e.contains(want), "{args:?}: {e}");
     }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+/// Without `--controller` each cell runs the scenario's controller after its
+/// `--set`s, so the controller's own keys can be swept.
+#[test]
+fn the_scenarios_controller_keys_can_be_swept() {
+    let out = tmp("epsilon");
+    let said = ok(&rollsim(&[
+        "sweep",
+        "scenarios/pylon_course_rac_discrete.toml",
+        "--set",
+        "controller.epsilon=0.05,0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(said.contains("2 cell(s) × 1 controller(s)"), "{said}");
+    let rows = rows(&read(&out.join("sweep.csv")));
+    assert_eq!(rows[0]["controller"], "rac-discrete");
+    assert_eq!(rows[0]["epsilon"], "0.05");
+    assert_eq!(rows[1]["epsilon"], "0.3");
+    assert_ne!(rows[0]["override_fraction"], rows[1]["override_fraction"]);
     std::fs::remove_dir_all(&out).ok();
 }

@@ -63,7 +63,8 @@ pub struct Args {
     )]
     pub set: Vec<Axis>,
     /// Controllers to run every cell with, comma separated (none,
-    /// rac-discrete, rac-predictive, rac-backup; default: the scenario's).
+    /// rac-discrete, rac-predictive, rac-backup; default: the scenario's,
+    /// after the cell's `--set`s).
     #[arg(long, value_name = "KIND,...", value_delimiter = ',')]
     pub controller: Vec<String>,
     /// Boundary-layer width ε of the controllers (not applied to `none`).
@@ -200,6 +201,9 @@ pub struct SweepSpec {
     pub axes: Vec<Axis>,
     /// The controllers every cell runs with.
     pub controllers: Vec<String>,
+    /// No `--controller`: each cell runs the scenario's controller (after
+    /// its `--set`s, so `controller.kind` and its keys can be swept too).
+    pub controller_from_scenario: bool,
     /// ε of the controllers.
     pub epsilon: Option<f64>,
     /// Cells (grid points).
@@ -321,7 +325,7 @@ impl SweepSpec {
             .collect::<anyhow::Result<Vec<_>>>()?;
         Ok(ScenarioOverrides {
             set,
-            controller: Some(controller.to_string()),
+            controller: (!self.controller_from_scenario).then(|| controller.to_string()),
             epsilon: self.epsilon.filter(|_| controller != "none"),
         })
     }
@@ -566,6 +570,9 @@ pub fn spec_of(args: &Args) -> anyhow::Result<SweepSpec> {
         if !seen.insert(a.key.as_str()) {
             bail!("--set {}: the key is swept twice", a.key);
         }
+        if a.key == "controller.kind" {
+            bail!("--set controller.kind: sweep controllers with --controller a,b,c (each a row of every cell)");
+        }
     }
     let cells = args
         .set
@@ -598,6 +605,7 @@ pub fn spec_of(args: &Args) -> anyhow::Result<SweepSpec> {
         axes: args.set.clone(),
         runs: cells * controllers.len(),
         controllers,
+        controller_from_scenario: args.controller.is_empty(),
         epsilon: args.epsilon,
         cells,
         columns,
@@ -708,11 +716,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
     }
+    let shard_path = dir.join("shard.json");
+    let had_shard = std::fs::read_to_string(&shard_path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<ShardFile>(&t).ok())
+        .map(|f| f.shard);
+    if spec_path.exists() && had_shard != args.shard {
+        let name =
+            |s: Option<Shard>| s.map_or("the whole sweep".to_string(), |s| format!("shard {s}"));
+        bail!(
+            "{}: holds {}, not {}: use another --out",
+            dir.display(),
+            name(had_shard),
+            name(args.shard)
+        );
+    }
     std::fs::write(&spec_path, spec.to_text()?)
         .with_context(|| format!("cannot write {}", spec_path.display()))?;
     if let Some(shard) = args.shard {
         let text = serde_json::to_string_pretty(&ShardFile { shard })? + "\n";
-        std::fs::write(dir.join("shard.json"), text)?;
+        std::fs::write(&shard_path, text)
+            .with_context(|| format!("cannot write {}", shard_path.display()))?;
     }
     // Rows already there (a resumed sweep).
     let csv_path = dir.join("sweep.csv");
