@@ -277,6 +277,11 @@ fn campaign_config(args: &Args, n: usize) -> anyhow::Result<CampaignConfig> {
         ..SuiteConfig::default()
     };
     Ok(CampaignConfig {
+        rollsim: format!(
+            "{} {}",
+            env!("CARGO_PKG_VERSION"),
+            env!("ROLLSIM_GIT_COMMIT")
+        ),
         seed: suite.seed,
         drives: n,
         error_box: suite.error_box,

@@ -151,7 +151,7 @@ fn merge_campaign(args: &Args) -> anyhow::Result<()> {
         let c = read_campaign(d)?;
         if c.config != config {
             bail!(
-                "{}: another campaign than {} (seed, drives, errors, dt or controllers differ)",
+                "{}: another campaign than {} (seed, drives, errors, dt, controllers or rollsim build differ)",
                 d.display(),
                 args.dirs[0].display()
             );

@@ -722,6 +722,10 @@ impl CampaignController {
 /// What defines a campaign (equal for every shard of it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignConfig {
+    /// The rollsim version and git commit that ran it (set by the caller;
+    /// slices of different builds do not merge).
+    #[serde(default)]
+    pub rollsim: String,
     /// Master seed.
     pub seed: u64,
     /// Drives (indices `0..drives`).
