@@ -10,8 +10,8 @@ mod common;
 use rayon::prelude::*;
 use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling, generate_suite, lifted_indices, run_case_timed, AdversarialCase, CaseRun,
-    ControllerChoice, SuiteConfig, SuiteReport,
+    authority_ceiling, build_case, generate_suite, lifted_indices, run_case_timed, AdversarialCase,
+    CaseRun, ControllerChoice, SuiteConfig, SuiteReport,
 };
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
@@ -19,11 +19,14 @@ use rollsim_core::vehicle::Preset;
 
 const BACKUP: ControllerChoice = ControllerChoice::Backup { epsilon: 0.1 };
 /// Largest mean override fraction on the drives that do not lift open loop
-/// (see `backup_rac_never_lifts_and_leaves_benign_drives_alone`).
-const BENIGN_OVERRIDE_MAX: f64 = 0.14;
-/// Override on the pylon course, at most rac-discrete's plus this (issue 10
-/// asks for 0.01; see `backup_rac_on_the_pylon_course`).
-const PYLON_OVERRIDE_EXCESS_MAX: f64 = 0.02;
+/// (see `backup_rac_never_lifts_and_leaves_benign_drives_alone`; measured
+/// 10.2 % at ±10 %).
+const BENIGN_OVERRIDE_MAX: f64 = 0.105;
+/// The same at ±20 % (measured 17.5 %) and with one sample of delay (11.5 %).
+const BENIGN_OVERRIDE_MAX_20: f64 = 0.18;
+const BENIGN_OVERRIDE_MAX_DELAY: f64 = 0.12;
+/// Override on the pylon course, at most rac-discrete's plus this (issue 10).
+const PYLON_OVERRIDE_EXCESS_MAX: f64 = 0.01;
 
 fn run_all(
     cases: &[AdversarialCase],
@@ -107,11 +110,12 @@ fn backup_rac_never_lifts_and_leaves_benign_drives_alone() {
     let (_, backup) = suite(&cfg, 1200);
     assert_safe(&backup);
     // Issue 10 asks for ≤ 2 % on the drives that never lift without a
-    // controller. Not met: most of these drives still pass |R| = 1 − ε = 0.9
-    // for a while (open-loop max |R| up to 0.98), where any filter that keeps
-    // |R| ≤ 1 − ε must override, and once the disturbance estimate sees the
-    // plant's ±10 % errors the adaptive robust box adds margin. Measured
-    // ~10 %; this bound guards against regressions.
+    // controller. Not reachable at ε = 0.1: open loop these drives spend
+    // 4.7 % of the time at |R| > 1 − ε, where any filter that keeps |R| ≤ 1 − ε
+    // must override (see `benign_drives_exceed_the_bound_open_loop`); once
+    // the disturbance estimate sees the plant's errors the adaptive robust
+    // box adds margin (without it 6.5 %, but the ±20 % suite lifts).
+    // Measured 10.2 %; this bound guards against regressions.
     let benign = backup.benign_override_fraction.unwrap();
     assert!(
         benign <= BENIGN_OVERRIDE_MAX,
@@ -133,6 +137,7 @@ fn backup_rac_robust_to_20_percent_parameter_errors() {
     };
     let (_, backup) = suite(&cfg, 400);
     assert_safe(&backup);
+    assert!(backup.benign_override_fraction.unwrap() <= BENIGN_OVERRIDE_MAX_20);
 }
 
 #[test]
@@ -144,6 +149,7 @@ fn backup_rac_robust_to_one_sample_of_delay() {
     };
     let (_, backup) = suite(&cfg, 400);
     assert_safe(&backup);
+    assert!(backup.benign_override_fraction.unwrap() <= BENIGN_OVERRIDE_MAX_DELAY);
 }
 
 #[test]
@@ -198,11 +204,8 @@ fn backup_rac_on_the_pylon_course() {
     // The nominal plant: the filter holds |R| at 1 − ε (rac-discrete lets it reach ~0.95).
     assert!(b.max_abs_r <= 0.9 + 2e-3, "max |R| {}", b.max_abs_r);
     assert!(b.max_abs_r < d.max_abs_r);
-    // Issue 10 asks for override ≤ rac-discrete's + 1 percentage point; on
-    // this course the driver demands |R| > 0.9 for about 1.1 s in the last
-    // lane change, which rac-backup overrides in one episode while
-    // rac-discrete hands back whenever R dips below 0.9 (and lets it reach
-    // 0.946): +1.5 pp measured.
+    // Issue 10 asks for override ≤ rac-discrete's + 1 percentage point:
+    // measured 2.57 % against 2.69 %.
     assert!(
         b.override_fraction <= d.override_fraction + PYLON_OVERRIDE_EXCESS_MAX,
         "rac-backup overrides {:.2} %, rac-discrete {:.2} %",
@@ -248,4 +251,49 @@ fn predictive_rac_commands_have_no_spike_on_the_pylon_course() {
     let sm = command_smoothness(&sampled_commands(rows, 10), max_step);
     println!("rac-predictive on the pylon course: {sm:?}");
     assert!(sm.spikes.is_empty(), "spikes at samples {:?}", sm.spikes);
+}
+
+/// Mean over the drives of `cfg` that do not lift open loop of the fraction
+/// of time their open-loop |R| exceeds each bound in `bounds`: a lower bound
+/// on the override of any filter that keeps |R| at or below that bound on
+/// those drives (it has to change the command there).
+fn benign_open_loop_time_above(cfg: &SuiteConfig, n: usize, bounds: &[f64]) -> (usize, Vec<f64>) {
+    let per_drive: Vec<Option<Vec<f64>>> = generate_suite(cfg, n)
+        .par_iter()
+        .map(|c| {
+            let mut sim = build_case(c, &ControllerChoice::None, cfg);
+            let mut above = vec![0usize; bounds.len()];
+            let mut steps = 0usize;
+            while !sim.is_finished() {
+                sim.step();
+                let r = sim.snapshot().rollover_coefficient.abs();
+                steps += 1;
+                for (a, b) in above.iter_mut().zip(bounds) {
+                    *a += usize::from(r > *b);
+                }
+            }
+            (!sim.summary().wheel_lift)
+                .then(|| above.iter().map(|&a| a as f64 / steps as f64).collect())
+        })
+        .collect();
+    let benign: Vec<Vec<f64>> = per_drive.into_iter().flatten().collect();
+    let nb = benign.len().max(1) as f64;
+    let mean = (0..bounds.len())
+        .map(|j| benign.iter().map(|f| f[j]).sum::<f64>() / nb)
+        .collect();
+    (benign.len(), mean)
+}
+
+#[test]
+fn benign_drives_exceed_the_bound_open_loop() {
+    // Why issue 10's 2 % override on the benign drives is out of reach at
+    // ε = 0.1: open loop those drives spend 4.7 % of the time above 0.9
+    // (1.1 % above 0.95, 0.4 % above 0.97). rac-backup's 10.2 % is that
+    // necessary part plus the margin it needs to survive the plant errors.
+    let (nb, f) = benign_open_loop_time_above(&SuiteConfig::default(), 1200, &[0.9, 0.95, 0.97]);
+    println!("{nb} benign drives: open-loop time above 0.90 / 0.95 / 0.97: {f:.4?}");
+    assert_eq!(nb, 149);
+    assert!((0.045..0.05).contains(&f[0]), "{f:?}");
+    assert!((0.009..0.013).contains(&f[1]), "{f:?}");
+    assert!((0.003..0.005).contains(&f[2]), "{f:?}");
 }

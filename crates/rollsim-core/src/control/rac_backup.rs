@@ -32,8 +32,9 @@
 //! Decision:
 //! - δ^drv safe: pass it. While overriding, δ^drv must be safe with itself
 //!   in force from now on (what the driver gets once handed back, so the
-//!   hand-back does not chatter), and the RAC's command walks to within
-//!   ξ̇1,max Δt of δ^drv first: the hand-back never jumps;
+//!   hand-back does not chatter); the first sample it is, the driver gets
+//!   the command back (the switch may jump, the actuator follows at its
+//!   rate limit, which the check includes);
 //! - otherwise the command nearest δ^drv within ±ξ̇1,max Δt of the last
 //!   override (or of δ^drv on entry) that is safe: bisection between that
 //!   nearest point and the backup's own next command;
@@ -454,18 +455,15 @@ impl RacBackup {
             },
         );
         *budget = budget.saturating_sub(1);
-        let drv_safe = chk.check(&start_drv, drv, None, budget).safe;
-        let near = drv.clamp(a - max_step, a + max_step);
-        // Hand-back only once the RAC's command has walked to within one
-        // rate step of δ^drv: no jump at the hand-back.
-        if drv_safe && near == drv {
+        // Hand back at the first sample δ^drv passes: the switch from RAC to
+        // driver may jump (the actuator follows at its rate limit, which the
+        // check includes); walking the command to δ^drv first only kept
+        // the driver overridden while their command was already safe.
+        if chk.check(&start_drv, drv, None, budget).safe {
             return Decision::Driver;
         }
+        let near = drv.clamp(a - max_step, a + max_step);
         if near != drv && chk.check(&start, near, None, budget).safe {
-            return Decision::Override(near);
-        }
-        if drv_safe {
-            // δ^drv is safe but out of reach: walk toward it at the rate limit.
             return Decision::Override(near);
         }
         self.recover(&chk, &start, near, a, budget)
