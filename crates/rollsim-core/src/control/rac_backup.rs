@@ -59,12 +59,12 @@
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
 use super::rac_predictive::{
-    interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL, DISTURBANCE_DECAY_TAU,
-    TERMINAL_LOOKAHEAD,
+    derivative_disturbed, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
+    DISTURBANCE_DECAY_TAU, DISTURBED, TERMINAL_LOOKAHEAD,
 };
 use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
 use crate::vehicle::chassis::front_unload_angle;
-use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
+use crate::vehicle::{idx, AxleForceDemand, ContactPhase, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].
 pub const SETTLE_MIN_TIME: f64 = 0.1;
@@ -80,6 +80,41 @@ pub const MODEL_ERROR_HOLD: f64 = 2.0;
 /// model): below it the backup policy is applied as it is, smoothly. It covers
 /// the sampling mismatch between the checks of successive samples.
 pub const EMERGENCY_TOL: f64 = 0.02;
+/// Up to this many rate steps ξ̇1,max Δt from δ^drv the RAC's command walks
+/// to δ^drv before handing back; further away it hands back at once.
+pub const HANDBACK_WALK_STEPS: f64 = 3.0;
+
+/// One RK4 step with the command `c` held and the disturbance `dist(t)` (t
+/// from the start of the step), returning R at the start of the step: the
+/// same step as the predictive RAC's `rk4_held`, but R (with its robust box
+/// and load form, the costly part of a derivative) is evaluated only where
+/// it is used, at the start; the three inner stages take the derivative
+/// alone.
+#[inline]
+fn rk4_step(
+    model: &VehicleModel,
+    state: &mut VehicleState,
+    h: f64,
+    demand: AxleForceDemand,
+    c: f64,
+    dist: impl Fn(f64) -> [f64; 3],
+    form: RForm,
+) -> f64 {
+    let base = *state;
+    let (k1, r) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
+    let disturbed = base.phase == ContactPhase::FourWheel;
+    state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
+        let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
+        if disturbed {
+            for (i, v) in DISTURBED.iter().zip(dist(frac * h)) {
+                d[*i] += v;
+            }
+        }
+        d
+    });
+    model.project(state);
+    r
+}
 
 /// The fixed recovery manoeuvre π_b: ramp the command at `rate` toward
 /// τ(x) = δ_unload(x) − k_φ̇ φ̇.
@@ -182,7 +217,7 @@ impl BackupChecker<'_> {
             return unsafe_at(0.0, 0);
         }
         // 2. One sample of the candidate.
-        let (r_start, _) = rk4_held(
+        let r_start = rk4_step(
             model,
             &mut s,
             self.sample_period,
@@ -215,7 +250,7 @@ impl BackupChecker<'_> {
                 // by Δt, see the same continuous ramp).
                 let u_mid = self.policy.next(u, &s, 0.5 * h);
                 u = self.policy.next(u, &s, h);
-                rk4_held(
+                rk4_step(
                     model,
                     &mut s,
                     h,
@@ -227,9 +262,8 @@ impl BackupChecker<'_> {
                         load_form: true,
                     },
                 )
-                .0
             } else {
-                super::rac_predictive::derivative_disturbed(
+                derivative_disturbed(
                     model,
                     &s,
                     u,
@@ -293,6 +327,9 @@ pub struct RacBackup {
     prev: Decision,
     /// Measured model-error level in [0, 1] (peak-held, see [`MODEL_ERROR_HOLD`]).
     model_error: f64,
+    /// Where the last override's bisection answer lay in its interval
+    /// (fraction from the unsafe end), the warm start of the next one.
+    last_fraction: std::cell::Cell<Option<f64>>,
 }
 
 impl RacBackup {
@@ -305,6 +342,7 @@ impl RacBackup {
             est: DisturbanceEstimator::default(),
             prev: Decision::Driver,
             model_error: 0.0,
+            last_fraction: std::cell::Cell::new(None),
         }
     }
 
@@ -373,16 +411,21 @@ impl RacBackup {
         self.model_error = level.max(self.model_error * decay);
     }
 
-    /// Bisection between `unsafe_c` and `safe_c` for the safe command nearest `unsafe_c`.
+    /// Bisection between `unsafe_c` and `safe_c` for the safe command nearest
+    /// `unsafe_c`, to [`COMMAND_TOL`]; `first`, where strictly between the
+    /// two, is tried before the midpoints (the warm start, see
+    /// [`RacBackup::recover`]).
     fn bisect(
         chk: &BackupChecker<'_>,
         start: &VehicleState,
         mut unsafe_c: f64,
         mut safe_c: f64,
+        first: Option<f64>,
         budget: &mut u64,
     ) -> f64 {
+        let mut next = first.filter(|m| (m - unsafe_c) * (safe_c - m) > 0.0);
         while (unsafe_c - safe_c).abs() > COMMAND_TOL && *budget > 0 {
-            let m = 0.5 * (unsafe_c + safe_c);
+            let m = next.take().unwrap_or(0.5 * (unsafe_c + safe_c));
             if chk.check(start, m, None, budget).safe {
                 safe_c = m;
             } else {
@@ -412,7 +455,7 @@ impl RacBackup {
         let mut start = *st;
         start.x[idx::THETA] = 0.0;
         start.x[idx::THETA_DOT] = 0.0;
-        rk4_held(
+        rk4_step(
             &self.model,
             &mut start,
             dt,
@@ -435,14 +478,15 @@ impl RacBackup {
                 return Decision::Driver;
             }
             // Entry: the backup's own next command, from δ^drv.
-            return self.recover(&chk, &start, drv, drv, budget);
+            self.last_fraction.set(None);
+            return Self::recover(&chk, &start, drv, drv, &self.last_fraction, budget);
         };
         // Hand-back test with δ^drv in force from now on (what the driver
         // gets once handed back), so that the hand-back does not chatter.
         let mut start_drv = *st;
         start_drv.x[idx::THETA] = 0.0;
         start_drv.x[idx::THETA_DOT] = 0.0;
-        rk4_held(
+        rk4_step(
             &self.model,
             &mut start_drv,
             dt,
@@ -458,33 +502,64 @@ impl RacBackup {
         // Hand back at the first sample δ^drv passes: the switch from RAC to
         // driver may jump (the actuator follows at its rate limit, which the
         // check includes); walking the command to δ^drv first only kept
-        // the driver overridden while their command was already safe.
-        if chk.check(&start_drv, drv, None, budget).safe {
-            return Decision::Driver;
-        }
+        // the driver overridden while their command was already safe. Within
+        // HANDBACK_WALK_STEPS rate steps the command walks instead (at most
+        // that many samples): a re-entry in the next two samples moves at
+        // most two steps from δ^drv, so a jump could then come back (a spike).
         let near = drv.clamp(a - max_step, a + max_step);
+        if chk.check(&start_drv, drv, None, budget).safe {
+            if near == drv || (drv - a).abs() > HANDBACK_WALK_STEPS * max_step {
+                return Decision::Driver;
+            }
+            return Decision::Override(near);
+        }
         if near != drv && chk.check(&start, near, None, budget).safe {
             return Decision::Override(near);
         }
-        self.recover(&chk, &start, near, a, budget)
+        Self::recover(&chk, &start, near, a, &self.last_fraction, budget)
     }
 
     /// Override when `near` (the command nearest δ^drv within the rate
     /// window) is not safe; `from` is the command the backup ramps from.
     fn recover(
-        &self,
         chk: &BackupChecker<'_>,
         start: &VehicleState,
         near: f64,
         from: f64,
+        last_fraction: &std::cell::Cell<Option<f64>>,
         budget: &mut u64,
     ) -> Decision {
         let policy = chk.policy;
-        let b = policy.next(from, start, self.params.sample_period);
+        let b = policy.next(from, start, chk.sample_period);
+        let span = b - near;
+        let fraction = |c: f64| (span.abs() > COMMAND_TOL).then(|| (c - near) / span);
+        // Warm start: in a sustained override the boundary moves little from
+        // one sample to the next, so the point where the last answer lay in
+        // its interval, and its neighbour one tolerance further, usually
+        // settle the bisection in two checks (and spare the check of b).
+        let guess = last_fraction
+            .get()
+            .filter(|_| span.abs() > 2.0 * COMMAND_TOL)
+            .map(|g| near + g.clamp(0.0, 1.0) * span);
+        let step = 0.99 * COMMAND_TOL * span.signum();
+        let mut unsafe_c = near;
+        let mut first = None;
+        if let Some(m) = guess {
+            if chk.check(start, m, None, budget).safe {
+                let c = Self::bisect(chk, start, near, m, Some(m - step), budget);
+                last_fraction.set(fraction(c));
+                return Decision::Override(c);
+            }
+            unsafe_c = m;
+            first = Some(m + step);
+        }
         let cb = chk.check(start, b, Some(chk.bound + EMERGENCY_TOL), budget);
         if cb.safe {
-            return Decision::Override(Self::bisect(chk, start, near, b, budget));
+            let c = Self::bisect(chk, start, unsafe_c, b, first, budget);
+            last_fraction.set(fraction(c));
+            return Decision::Override(c);
         }
+        last_fraction.set(None);
         if cb.peak <= chk.bound + EMERGENCY_TOL && *budget > 0 {
             // Marginal (the check at the last sample was at the boundary):
             // the backup policy itself, at the rate limit.
@@ -493,7 +568,7 @@ impl RacBackup {
         // The backup's own command is not safe: leave the rate window toward τ.
         let tau = policy.target(start);
         if (tau - b).abs() > COMMAND_TOL && chk.check(start, tau, None, budget).safe {
-            return Decision::Override(Self::bisect(chk, start, b, tau, budget));
+            return Decision::Override(Self::bisect(chk, start, b, tau, None, budget));
         }
         // Nothing is safe: the lower peak of the two.
         let pb = chk.check(start, b, Some(1.0), budget).peak;
