@@ -25,6 +25,8 @@ const BENIGN_OVERRIDE_MAX: f64 = 0.105;
 /// The same at ±20 % (measured 17.5 %) and with one sample of delay (11.5 %).
 const BENIGN_OVERRIDE_MAX_20: f64 = 0.18;
 const BENIGN_OVERRIDE_MAX_DELAY: f64 = 0.12;
+/// Mean model steps per sample on the ±10 % suite (measured 26.6).
+const MEAN_STEPS_MAX: f64 = 27.5;
 /// Override on the pylon course, at most rac-discrete's plus this (issue 10).
 const PYLON_OVERRIDE_EXCESS_MAX: f64 = 0.01;
 
@@ -125,6 +127,13 @@ fn backup_rac_never_lifts_and_leaves_benign_drives_alone() {
     assert!(
         backup.stats.mean_override_fraction > 0.01,
         "the filter does act on the suite"
+    );
+    // The work per sample (deterministic, unlike its time): 26.6 model steps
+    // on average (30.2 before the warm-started bisection), capped at 150.
+    assert!(
+        backup.stats.mean_prediction_steps <= MEAN_STEPS_MAX,
+        "{} model steps a sample",
+        backup.stats.mean_prediction_steps
     );
 }
 

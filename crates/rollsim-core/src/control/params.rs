@@ -108,7 +108,8 @@ pub struct RacBackupParams {
     pub horizon: f64,
     /// Integration step of the backup trajectory h_b \[s] (default 20 ms).
     pub prediction_step: f64,
-    /// Cap on model (RK4) steps per sample, bounding the work (default 300).
+    /// Cap on model (RK4) steps per sample, bounding the work (default 150;
+    /// the measured cost per sample is in docs/rac_backup.md).
     pub max_steps_per_sample: u32,
     /// Roll-rate damping of the recovery manoeuvre k_φ̇ \[s]: the backup steers
     /// toward the front-unload angle minus k_φ̇ φ̇ (default 0.25 s).
@@ -130,7 +131,7 @@ impl Default for RacBackupParams {
             sample_period: 0.01,
             horizon: 1.5,
             prediction_step: 0.02,
-            max_steps_per_sample: 300,
+            max_steps_per_sample: 150,
             roll_rate_gain: 0.25,
             robust_box: 0.0,
             adaptive_box: 0.1,
