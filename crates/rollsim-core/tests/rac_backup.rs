@@ -20,9 +20,9 @@ use rollsim_core::vehicle::Preset;
 const BACKUP: ControllerChoice = ControllerChoice::Backup { epsilon: 0.1 };
 /// Largest mean override fraction on the drives that do not lift open loop
 /// (see `backup_rac_never_lifts_and_leaves_benign_drives_alone`; measured
-/// 10.2 % at ±10 %).
+/// 10.31 % at ±10 %).
 const BENIGN_OVERRIDE_MAX: f64 = 0.105;
-/// The same at ±20 % (measured 17.5 %) and with one sample of delay (11.5 %).
+/// The same at ±20 % (measured 17.63 %) and with one sample of delay (11.54 %).
 const BENIGN_OVERRIDE_MAX_20: f64 = 0.18;
 const BENIGN_OVERRIDE_MAX_DELAY: f64 = 0.12;
 /// Mean model steps per sample on the ±10 % suite (measured 26.6).
@@ -117,7 +117,7 @@ fn backup_rac_never_lifts_and_leaves_benign_drives_alone() {
     // must override (see `benign_drives_exceed_the_bound_open_loop`); once
     // the disturbance estimate sees the plant's errors the adaptive robust
     // box adds margin (without it 6.5 %, but the ±20 % suite lifts).
-    // Measured 10.2 %; this bound guards against regressions.
+    // Measured 10.31 %; this bound guards against regressions.
     let benign = backup.benign_override_fraction.unwrap();
     assert!(
         benign <= BENIGN_OVERRIDE_MAX,
@@ -297,7 +297,7 @@ fn benign_open_loop_time_above(cfg: &SuiteConfig, n: usize, bounds: &[f64]) -> (
 fn benign_drives_exceed_the_bound_open_loop() {
     // Why issue 10's 2 % override on the benign drives is out of reach at
     // ε = 0.1: open loop those drives spend 4.7 % of the time above 0.9
-    // (1.1 % above 0.95, 0.4 % above 0.97). rac-backup's 10.2 % is that
+    // (1.1 % above 0.95, 0.4 % above 0.97). rac-backup's 10.3 % is that
     // necessary part plus the margin it needs to survive the plant errors.
     let (nb, f) = benign_open_loop_time_above(&SuiteConfig::default(), 1200, &[0.9, 0.95, 0.97]);
     println!("{nb} benign drives: open-loop time above 0.90 / 0.95 / 0.97: {f:.4?}");
