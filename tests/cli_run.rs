@@ -1,22 +1,12 @@
 //! `rollsim run` from the outside: overrides, `--quiet`, provenance and
 //! `--from-summary` (the binary is run as a user would).
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn rollsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rollsim"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("rollsim runs")
-}
+#[path = "common/cli.rs"]
+mod cli;
+use cli::rollsim;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rollsim-cli-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli::tmp("cli-run", name)
 }
 
 fn read(p: &Path) -> Vec<u8> {

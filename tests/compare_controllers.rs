@@ -1,25 +1,12 @@
 //! `rollsim compare-controllers` from the outside: the table, the CSV and
 //! the figure for a short J-turn, and a bad controller name.
 use std::path::PathBuf;
-use std::process::Command;
-
-fn rollsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rollsim"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("rollsim runs")
-}
+#[path = "common/cli.rs"]
+mod cli;
+use cli::rollsim;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "rollsim-compare-controllers-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli::tmp("compare-controllers", name)
 }
 
 #[test]

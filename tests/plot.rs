@@ -3,16 +3,12 @@
 //! page with a correct cross-reference table), `--label` names the runs, the
 //! title comes from the scenario, and no tick reads `-0`.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
+use cli::rollsim;
 
-fn rollsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rollsim"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("rollsim runs")
+fn tmp(name: &str) -> PathBuf {
+    cli::tmp("plot", name)
 }
 
 fn ok(args: &[&str]) -> String {
@@ -23,12 +19,6 @@ fn ok(args: &[&str]) -> String {
         String::from_utf8_lossy(&o.stderr)
     );
     String::from_utf8(o.stdout).unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rollsim-plot-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
 }
 
 /// Runs a shipped scenario into `dir`.

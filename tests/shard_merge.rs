@@ -1,41 +1,20 @@
 //! `--shard K/N` and `rollsim merge` for sweeps and adversarial campaigns,
 //! and `rollsim design --adversarial N --export K DIR`, from the outside.
 use std::path::{Path, PathBuf};
-use std::process::Command;
+#[path = "common/cli.rs"]
+mod cli;
+use cli::rollsim;
 
-fn rollsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rollsim"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("rollsim runs")
+fn tmp(name: &str) -> PathBuf {
+    cli::tmp("shard", name)
 }
 
 fn ok(o: std::process::Output) -> String {
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
+    cli::ok(&o)
 }
 
 fn err(o: std::process::Output) -> String {
-    assert!(
-        !o.status.success(),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rollsim-shard-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli::err(&o)
 }
 
 fn s(p: &Path) -> &str {

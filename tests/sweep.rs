@@ -1,32 +1,13 @@
 //! `rollsim sweep` from the outside: the 40-cell speed × h grid on the
 //! paper's pylon course, its rows against `rollsim run`, resume, and errors.
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn rollsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rollsim"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LIB_BACKTRACE")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("rollsim runs")
-}
-
-fn ok(o: &std::process::Output) -> String {
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+#[path = "common/cli.rs"]
+mod cli;
+use cli::ok;
+use cli::rollsim;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rollsim-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli::tmp("sweep", name)
 }
 
 fn read(p: &Path) -> String {
