@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 use common::parse_xwd;
 
 /// The moment shown: 1 s after the ghost's rollover in the demo recording
-/// (the controlled truck drives on, the ghost lies on its side beside it).
-const AT: &str = "24.9";
+/// (the controlled truck drives on, the ghost has rolled off the road).
+const AT: &str = "22.4";
 
 /// Presses and releases Esc through XTEST in the window titled "rollsim…".
 fn press_escape(display: &str) {

@@ -312,9 +312,10 @@ impl RunFigures {
 pub const DEMO_SCENARIO: &str = "scenarios/pylon_course_rac_backup.toml";
 
 /// Overrides of [`DEMO_SCENARIO`] for the demo: 1 km/h above the course
-/// speed, where the same driver inputs roll the truck over without the RAC
-/// (at the course's 87 km/h the ghost only lifts its wheels).
-pub const DEMO_OVERRIDES: [&str; 1] = ["initial.speed_kmh=88"];
+/// speed and the aggressive driver, where the same driver inputs roll the
+/// truck over without the RAC (with the normal driver, at 86–90 km/h, the
+/// ghost of a rac-backup drive only lifts its wheels).
+pub const DEMO_OVERRIDES: [&str; 2] = ["initial.speed_kmh=88", "driver.preset=aggressive"];
 
 /// The demo recording (`examples/demo_drive/`): [`DEMO_SCENARIO`] with
 /// [`DEMO_OVERRIDES`] driven by

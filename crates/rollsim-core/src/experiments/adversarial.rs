@@ -442,7 +442,18 @@ pub struct SuiteStats {
 impl SuiteStats {
     /// Aggregates `(case index, summary)` pairs (in any order; sorted by index).
     pub fn from_runs(controller: String, runs: &[(usize, Summary)]) -> Self {
-        let mut runs: Vec<&(usize, Summary)> = runs.iter().collect();
+        let metrics: Vec<(usize, DriveMetrics)> = runs
+            .iter()
+            .map(|(i, s)| (*i, DriveMetrics::of(&controller, s)))
+            .collect();
+        let refs: Vec<(usize, &DriveMetrics)> = metrics.iter().map(|(i, m)| (*i, m)).collect();
+        Self::from_metrics(controller, &refs)
+    }
+
+    /// Aggregates `(case index, metrics)` pairs (in any order; sorted by
+    /// index): the one place the suite's and the campaign's tables are summed.
+    pub fn from_metrics(controller: String, runs: &[(usize, &DriveMetrics)]) -> Self {
+        let mut runs: Vec<&(usize, &DriveMetrics)> = runs.iter().collect();
         runs.sort_by_key(|r| r.0);
         let n = runs.len();
         let nf = n.max(1) as f64;
@@ -451,11 +462,8 @@ impl SuiteStats {
             .filter(|r| r.1.wheel_lift)
             .map(|r| r.0)
             .collect();
-        let samples: u64 = runs.iter().map(|r| r.1.controller_stats.samples).sum();
-        let steps: u64 = runs
-            .iter()
-            .map(|r| r.1.controller_stats.prediction_steps)
-            .sum();
+        let samples: u64 = runs.iter().map(|r| r.1.samples).sum();
+        let steps: u64 = runs.iter().map(|r| r.1.prediction_steps).sum();
         Self {
             controller,
             runs: n,
@@ -987,8 +995,6 @@ impl Campaign {
             .filter(|d| d.runs.first().is_some_and(|r| r.wheel_lift))
             .map(|d| d.index)
             .collect();
-        let n = drives.len();
-        let nf = n.max(1) as f64;
         config
             .controllers
             .iter()
@@ -998,43 +1004,27 @@ impl Campaign {
                     .iter()
                     .filter_map(|d| d.runs.get(k).map(|r| (d.index, r)))
                     .collect();
-                let lifted: Vec<usize> = runs
-                    .iter()
-                    .filter(|r| r.1.wheel_lift)
-                    .map(|r| r.0)
-                    .collect();
                 let benign: Vec<f64> = runs
                     .iter()
                     .filter(|r| open_loop_lifted.binary_search(&r.0).is_err())
                     .map(|r| r.1.override_fraction)
                     .collect();
-                let samples: u64 = runs.iter().map(|r| r.1.samples).sum();
-                let steps: u64 = runs.iter().map(|r| r.1.prediction_steps).sum();
                 let choice = c.choice().unwrap_or(ControllerChoice::None);
+                let stats = SuiteStats::from_metrics(c.label.clone(), &runs);
                 CampaignRow {
-                    controller: c.label.clone(),
-                    runs: n,
-                    lifts: lifted.len(),
-                    rollovers: runs.iter().filter(|r| r.1.rolled_over).count(),
-                    mean_override_fraction: runs.iter().map(|r| r.1.override_fraction).sum::<f64>()
-                        / nf,
+                    controller: stats.controller,
+                    runs: stats.runs,
+                    lifts: stats.lifts,
+                    rollovers: stats.rollovers,
+                    mean_override_fraction: stats.mean_override_fraction,
                     benign_runs: benign.len(),
                     benign_override_fraction: (!benign.is_empty())
                         .then(|| benign.iter().sum::<f64>() / benign.len() as f64),
-                    mean_rms_override_deg: runs.iter().map(|r| r.1.rms_override_deg).sum::<f64>()
-                        / nf,
-                    max_abs_r: runs.iter().map(|r| r.1.max_abs_r).fold(0.0, f64::max),
-                    mean_prediction_steps: if samples > 0 {
-                        steps as f64 / samples as f64
-                    } else {
-                        0.0
-                    },
-                    worst_prediction_steps: runs
-                        .iter()
-                        .map(|r| r.1.worst_prediction_steps)
-                        .max()
-                        .unwrap_or(0),
-                    lifted,
+                    mean_rms_override_deg: stats.mean_rms_override_deg,
+                    max_abs_r: stats.max_abs_r,
+                    mean_prediction_steps: stats.mean_prediction_steps,
+                    worst_prediction_steps: stats.worst_prediction_steps,
+                    lifted: stats.lifted,
                     ceiling: [Preset::Truck, Preset::TruckHighCg]
                         .map(|p| authority_ceiling(p, &choice)),
                 }
