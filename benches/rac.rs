@@ -19,7 +19,8 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use criterion::{BatchSize, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{BatchSize, BenchmarkGroup, Criterion};
 use rollsim::core::control::{
     ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacContinuous,
     RacContinuousParams, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
@@ -239,9 +240,34 @@ fn adversarial_inputs(n: usize) -> Vec<(VehicleModel, Vec<Input>)> {
         .collect()
 }
 
+/// A course state as the benches feed it: (state, δ_drv \[rad], demand, t \[s]).
+type CourseState = (VehicleState, f64, AxleForceDemand, f64);
+
+/// Benchmarks one `ctl.sample` call a iteration over `set`, cycled in order.
+fn bench_sampling(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    ctl: &mut dyn SteeringController,
+    set: &[CourseState],
+) {
+    let mut i = 0usize;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            let (st, drv, demand, t) = &set[i % set.len()];
+            i += 1;
+            std::hint::black_box(ctl.sample(&SampleInput {
+                t: *t,
+                state: st,
+                delta_drv: *drv,
+                demand: *demand,
+            }))
+        })
+    });
+}
+
 /// States of the pylon course drive (every 10 ms from 12 s to 22 s), with the
 /// driver's command and demand at that instant.
-fn course_states() -> Vec<(VehicleState, f64, AxleForceDemand, f64)> {
+fn course_states() -> Vec<CourseState> {
     let sc = scenario("pylon_course.toml");
     let mut sim = sc.build().unwrap();
     sim.set_recording(false);
@@ -284,56 +310,20 @@ fn benches(c: &mut Criterion) {
             continue;
         }
         let mut ctl = RacDiscrete::new(RacDiscreteParams::default(), model.clone(), 0.1);
-        let mut i = 0usize;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                let (st, drv, demand, t) = &set[i % set.len()];
-                i += 1;
-                std::hint::black_box(ctl.sample(&SampleInput {
-                    t: *t,
-                    state: st,
-                    delta_drv: *drv,
-                    demand: *demand,
-                }))
-            })
-        });
+        bench_sampling(&mut g, name, &mut ctl, set);
     }
     g.finish();
     let mut g = c.benchmark_group("rac_predictive");
     g.sample_size(30);
     {
         let mut ctl = RacPredictive::new(RacPredictiveParams::default(), model.clone());
-        let mut i = 0usize;
-        g.bench_function("sample_course_states", |b| {
-            b.iter(|| {
-                let (st, drv, demand, t) = &states[i % states.len()];
-                i += 1;
-                std::hint::black_box(ctl.sample(&SampleInput {
-                    t: *t,
-                    state: st,
-                    delta_drv: *drv,
-                    demand: *demand,
-                }))
-            })
-        });
+        bench_sampling(&mut g, "sample_course_states", &mut ctl, &states);
     }
     g.finish();
     let mut g = c.benchmark_group("rac_backup");
     {
         let mut ctl = RacBackup::new(RacBackupParams::default(), model.clone());
-        let mut i = 0usize;
-        g.bench_function("sample_course_states", |b| {
-            b.iter(|| {
-                let (st, drv, demand, t) = &states[i % states.len()];
-                i += 1;
-                std::hint::black_box(ctl.sample(&SampleInput {
-                    t: *t,
-                    state: st,
-                    delta_drv: *drv,
-                    demand: *demand,
-                }))
-            })
-        });
+        bench_sampling(&mut g, "sample_course_states", &mut ctl, &states);
     }
     {
         // Whole drives in order: a fresh filter per drive, inputs cycled.
@@ -390,19 +380,7 @@ fn benches(c: &mut Criterion) {
             if set.is_empty() {
                 continue;
             }
-            let mut i = 0usize;
-            g.bench_function(name, |b| {
-                b.iter(|| {
-                    let (st, drv, demand, t) = &set[i % set.len()];
-                    i += 1;
-                    std::hint::black_box(ctl.sample(&SampleInput {
-                        t: *t,
-                        state: st,
-                        delta_drv: *drv,
-                        demand: *demand,
-                    }))
-                })
-            });
+            bench_sampling(&mut g, name, &mut ctl, set);
         }
     }
     g.finish();
