@@ -27,6 +27,16 @@ pub struct ControllerStats {
     pub worst_prediction_steps: u64,
 }
 
+impl ControllerStats {
+    /// Counts one sample that took `steps` model prediction steps (0 for a
+    /// controller that predicts nothing).
+    pub fn record_sample(&mut self, steps: u64) {
+        self.samples += 1;
+        self.prediction_steps += steps;
+        self.worst_prediction_steps = self.worst_prediction_steps.max(steps);
+    }
+}
+
 /// What a controller sees at a sample instant.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleInput<'a> {

@@ -595,9 +595,7 @@ impl SteeringController for RacBackup {
         self.update_model_error();
         let d = self.decide(input, &mut budget);
         let used = cap - budget;
-        self.stats.samples += 1;
-        self.stats.prediction_steps += used;
-        self.stats.worst_prediction_steps = self.stats.worst_prediction_steps.max(used);
+        self.stats.record_sample(used);
         self.prev = d;
         d
     }

@@ -717,7 +717,7 @@ impl SteeringController for RacContinuous {
         self.params.epsilon
     }
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
-        self.stats.samples += 1;
+        self.stats.record_sample(0);
         let bound = 1.0 - self.params.epsilon;
         if let Some(d) = off_four_wheel_decision(&self.model, input, bound, input.delta_drv) {
             return d;

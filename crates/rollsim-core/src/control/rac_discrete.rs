@@ -256,7 +256,7 @@ impl SteeringController for RacDiscrete {
         self.epsilon
     }
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
-        self.stats.samples += 1;
+        self.stats.record_sample(0);
         let st = input.state;
         if st.phase == ContactPhase::RolledOver {
             self.overriding = false;

@@ -674,9 +674,7 @@ impl SteeringController for RacPredictive {
             .update(&self.model, input, self.params.sample_period);
         let d = self.decide(input, &mut budget);
         let used = cap - budget;
-        self.stats.samples += 1;
-        self.stats.prediction_steps += used;
-        self.stats.worst_prediction_steps = self.stats.worst_prediction_steps.max(used);
+        self.stats.record_sample(used);
         self.prev = d;
         self.prev_override = match d {
             Decision::Override(a) => Some(a),
