@@ -408,14 +408,9 @@ impl ApplicationHandler for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
-                if let Some(gpu) = self.gpu.as_mut() {
-                    let size = [size.width.max(1), size.height.max(1)];
-                    if let Err(e) = gpu.presenter.resize(&gpu.device, size) {
-                        self.error = Some(e);
-                        event_loop.exit();
-                        return;
-                    }
-                    gpu.renderer.resize(gpu.presenter.size());
+                if let Some(Err(e)) = self.gpu.as_mut().map(|gpu| gpu.resize(size)) {
+                    self.error = Some(e);
+                    event_loop.exit();
                 }
             }
             WindowEvent::KeyboardInput { event, .. } => {

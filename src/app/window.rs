@@ -134,6 +134,15 @@ impl Gpu {
         Ok(true)
     }
 
+    /// Follows a window resize: the presenter's targets and the renderer's
+    /// size (at least 1×1 pixels).
+    pub(crate) fn resize(&mut self, size: winit::dpi::PhysicalSize<u32>) -> anyhow::Result<()> {
+        self.presenter
+            .resize(&self.device, [size.width.max(1), size.height.max(1)])?;
+        self.renderer.resize(self.presenter.size());
+        Ok(())
+    }
+
     /// Asks for the next redraw when the frame pacing allows it (call from
     /// `about_to_wait`): frame k at t0 + k·period, so the mean rate is the
     /// target whenever the renderer keeps up; more than a period behind, it
@@ -575,14 +584,9 @@ impl ApplicationHandler for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
-                if let Some(gpu) = self.gpu.as_mut() {
-                    let size = [size.width.max(1), size.height.max(1)];
-                    if let Err(e) = gpu.presenter.resize(&gpu.device, size) {
-                        self.error = Some(e);
-                        event_loop.exit();
-                        return;
-                    }
-                    gpu.renderer.resize(gpu.presenter.size());
+                if let Some(Err(e)) = self.gpu.as_mut().map(|gpu| gpu.resize(size)) {
+                    self.error = Some(e);
+                    event_loop.exit();
                 }
             }
             WindowEvent::KeyboardInput { event, .. } => {
