@@ -592,12 +592,36 @@ fn continuous(args: &Args) -> anyhow::Result<()> {
         rollsim_core::control::rac_continuous::LIE_STEP
     );
     println!(
-        "  step 2 (eq. 8): U = {:.4} 1/s^{r} (u ≥ −U), the smallest constant braking that predicts the full-braking peak over {} operating states ({} where no constant U > 0 does, left out)",
-        d.u_bound, d.states, d.infeasible
+        "  step 2 (eq. 8): U = {:.4} 1/s^{r} (u ≥ −U), the smallest constant braking whose Υ predicts the full-braking peak within {:.3} (= {} ε) over {} operating states ({} where no constant U > 0 does, left out)",
+        d.u_bound,
+        d.allowance,
+        rollsim_core::control::rac_continuous::MODEL_ERROR_ALLOWANCE,
+        d.states,
+        d.infeasible
     );
+    println!(
+        "    open-loop states (steps, ramps, reversals) alone: U₀ = {:.4}; closed-loop passes (the RAC with U against bang-bang and sine drivers):",
+        d.open_loop_u
+    );
+    for (k, it) in d.iterations.iter().enumerate() {
+        println!(
+            "      pass {}: drove with U = {:.4}, {} design drives lifted, {} states, their smallest U(x) = {:.4}",
+            k + 1,
+            it.u_bound,
+            it.lifts,
+            it.states,
+            it.u_min
+        );
+    }
+    if !d.converged {
+        println!(
+            "    NOT CONVERGED: a design drive still lifts a wheel with U = {:.4} although no state lowers U (the constant-U chain does not explain that braking); U is the last pass's",
+            d.u_bound
+        );
+    }
     if let Some(w) = d.worst {
         println!(
-            "    set by: {:.0} km/h, step {:.3} rad, R = {:.3}, s·(R, Ṙ, R̈) = ({:.3}, {:.3}, {:.3}), full-braking peak R = {:.3}",
+            "    set by: {:.0} km/h, amplitude {:.3} rad, R = {:.3}, s·(R, Ṙ, R̈) = ({:.3}, {:.3}, {:.3}), full-braking peak R = {:.3}",
             w.speed_kmh, w.amplitude, w.r, w.z[0], w.z[1], w.z[2], w.r_peak
         );
     }

@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 use rollsim_core::control::rac_continuous::{
-    design_u_bound, invariance_function, normal_form, smooth_state,
+    design_u_bound, invariance_function, normal_form, smooth_state, DESIGNED_U,
 };
 use rollsim_core::experiments::adversarial::{
     generate_suite, run_case_timed_with_actuator, CaseRun, ControllerChoice, SuiteConfig,
@@ -131,31 +131,57 @@ fn invariance_function_closed_forms() {
     }
 }
 
-/// Design step 2 gives a finite positive U for both presets and orders,
-/// below a fifth of the instantaneous bound of eq. (8) (which ignores the rate
-/// limit), and Υ with that U predicts exactly the full-braking peak of the
-/// state that set it.
+/// Design step 2 for both presets and orders: recomputes every entry of
+/// `DESIGNED_U` (the table the controller uses for the presets), which must
+/// be what the design gives today; U is finite, positive and below a fifth
+/// of the instantaneous bound of eq. (8) (which ignores the rate limit); Υ
+/// with that U predicts the full-braking peak of the state that set it
+/// exactly, less the allowance; with the second-order actuator the
+/// closed-loop passes converge with no design drive lifting a wheel.
 #[test]
-fn design_u_bound_is_conservative_on_its_operating_set() {
-    for preset in [Preset::Truck, Preset::TruckHighCg] {
-        for order in [ActuatorOrder::Second, ActuatorOrder::Third] {
-            let m = VehicleModel::new(preset.params())
-                .unwrap()
-                .with_actuator_order(order);
-            let d = design_u_bound(&m, 0.1);
-            let w = d.worst.unwrap();
-            println!(
-                "{preset:?} {order:?}: U = {:.4} over {} states ({} infeasible), instantaneous min {:.1}; worst at {} km/h, amplitude {:.3} rad, R {:.3}, s·(R, Ṙ, R̈) {:.3?}, peak {:.3}",
-                d.u_bound, d.states, d.infeasible, d.instantaneous_min, w.speed_kmh, w.amplitude, w.r, w.z, w.r_peak
-            );
-            assert!(d.u_bound > 0.0 && d.u_bound.is_finite());
-            assert!(d.states >= 100);
-            assert!(d.u_bound < 0.2 * d.instantaneous_min);
-            let rise = w.r_peak.abs() - w.r.abs();
-            let (y, _) = invariance_function(order.number(), [0.0, w.z[1], w.z[2]], d.u_bound);
+fn designed_table_is_the_design() {
+    for &(preset, order, eps, u_table) in &DESIGNED_U {
+        let m = VehicleModel::new(preset.params())
+            .unwrap()
+            .with_actuator_order(order);
+        let d = design_u_bound(&m, eps);
+        let w = d.worst.unwrap();
+        println!(
+            "{preset:?} {order:?}: U = {:.4} (open loop {:.4}) over {} states ({} infeasible), passes {:?}, converged {}; instantaneous min {:.1}; worst at {} km/h, amplitude {:.3} rad, R {:.3}, s·(R, Ṙ, R̈) {:.3?}, peak {:.3}",
+            d.u_bound,
+            d.open_loop_u,
+            d.states,
+            d.infeasible,
+            d.iterations.iter().map(|i| (i.u_bound, i.lifts)).collect::<Vec<_>>(),
+            d.converged,
+            d.instantaneous_min,
+            w.speed_kmh,
+            w.amplitude,
+            w.r,
+            w.z,
+            w.r_peak
+        );
+        assert!(
+            (d.u_bound - u_table).abs() <= 1e-12 * u_table,
+            "{preset:?} {order:?}: design gives {:?}, DESIGNED_U has {u_table:?}: regenerate the table",
+            d.u_bound
+        );
+        assert!(d.u_bound > 0.0 && d.u_bound.is_finite());
+        assert!(d.u_bound <= d.open_loop_u);
+        assert!(d.states >= 1000);
+        assert!(d.u_bound < 0.2 * d.instantaneous_min);
+        // z = s·(R, Ṙ, R̈): s is the side the state was braked on.
+        let s = (w.z[0] / w.r).signum();
+        let rise = s * (w.r_peak - w.r) - d.allowance;
+        let (y, _) = invariance_function(order.number(), [0.0, w.z[1], w.z[2]], d.u_bound);
+        assert!(
+            (y - rise).abs() < 1e-6 * rise.max(1.0),
+            "Υ {y} vs rise {rise}"
+        );
+        if order == ActuatorOrder::Second {
             assert!(
-                (y - rise).abs() < 1e-6 * rise.max(1.0),
-                "Υ {y} vs rise {rise}"
+                d.converged,
+                "{preset:?}: second-order design did not converge"
             );
         }
     }
@@ -219,32 +245,38 @@ fn run_scenario(file: &str, controller: &str, order: u8) -> rollsim_core::sim::S
 
 /// The paper's autonomy claim, measured on the pylon course (truck-high-cg,
 /// 87 km/h) and the ISO double lane change (truck, 45 km/h) with the same
-/// actuator for both RACs (ε = 0.1 each). Measured (see the README):
-/// - double lane change, both orders: |R| stays below 0.61, neither RAC
-///   overrides (equal autonomy);
+/// actuator for both RACs (ε = 0.1 each), U from the closed-loop design.
+/// Measured (see the README):
+/// - double lane change, second order: neither RAC overrides (|R| ≤ 0.56);
+///   third order: the continuous RAC overrides 1.2 % (U = 5.7 s⁻³ for the
+///   truck), the discrete one not at all;
 /// - pylon course, second order: both keep the wheels down; the continuous
-///   RAC's RMS override is smaller (2.5° vs 3.9°) but its override fraction
-///   is larger (1.4 % vs 0.8 %): the claim holds for RMS, not for the fraction;
-/// - pylon course, third order: the continuous RAC's designed U for the
-///   high-CG truck is 0.25 s⁻³ (design step 2 finds states where full
-///   counter-steer barely changes the peak), it overrides 38 % of the time
-///   and the truck still rolls over; the discrete RAC keeps it upright.
+///   RAC overrides more (5.2 % vs 0.8 %, RMS 6.4° vs 3.9°): U = 2.2 s⁻²,
+///   the bound that makes it safe against the adversarial drivers, puts ∂Ĝ
+///   at |R| ≈ 0.8 whenever R moves fast; the claim does not hold here;
+/// - pylon course, third order: no lift and no rollover for either (the
+///   open-loop design's U = 0.25 s⁻³ rolled the truck over), the
+///   continuous RAC overriding 9.0 % against 2.7 %.
 ///
-/// Only what holds is asserted; the third-order pylon numbers are printed.
+/// What holds is asserted, and so is the measured contradiction, so that the
+/// README cannot go stale.
 #[test]
 fn autonomy_against_the_discrete_rac() {
-    for order in [2u8, 3] {
-        let f = "iso3888_double_lane_change.toml";
-        let (disc, cont) = (
-            run_scenario(f, "rac-discrete", order),
-            run_scenario(f, "rac-continuous", order),
-        );
-        assert!(!disc.wheel_lift && !cont.wheel_lift);
-        assert_eq!(cont.override_fraction, 0.0);
-        assert!(cont.override_fraction <= disc.override_fraction);
-        assert!(cont.rms_override_deg <= disc.rms_override_deg);
-    }
+    let f = "iso3888_double_lane_change.toml";
+    let dlc: Vec<_> = [2u8, 3]
+        .iter()
+        .map(|&o| {
+            (
+                run_scenario(f, "rac-discrete", o),
+                run_scenario(f, "rac-continuous", o),
+            )
+        })
+        .collect();
     let f = "pylon_course.toml";
+    let pylon3 = (
+        run_scenario(f, "rac-discrete", 3),
+        run_scenario(f, "rac-continuous", 3),
+    );
     let none = run_scenario(f, "none", 2);
     let (disc, cont) = (
         run_scenario(f, "rac-discrete", 2),
@@ -260,14 +292,24 @@ fn autonomy_against_the_discrete_rac() {
         "Ĝ kept: max |R| {}",
         cont.max_abs_r
     );
-    assert!(cont.rms_override_deg < disc.rms_override_deg);
     assert!(
-        cont.override_fraction > disc.override_fraction,
-        "the measured contradiction of the claim (fraction) is still there; update the README"
+        cont.override_fraction > disc.override_fraction
+            && cont.rms_override_deg > disc.rms_override_deg,
+        "the measured contradiction of the claim (fraction and RMS) is gone; update the README"
     );
-    let disc3 = run_scenario(f, "rac-discrete", 3);
-    let cont3 = run_scenario(f, "rac-continuous", 3);
-    assert!(!disc3.wheel_lift);
+    for (disc, cont) in &dlc {
+        assert!(!disc.wheel_lift && !cont.wheel_lift);
+    }
+    let (disc2, cont2) = &dlc[0];
+    assert_eq!(cont2.override_fraction, 0.0);
+    assert!(cont2.override_fraction <= disc2.override_fraction);
+    let (disc3, cont3) = &dlc[1];
+    assert!(
+        cont3.override_fraction > disc3.override_fraction,
+        "the measured contradiction on the double lane change (third order) is gone; update the README"
+    );
+    let (disc3, cont3) = pylon3;
+    assert!(!disc3.wheel_lift && !cont3.wheel_lift && !cont3.rolled_over);
     println!(
         "pylon course, third order: continuous lifts {} rollover {} (discrete lifts {})",
         cont3.wheel_lift_count, cont3.rolled_over, disc3.wheel_lift_count
@@ -275,22 +317,23 @@ fn autonomy_against_the_discrete_rac() {
 }
 
 /// Second-order actuator, exact plant (the paper's setting for its claim of
-/// no lift): measured 3 lifts in 100 drives (cases 22, 26, 78; 86 without a
-/// controller). The claim does not hold with the designed U: in those drives
-/// the RAC hands back, the wheel runs out to a saturating angle at the rate
-/// limit, roll momentum builds while |R| is still inside Ĝ, and full
-/// counter-steer (rate-limited, fronts saturated) no longer stops it.
+/// no lift), the 400-drive suite: 0 lifts (343 without a controller). With
+/// the open-loop design of U alone it lifted 25: the RAC handed back, the
+/// wheel ran out to a saturating angle at the rate limit, roll momentum
+/// built inside Ĝ and full counter-steer (rate-limited, fronts saturated)
+/// no longer stopped it; the closed-loop passes of design step 2 put such
+/// take-over states into the operating set.
 #[test]
 fn adversarial_second_order_exact_plant() {
-    let none = suite(ActuatorOrder::Second, 0.0, 100, ControllerChoice::None);
+    let none = suite(ActuatorOrder::Second, 0.0, 400, ControllerChoice::None);
     let r = suite(
         ActuatorOrder::Second,
         0.0,
-        100,
+        400,
         ControllerChoice::Continuous { epsilon: 0.1 },
     );
-    assert!(none.stats.lifts >= 80);
-    assert!(r.stats.lifts <= 3, "lifted {:?}", r.stats.lifted);
+    assert!(none.stats.lifts >= 300);
+    assert_eq!(r.stats.lifts, 0, "lifted {:?}", r.stats.lifted);
     assert_eq!(r.stats.rollovers, 0);
 }
 
