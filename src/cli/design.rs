@@ -29,7 +29,7 @@ use rollsim_core::control::Handback;
 use rollsim_core::experiments::adversarial::{
     export_case, generate_case, run_case, run_case_timed, AuthorityCeiling, Campaign,
     CampaignConfig, CampaignController, CampaignDrive, CaseRun, ControllerChoice, DriveMetrics,
-    SuiteConfig, SuiteReport, EXPORTED_PROFILE,
+    OpenLoop, SuiteConfig, SuiteReport, EXPORTED_PROFILE,
 };
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::{ControllerSection, Scenario};
@@ -407,9 +407,22 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     let table: Vec<Row> = all
         .iter()
         .zip(&campaign.table)
-        .map(|((choice, runs), row)| Row {
-            report: SuiteReport::from_runs(choice.label(), runs, Some(&campaign.table[0].lifted)),
-            ceiling: row.ceiling,
+        .map(|((choice, runs), row)| {
+            // "Quiet" drives stay below this controller's own bound 1 − ε.
+            let eps = CampaignController::of(choice)
+                .and_then(|c| c.epsilon)
+                .unwrap_or(0.1);
+            let open_loop = OpenLoop::of_summaries(
+                campaign
+                    .drives
+                    .iter()
+                    .map(|d| (d.index, d.runs[0].wheel_lift, d.runs[0].max_abs_r)),
+                1.0 - eps,
+            );
+            Row {
+                report: SuiteReport::from_runs(choice.label(), runs, Some(&open_loop)),
+                ceiling: row.ceiling,
+            }
         })
         .collect();
     if args.json {
@@ -427,17 +440,23 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         start.elapsed().as_secs_f64()
     );
     println!(
-        "{} of the drives do not lift without a controller (\"benign\"); authority ceiling: max |R| of a slow ramp steer (nominal truck, 80 km/h) before the first override, truck / truck-high-cg",
-        n - lifted.len()
+        "{} of the drives do not lift without a controller (\"benign\"), {} stay below |R| = 0.9 (\"quiet\", for ε = 0.1; each controller's own 1 − ε is used); authority ceiling: max |R| of a slow ramp steer (nominal truck, 80 km/h) before the first override, truck / truck-high-cg",
+        n - lifted.len(),
+        campaign
+            .drives
+            .iter()
+            .filter(|d| d.runs[0].max_abs_r < 0.9)
+            .count()
     );
     println!(
-        "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
+        "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
         "controller",
         "runs",
         "lifts",
         "rollovers",
         "override %",
         "benign ovr %",
+        "quiet ovr %",
         "RMS ovr °",
         "max|R|",
         "ceiling",
@@ -453,7 +472,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             .collect::<Vec<_>>()
             .join(" / ");
         println!(
-            "{:<26} {:>6} {:>6} {:>9} {:>10.1} {:>12} {:>10.1} {:>7.3} {:>13} {:>16} {:>14}",
+            "{:<26} {:>6} {:>6} {:>9} {:>10.1} {:>12} {:>12} {:>10.1} {:>7.3} {:>13} {:>16} {:>14}",
             st.controller,
             st.runs,
             st.lifts,
@@ -461,6 +480,10 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             100.0 * st.mean_override_fraction,
             row.report
                 .benign_override_fraction
+                .map(|f| format!("{:.2}", 100.0 * f))
+                .unwrap_or_else(|| "-".into()),
+            row.report
+                .quiet_override_fraction
                 .map(|f| format!("{:.2}", 100.0 * f))
                 .unwrap_or_else(|| "-".into()),
             st.mean_rms_override_deg,

@@ -10,8 +10,8 @@ mod common;
 use rayon::prelude::*;
 use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling, build_case, generate_suite, lifted_indices, run_case_timed, AdversarialCase,
-    CaseRun, ControllerChoice, SuiteConfig, SuiteReport,
+    authority_ceiling, build_case, generate_suite, run_case_timed, AdversarialCase, CaseRun,
+    ControllerChoice, OpenLoop, SuiteConfig, SuiteReport,
 };
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
@@ -22,6 +22,9 @@ const BACKUP: ControllerChoice = ControllerChoice::Backup { epsilon: 0.1 };
 /// (see `backup_rac_never_lifts_and_leaves_benign_drives_alone`; measured
 /// 10.31 % at ±10 %).
 const BENIGN_OVERRIDE_MAX: f64 = 0.105;
+/// Largest mean override fraction on the drives whose |R| stays below
+/// 1 − ε open loop (measured 3.92 % at ±10 %).
+const QUIET_OVERRIDE_MAX: f64 = 0.04;
 /// The same at ±20 % (measured 17.63 %) and with one sample of delay (11.54 %).
 const BENIGN_OVERRIDE_MAX_20: f64 = 0.18;
 const BENIGN_OVERRIDE_MAX_DELAY: f64 = 0.12;
@@ -44,7 +47,7 @@ fn run_all(
 fn print(r: &SuiteReport) {
     let st = &r.stats;
     println!(
-        "{:<22} runs {:4}  lifts {:4}  rollovers {:4}  override {:5.1} % (drives that need none: {} of {})  RMS override {:6.1}°  max|R| {:.3}  steps/sample {:.1} (worst {})  sample {:.1} µs (worst {:.0} µs, dev profile)",
+        "{:<22} runs {:4}  lifts {:4}  rollovers {:4}  override {:5.1} % (benign drives: {} of {}; drives below 1 − ε: {} of {})  RMS override {:6.1}°  max|R| {:.3}  steps/sample {:.1} (worst {})  sample {:.1} µs (worst {:.0} µs, dev profile)",
         st.controller,
         st.runs,
         st.lifts,
@@ -54,6 +57,10 @@ fn print(r: &SuiteReport) {
             .map(|f| format!("{:.2} %", 100.0 * f))
             .unwrap_or_else(|| "-".into()),
         r.benign_runs,
+        r.quiet_override_fraction
+            .map(|f| format!("{:.2} %", 100.0 * f))
+            .unwrap_or_else(|| "-".into()),
+        r.quiet_runs,
         st.mean_rms_override_deg,
         st.max_abs_r,
         st.mean_prediction_steps,
@@ -68,10 +75,10 @@ fn print(r: &SuiteReport) {
 fn suite(cfg: &SuiteConfig, n: usize) -> (SuiteReport, SuiteReport) {
     let cases = generate_suite(cfg, n);
     let none = run_all(&cases, &ControllerChoice::None, cfg);
-    let lifted = lifted_indices(&none);
-    let none = SuiteReport::from_runs("none".into(), &none, Some(&lifted));
+    let open_loop = OpenLoop::of(&none, 1.0 - 0.1);
+    let none = SuiteReport::from_runs("none".into(), &none, Some(&open_loop));
     let backup = run_all(&cases, &BACKUP, cfg);
-    let backup = SuiteReport::from_runs(BACKUP.label(), &backup, Some(&lifted));
+    let backup = SuiteReport::from_runs(BACKUP.label(), &backup, Some(&open_loop));
     println!(
         "{n} drives, seed {}, ±{:.0} % plant errors, delay {} sample(s)",
         cfg.seed,
@@ -117,7 +124,15 @@ fn backup_rac_never_lifts_and_leaves_benign_drives_alone() {
     // must override (see `benign_drives_exceed_the_bound_open_loop`); once
     // the disturbance estimate sees the plant's errors the adaptive robust
     // box adds margin (without it 6.5 %, but the ±20 % suite lifts).
-    // Measured 10.31 %; this bound guards against regressions.
+    // Measured 10.31 %; this bound guards against regressions. On the
+    // "quiet" drives (|R| below 1 − ε open loop, nothing to protect, no
+    // floor) measured 3.92 % of 84: the robust box's cost, still above 2 %.
+    let quiet = backup.quiet_override_fraction.unwrap();
+    assert!(
+        quiet <= QUIET_OVERRIDE_MAX,
+        "overrides {:.2} % of the time on drives that never reach 1 − ε",
+        100.0 * quiet
+    );
     let benign = backup.benign_override_fraction.unwrap();
     assert!(
         benign <= BENIGN_OVERRIDE_MAX,

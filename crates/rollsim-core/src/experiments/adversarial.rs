@@ -608,6 +608,58 @@ pub fn lifted_indices(runs: &[CaseRun]) -> Vec<usize> {
     v
 }
 
+/// What the drives of a suite do without a controller: the two sets on
+/// which a controller's authority is measured.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct OpenLoop {
+    /// Drives that lift a wheel (sorted indices); the others are "benign".
+    pub lifted: Vec<usize>,
+    /// Drives whose |R| stays below the bound 1 − ε throughout (sorted
+    /// indices): nothing needs protecting, so ideally the controller never
+    /// acts. (A benign drive may spend time between 1 − ε and 1, where a
+    /// controller that keeps |R| ≤ 1 − ε must act.)
+    pub quiet: Vec<usize>,
+}
+
+impl OpenLoop {
+    /// The sets of `runs` (made without a controller) for the bound
+    /// `1 − ε` = `bound`.
+    pub fn of(runs: &[CaseRun], bound: f64) -> Self {
+        Self::of_summaries(
+            runs.iter()
+                .map(|r| (r.index, r.summary.wheel_lift, r.summary.max_abs_r)),
+            bound,
+        )
+    }
+    /// The sets from (index, wheel lift, max |R|) of each drive.
+    pub fn of_summaries(drives: impl Iterator<Item = (usize, bool, f64)>, bound: f64) -> Self {
+        let mut o = Self::default();
+        for (i, lift, max_r) in drives {
+            if lift {
+                o.lifted.push(i);
+            }
+            if max_r < bound {
+                o.quiet.push(i);
+            }
+        }
+        o.lifted.sort_unstable();
+        o.quiet.sort_unstable();
+        o
+    }
+}
+
+/// Mean override fraction over the runs whose index is in `set` (sorted),
+/// with the number of those runs (`None`: no such run).
+fn override_on(runs: &[CaseRun], set: &[usize], inside: bool) -> (usize, Option<f64>) {
+    let sel: Vec<f64> = runs
+        .iter()
+        .filter(|r| set.binary_search(&r.index).is_ok() == inside)
+        .map(|r| r.summary.override_fraction)
+        .collect();
+    let n = sel.len();
+    (n, (n > 0).then(|| sel.iter().sum::<f64>() / n as f64))
+}
+
 /// A controller's figures over a suite, with authority and cost.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SuiteReport {
@@ -617,6 +669,10 @@ pub struct SuiteReport {
     pub benign_runs: usize,
     /// Mean override fraction on those drives (`None` when not known or none).
     pub benign_override_fraction: Option<f64>,
+    /// Drives whose |R| stays below 1 − ε without a controller ([`OpenLoop::quiet`]).
+    pub quiet_runs: usize,
+    /// Mean override fraction on those drives (`None` when not known or none).
+    pub quiet_override_fraction: Option<f64>,
     /// Mean controller sample time \[µs].
     pub mean_sample_us: f64,
     /// Longest controller sample \[µs].
@@ -624,13 +680,9 @@ pub struct SuiteReport {
 }
 
 impl SuiteReport {
-    /// Aggregates case runs; `open_loop_lifted` are the indices of the cases
-    /// that lift without a controller (from a run with [`ControllerChoice::None`]).
-    pub fn from_runs(
-        controller: String,
-        runs: &[CaseRun],
-        open_loop_lifted: Option<&[usize]>,
-    ) -> Self {
+    /// Aggregates case runs; `open_loop` is what the same cases do without
+    /// a controller ([`OpenLoop::of`] a run with [`ControllerChoice::None`]).
+    pub fn from_runs(controller: String, runs: &[CaseRun], open_loop: Option<&OpenLoop>) -> Self {
         let pairs: Vec<(usize, Summary)> =
             runs.iter().map(|r| (r.index, r.summary.clone())).collect();
         let stats = SuiteStats::from_runs(controller, &pairs);
@@ -638,28 +690,20 @@ impl SuiteReport {
         for r in runs {
             timing.merge(&r.timing);
         }
-        let (benign_runs, benign_override_fraction) = match open_loop_lifted {
-            Some(lifted) => {
-                let benign: Vec<&CaseRun> = runs
-                    .iter()
-                    .filter(|r| lifted.binary_search(&r.index).is_err())
-                    .collect();
-                let n = benign.len();
-                let f = (n > 0).then(|| {
-                    benign
-                        .iter()
-                        .map(|r| r.summary.override_fraction)
-                        .sum::<f64>()
-                        / n as f64
-                });
-                (n, f)
-            }
-            None => (0, None),
-        };
+        let ((benign_runs, benign_override_fraction), (quiet_runs, quiet_override_fraction)) =
+            match open_loop {
+                Some(o) => (
+                    override_on(runs, &o.lifted, false),
+                    override_on(runs, &o.quiet, true),
+                ),
+                None => ((0, None), (0, None)),
+            };
         Self {
             stats,
             benign_runs,
             benign_override_fraction,
+            quiet_runs,
+            quiet_override_fraction,
             mean_sample_us: timing.mean_s() * 1e6,
             worst_sample_us: timing.worst_s * 1e6,
         }
