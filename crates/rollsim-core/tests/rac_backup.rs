@@ -321,3 +321,51 @@ fn benign_drives_exceed_the_bound_open_loop() {
     assert!((0.009..0.013).contains(&f[1]), "{f:?}");
     assert!((0.003..0.005).contains(&f[2]), "{f:?}");
 }
+
+/// `lift_margin` (ε_lift): the robust R only has to keep 1 − ε_lift, the
+/// nominal R 1 − ε. Inside the error class (±10 %) it gives the driver more
+/// authority with no lift; on ±20 % plants, beyond the box, it lifts (the
+/// trade-off docs/rac_backup.md tabulates: ε_lift = 0.05 lifts 5 of 400).
+#[test]
+fn lift_margin_trades_authority_inside_the_box_for_safety_outside() {
+    let with_margin = |m: Option<f64>| {
+        ControllerChoice::BackupWith(RacBackupParams {
+            lift_margin: m,
+            ..RacBackupParams::default()
+        })
+    };
+    let run = |cfg: &SuiteConfig, n: usize| {
+        let cases = generate_suite(cfg, n);
+        let none = run_all(&cases, &ControllerChoice::None, cfg);
+        let open_loop = OpenLoop::of(&none, 0.9);
+        [None, Some(0.05)].map(|m| {
+            let choice = with_margin(m);
+            let r = SuiteReport::from_runs(
+                choice.label(),
+                &run_all(&cases, &choice, cfg),
+                Some(&open_loop),
+            );
+            print(&r);
+            r
+        })
+    };
+    let [default, margin] = run(&SuiteConfig::default(), 400);
+    assert_eq!(default.stats.lifts, 0);
+    assert_eq!(margin.stats.lifts, 0, "lifted {:?}", margin.stats.lifted);
+    assert!(
+        margin.quiet_override_fraction.unwrap() < default.quiet_override_fraction.unwrap()
+            && margin.benign_override_fraction.unwrap() < default.benign_override_fraction.unwrap(),
+        "ε_lift < ε gives more authority"
+    );
+    let cfg20 = SuiteConfig {
+        error_box: 0.2,
+        seed: 5,
+        ..SuiteConfig::default()
+    };
+    let [default20, margin20] = run(&cfg20, 400);
+    assert_eq!(default20.stats.lifts, 0);
+    assert!(
+        margin20.stats.lifts > 0,
+        "ε_lift = 0.05 no longer lifts at ±20 %: update docs/rac_backup.md and the README"
+    );
+}

@@ -124,6 +124,15 @@ fn out_of_range_values_are_rejected() {
         err("[vehicle]\n[controller]\nkind = \"rac-predictive\"\nrobust_box = 0.7\n"),
         "bad.toml:4:14: `controller.robust_box`: 0.7 is not allowed: must be in [0, 0.5)"
     );
+    contains_all(
+        &err("[vehicle]\n[controller]\nkind = \"rac-backup\"\nlift_margin = 0.2\n"),
+        &[
+            "bad.toml:4:",
+            "controller.lift_margin",
+            "0.2",
+            "(0, epsilon]",
+        ],
+    );
 }
 
 #[test]

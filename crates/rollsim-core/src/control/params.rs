@@ -122,6 +122,12 @@ pub struct RacBackupParams {
     /// the model matches, all of it once the disturbance estimate is at its
     /// reference level; default 0.1).
     pub adaptive_box: f64,
+    /// Margin ε_lift ∈ (0, ε] below R = 1 that the robust R (the worst plant
+    /// of the box, and the load form) must keep, while the nominal R keeps
+    /// 1 − ε (default: none, ε_lift = ε, the robust R keeps 1 − ε too). A
+    /// smaller ε_lift gives the driver more authority on a plant inside the
+    /// box and less safety outside it (docs/rac_backup.md, "The robust margin").
+    pub lift_margin: Option<f64>,
 }
 
 impl Default for RacBackupParams {
@@ -135,6 +141,7 @@ impl Default for RacBackupParams {
             roll_rate_gain: 0.25,
             robust_box: 0.0,
             adaptive_box: 0.1,
+            lift_margin: None,
         }
     }
 }
@@ -274,7 +281,7 @@ impl RacPredictiveParams {
 impl RacBackupParams {
     /// Checks ε ∈ (0, 1), Δt ∈ (0, 0.1] s, H ∈ (0, 5] s, h_b ∈ \[1e-4 s, min(H, 0.05 s)],
     /// `max_steps_per_sample` ∈ \[10, 100000], `roll_rate_gain` ∈ \[0, 1] s and
-    /// both boxes ∈ \[0, 0.5): the work of one sample is bounded by
+    /// both boxes ∈ \[0, 0.5), `lift_margin` ∈ (0, ε]: the work of one sample is bounded by
     /// `max_steps_per_sample` model steps.
     pub fn validate(&self) -> Result<(), ControlParamError> {
         check_prediction(
@@ -295,6 +302,15 @@ impl RacBackupParams {
             "must be in [0, 1] s",
         )?;
         check_box("robust_box", self.robust_box)?;
-        check_box("adaptive_box", self.adaptive_box)
+        check_box("adaptive_box", self.adaptive_box)?;
+        match self.lift_margin {
+            Some(m) => check(
+                m > 0.0 && m <= self.epsilon,
+                "lift_margin",
+                m,
+                "must be in (0, epsilon]",
+            ),
+            None => Ok(()),
+        }
     }
 }

@@ -59,7 +59,7 @@
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
 use super::rac_predictive::{
-    derivative_disturbed, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
+    derivative_disturbed_pair, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
     DISTURBANCE_DECAY_TAU, DISTURBED, TERMINAL_LOOKAHEAD,
 };
 use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
@@ -84,36 +84,20 @@ pub const EMERGENCY_TOL: f64 = 0.02;
 /// to δ^drv before handing back; further away it hands back at once.
 pub const HANDBACK_WALK_STEPS: f64 = 3.0;
 
-/// One RK4 step with the command `c` held and the disturbance `dist(t)` (t
-/// from the start of the step), returning R at the start of the step: the
-/// same step as the predictive RAC's `rk4_held`, but R (with its robust box
-/// and load form, the costly part of a derivative) is evaluated only where
-/// it is used, at the start; the three inner stages take the derivative
-/// alone.
+/// The R the check compares with 1 − ε: the nominal R (with the measured
+/// disturbance), or the robust R (box and load form) less `shift`, whichever
+/// is further out. The robust R is the one of the worst plant of the box, and
+/// only that plant's *wheel lift* has to be excluded (with the margin
+/// ε_lift, `shift` = ε − ε_lift): the boundary layer 1 − ε itself is the
+/// paper's, on the model.
 #[inline]
-fn rk4_step(
-    model: &VehicleModel,
-    state: &mut VehicleState,
-    h: f64,
-    demand: AxleForceDemand,
-    c: f64,
-    dist: impl Fn(f64) -> [f64; 3],
-    form: RForm,
-) -> f64 {
-    let base = *state;
-    let (k1, r) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
-    let disturbed = base.phase == ContactPhase::FourWheel;
-    state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
-        let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
-        if disturbed {
-            for (i, v) in DISTURBED.iter().zip(dist(frac * h)) {
-                d[*i] += v;
-            }
-        }
-        d
-    });
-    model.project(state);
-    r
+fn effective_r(nominal: f64, robust: f64, shift: f64) -> f64 {
+    let shifted = robust.abs() - shift;
+    if shifted > nominal.abs() {
+        robust.signum() * shifted
+    } else {
+        nominal
+    }
 }
 
 /// The fixed recovery manoeuvre π_b: ramp the command at `rate` toward
@@ -169,6 +153,8 @@ pub struct BackupChecker<'a> {
     pub robust_box: f64,
     /// 1 − ε.
     pub bound: f64,
+    /// ε − ε_lift: how far the robust R may exceed 1 − ε ([`effective_r`]).
+    pub lift_shift: f64,
     /// Δt \[s].
     pub sample_period: f64,
     /// Backup step h_b \[s].
@@ -184,6 +170,42 @@ pub struct BackupChecker<'a> {
 }
 
 impl BackupChecker<'_> {
+    /// One RK4 step of `h` from `state` with the command `c` held and the
+    /// disturbance `dist(t)` (t from the start of the step), returning the
+    /// check's R ([`effective_r`]) at the start of the step: the same step as
+    /// the predictive RAC's `rk4_held`, but R (with its robust box and load
+    /// form, the costly part of a derivative) is evaluated only where it is
+    /// used, at the start; the three inner stages take the derivative alone.
+    #[inline]
+    fn rk4_step(
+        &self,
+        state: &mut VehicleState,
+        h: f64,
+        c: f64,
+        dist: impl Fn(f64) -> [f64; 3],
+    ) -> f64 {
+        let (model, demand) = (self.model, self.demand);
+        let form = RForm {
+            robust_box: self.robust_box,
+            load_form: true,
+        };
+        let base = *state;
+        let (k1, nominal, robust) =
+            derivative_disturbed_pair(model, &base, c, demand, dist(0.0), form);
+        let disturbed = base.phase == ContactPhase::FourWheel;
+        state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
+            let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
+            if disturbed {
+                for (i, v) in DISTURBED.iter().zip(dist(frac * h)) {
+                    d[*i] += v;
+                }
+            }
+            d
+        });
+        model.project(state);
+        effective_r(nominal, robust, self.lift_shift)
+    }
+
     #[inline]
     fn disturbance_at(&self, t: f64) -> [f64; 3] {
         if self.disturbance == [0.0; 3] {
@@ -217,18 +239,7 @@ impl BackupChecker<'_> {
             return unsafe_at(0.0, 0);
         }
         // 2. One sample of the candidate.
-        let r_start = rk4_step(
-            model,
-            &mut s,
-            self.sample_period,
-            self.demand,
-            c,
-            |t| self.disturbance_at(t),
-            RForm {
-                robust_box: self.robust_box,
-                load_form: true,
-            },
-        );
+        let r_start = self.rk4_step(&mut s, self.sample_period, c, |t| self.disturbance_at(t));
         *budget -= 1;
         steps += 1;
         let mut peak = r_start.abs();
@@ -250,20 +261,9 @@ impl BackupChecker<'_> {
                 // by Δt, see the same continuous ramp).
                 let u_mid = self.policy.next(u, &s, 0.5 * h);
                 u = self.policy.next(u, &s, h);
-                rk4_step(
-                    model,
-                    &mut s,
-                    h,
-                    self.demand,
-                    u_mid,
-                    |tt| self.disturbance_at(t + tt),
-                    RForm {
-                        robust_box: self.robust_box,
-                        load_form: true,
-                    },
-                )
+                self.rk4_step(&mut s, h, u_mid, |tt| self.disturbance_at(t + tt))
             } else {
-                derivative_disturbed(
+                let (_, nominal, robust) = derivative_disturbed_pair(
                     model,
                     &s,
                     u,
@@ -273,8 +273,8 @@ impl BackupChecker<'_> {
                         robust_box: self.robust_box,
                         load_form: true,
                     },
-                )
-                .1
+                );
+                effective_r(nominal, robust, self.lift_shift)
             };
             *budget -= 1;
             steps += 1;
@@ -381,6 +381,7 @@ impl RacBackup {
             disturbance: self.est.get(),
             robust_box: p.robust_box + p.adaptive_box * self.model_error,
             bound: 1.0 - p.epsilon,
+            lift_shift: p.lift_margin.map_or(0.0, |m| (p.epsilon - m).max(0.0)),
             sample_period: p.sample_period,
             step: p.prediction_step,
             n_steps: (p.horizon / p.prediction_step).ceil().max(1.0) as usize,
@@ -455,18 +456,7 @@ impl RacBackup {
         let mut start = *st;
         start.x[idx::THETA] = 0.0;
         start.x[idx::THETA_DOT] = 0.0;
-        rk4_step(
-            &self.model,
-            &mut start,
-            dt,
-            input.demand,
-            in_force,
-            |t| chk.disturbance_at(t),
-            RForm {
-                robust_box: chk.robust_box,
-                load_form: true,
-            },
-        );
+        chk.rk4_step(&mut start, dt, in_force, |t| chk.disturbance_at(t));
         *budget = budget.saturating_sub(1);
 
         let prev_override = match self.prev {
@@ -486,18 +476,7 @@ impl RacBackup {
         let mut start_drv = *st;
         start_drv.x[idx::THETA] = 0.0;
         start_drv.x[idx::THETA_DOT] = 0.0;
-        rk4_step(
-            &self.model,
-            &mut start_drv,
-            dt,
-            input.demand,
-            drv,
-            |t| chk.disturbance_at(t),
-            RForm {
-                robust_box: chk.robust_box,
-                load_form: true,
-            },
-        );
+        chk.rk4_step(&mut start_drv, dt, drv, |t| chk.disturbance_at(t));
         *budget = budget.saturating_sub(1);
         // Hand back at the first sample δ^drv passes: the switch from RAC to
         // driver may jump (the actuator follows at its rate limit, which the

@@ -142,6 +142,18 @@ pub fn robust_rollover(
     a_y: f64,
     phi_ddot: f64,
 ) -> f64 {
+    robust_rollover_pair(p, rho, phi, phi_dot, a_y, phi_ddot).1
+}
+
+/// [`robust_rollover`] with the nominal R it starts from: (nominal, robust).
+pub fn robust_rollover_pair(
+    p: &crate::vehicle::VehicleParams,
+    rho: f64,
+    phi: f64,
+    phi_dot: f64,
+    a_y: f64,
+    phi_ddot: f64,
+) -> (f64, f64) {
     let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
     let spring = p.c_phi * phi;
     let damper = p.d_phi * phi_dot;
@@ -150,7 +162,7 @@ pub fn robust_rollover(
     };
     let nominal = r_of(p.m2, spring, damper);
     if rho <= 0.0 {
-        return nominal;
+        return (nominal, nominal);
     }
     let sg = if nominal >= 0.0 { 1.0 } else { -1.0 };
     // Spring and damper moments pushed in the direction of R.
@@ -158,11 +170,7 @@ pub fn robust_rollover(
     let damper_w = damper + rho * sg * damper.abs();
     let lo = r_of(p.m2 * (1.0 - rho), spring_w, damper_w);
     let hi = r_of(p.m2 * (1.0 + rho), spring_w, damper_w);
-    if lo.abs() >= hi.abs() {
-        lo
-    } else {
-        hi
-    }
+    (nominal, if lo.abs() >= hi.abs() { lo } else { hi })
 }
 
 /// The peak of |R| between prediction steps: where the middle one of three
@@ -227,13 +235,28 @@ pub(crate) fn derivative_disturbed(
     dist: [f64; 3],
     form: RForm,
 ) -> (StateVector, f64) {
+    let (d, _, r) = derivative_disturbed_pair(model, s, c, demand, dist, form);
+    (d, r)
+}
+
+/// [`derivative_disturbed`] with both forms of R it returns: (derivative,
+/// R of the nominal parameters with the disturbance, the robust R of `form`).
+#[inline]
+pub(crate) fn derivative_disturbed_pair(
+    model: &VehicleModel,
+    s: &VehicleState,
+    c: f64,
+    demand: AxleForceDemand,
+    dist: [f64; 3],
+    form: RForm,
+) -> (StateVector, f64, f64) {
     let RForm {
         robust_box: rho,
         load_form,
     } = form;
     let (mut d, e) = model.derivative(s, c, demand);
     if s.phase != ContactPhase::FourWheel || (dist == [0.0; 3] && rho <= 0.0) {
-        return (d, e.rollover_coefficient);
+        return (d, e.rollover_coefficient, e.rollover_coefficient);
     }
     for (i, v) in DISTURBED.iter().zip(dist) {
         d[*i] += v;
@@ -243,14 +266,14 @@ pub(crate) fn derivative_disturbed(
     let (phi, phi_dot) = (x[idx::PHI], x[idx::PHI_DOT]);
     let a_y = e.a_y + x[idx::V] * dist[0];
     let phi_ddot = e.phi_ddot + dist[2];
-    let r = robust_rollover(p, rho, phi, phi_dot, a_y, phi_ddot);
+    let (nominal, r) = robust_rollover_pair(p, rho, phi, phi_dot, a_y, phi_ddot);
     if !load_form || dist[2] == 0.0 {
-        return (d, r);
+        return (d, nominal, r);
     }
     let (a_y2, a_z2) = load_accelerations(p, phi, phi_dot, a_y, phi_ddot);
     let spring = p.c_phi * phi - (p.j_x + p.m2 * p.h * p.h) * dist[2];
     let r_load = rollover_balance(p, p.m2, spring, p.d_phi * phi_dot, a_y, a_y2, a_z2);
-    (d, if r_load.abs() > r.abs() { r_load } else { r })
+    (d, nominal, if r_load.abs() > r.abs() { r_load } else { r })
 }
 
 /// One RK4 step like [`crate::vehicle::rk4_vehicle`] with a constant command and

@@ -299,8 +299,15 @@ impl ControllerChoice {
                 p.u_bound.map(|u| format!(" U={u:.3}")).unwrap_or_default()
             ),
             ControllerChoice::BackupWith(p) => format!(
-                "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}",
-                p.epsilon, p.horizon, p.prediction_step, p.roll_rate_gain, p.robust_box
+                "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}{}",
+                p.epsilon,
+                p.horizon,
+                p.prediction_step,
+                p.roll_rate_gain,
+                p.robust_box,
+                p.lift_margin
+                    .map(|m| format!(" ε_lift={m:.2}"))
+                    .unwrap_or_default()
             ),
         }
     }
