@@ -88,24 +88,49 @@ fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
     (sim, times)
 }
 
-fn report(label: &str, mut times: Vec<Duration>, sim: &Simulation, wall: f64) {
+/// Per-sample times of a run: mean, median, 99.9th percentile and worst \[µs].
+/// The worst single samples include the operating system preempting the
+/// thread (rac-discrete, a few µs of work, shows outliers in the same run).
+fn spread(times: &mut [Duration]) -> [f64; 4] {
     times.sort();
-    let n = times.len().max(1);
-    let mean = times.iter().sum::<Duration>().as_secs_f64() / n as f64;
-    let median = times.get(n / 2).copied().unwrap_or_default().as_secs_f64();
-    let worst = times.last().copied().unwrap_or_default().as_secs_f64();
-    let s = sim.summary();
+    let n = times.len();
+    if n == 0 {
+        return [0.0; 4];
+    }
+    let at = |q: f64| times[((n as f64 * q) as usize).min(n - 1)].as_secs_f64() * 1e6;
+    let mean = times.iter().sum::<Duration>().as_secs_f64() / n as f64 * 1e6;
+    [mean, at(0.5), at(0.999), times[n - 1].as_secs_f64() * 1e6]
+}
+
+/// One line of the timing report.
+fn print_line(
+    label: &str,
+    times: &mut [Duration],
+    steps: (f64, u64),
+    ovr: f64,
+    speed: f64,
+    lift: bool,
+) {
+    let [mean, median, p999, worst] = spread(times);
     println!(
-        "{label:<44} samples {:6}  mean {:8.1} µs  median {:8.1} µs  worst {:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {:6.1}× real time{}",
+        "{label:<44} samples {:6}  mean {mean:8.1} µs  median {median:8.1} µs  99.9 % {p999:8.1} µs  worst {worst:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {speed:6.1}× real time{}",
         times.len(),
-        mean * 1e6,
-        median * 1e6,
-        worst * 1e6,
-        s.mean_prediction_steps,
-        s.worst_prediction_steps,
-        100.0 * s.override_fraction,
+        steps.0,
+        steps.1,
+        100.0 * ovr,
+        if lift { "  (LIFT)" } else { "" }
+    );
+}
+
+fn report(label: &str, mut times: Vec<Duration>, sim: &Simulation, wall: f64) {
+    let s = sim.summary();
+    print_line(
+        label,
+        &mut times,
+        (s.mean_prediction_steps, s.worst_prediction_steps),
+        s.override_fraction,
         s.sim_time_s / wall,
-        if s.wheel_lift { "  (LIFT)" } else { "" }
+        s.wheel_lift,
     );
 }
 
@@ -172,19 +197,13 @@ fn timing_report() {
             ovr += s.override_fraction / 16.0;
             all.extend(times.lock().unwrap().iter().copied());
         }
-        all.sort();
-        let n = all.len().max(1);
-        println!(
-            "{:<44} samples {:6}  mean {:8.1} µs  median {:8.1} µs  worst {:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {:6.1}× real time",
-            format!("16 adversarial drives, {}", choice.label()),
-            all.len(),
-            all.iter().sum::<Duration>().as_secs_f64() / n as f64 * 1e6,
-            all[n / 2].as_secs_f64() * 1e6,
-            all[n - 1].as_secs_f64() * 1e6,
-            steps as f64 / samples.max(1) as f64,
-            worst_steps,
-            100.0 * ovr,
-            sim_time / wall
+        print_line(
+            &format!("16 adversarial drives, {}", choice.label()),
+            &mut all,
+            (steps as f64 / samples.max(1) as f64, worst_steps),
+            ovr,
+            sim_time / wall,
+            false,
         );
     }
 }
