@@ -248,15 +248,16 @@ fn run_scenario(file: &str, controller: &str, order: u8) -> rollsim_core::sim::S
 /// actuator for both RACs (ε = 0.1 each), U from the closed-loop design.
 /// Measured (see the README):
 /// - double lane change, second order: neither RAC overrides (|R| ≤ 0.56);
-///   third order: the continuous RAC overrides 1.2 % (U = 5.7 s⁻³ for the
+///   third order: the continuous RAC overrides 2.6 % (U = 5.7 s⁻³ for the
 ///   truck), the discrete one not at all;
 /// - pylon course, second order: both keep the wheels down; the continuous
-///   RAC overrides more (5.2 % vs 0.8 %, RMS 6.4° vs 3.9°): U = 2.2 s⁻²,
-///   the bound that makes it safe against the adversarial drivers, puts ∂Ĝ
-///   at |R| ≈ 0.8 whenever R moves fast; the claim does not hold here;
+///   RAC overrides more (6.5 % vs 0.8 %, RMS 5.7° vs 3.9°, 16 episodes):
+///   U = 2.17 s⁻², the bound that makes it safe against the adversarial
+///   drivers, puts ∂Ĝ at |R| ≈ 0.8 whenever R moves fast; the claim does
+///   not hold here;
 /// - pylon course, third order: no lift and no rollover for either (the
 ///   open-loop design's U = 0.25 s⁻³ rolled the truck over), the
-///   continuous RAC overriding 9.0 % against 2.7 %.
+///   continuous RAC overriding 9.9 % against 2.7 %.
 ///
 /// What holds is asserted, and so is the measured contradiction, so that the
 /// README cannot go stale.
@@ -291,6 +292,13 @@ fn autonomy_against_the_discrete_rac() {
         cont.max_abs_r <= 1.0 - 0.1 + 1e-3,
         "Ĝ kept: max |R| {}",
         cont.max_abs_r
+    );
+    // No chatter: the sampled hand-back test keeps the wheel while the
+    // driver's next sample would leave Ĝ (248 episodes before it, 14 now).
+    assert!(
+        cont.override_episodes <= 30,
+        "{} override episodes on the pylon course",
+        cont.override_episodes
     );
     assert!(
         cont.override_fraction > disc.override_fraction
@@ -338,7 +346,7 @@ fn adversarial_second_order_exact_plant() {
 }
 
 /// Third-order actuator, ±10 % plant errors: measured and reported, not
-/// asserted to be good (34 lifts and 16 rollovers in 100 drives, against 90
+/// asserted to be good (1 lift and no rollover in 100 drives, against 90
 /// and 74 without a controller).
 #[test]
 fn adversarial_third_order_ten_percent_measured() {

@@ -153,7 +153,7 @@ pub struct BackupChecker<'a> {
     pub robust_box: f64,
     /// 1 − ε.
     pub bound: f64,
-    /// ε − ε_lift: how far the robust R may exceed 1 − ε ([`effective_r`]).
+    /// ε − ε_lift: how far the robust R may exceed 1 − ε (`effective_r`).
     pub lift_shift: f64,
     /// Δt \[s].
     pub sample_period: f64,

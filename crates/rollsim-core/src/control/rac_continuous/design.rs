@@ -540,13 +540,13 @@ pub fn design_u_bound(model: &VehicleModel, epsilon: f64) -> UBoundDesign {
 /// `designed_table_is_the_design` (tests/rac_continuous.rs) recomputes every
 /// entry. Regenerate with `rollsim design --controller rac-continuous`.
 pub const DESIGNED_U: [(Preset, ActuatorOrder, f64, f64); 4] = [
-    (Preset::Truck, ActuatorOrder::Second, 0.1, 6.398150194685854),
+    (Preset::Truck, ActuatorOrder::Second, 0.1, 6.057594092755642),
     (Preset::Truck, ActuatorOrder::Third, 0.1, 5.687062634735008),
     (
         Preset::TruckHighCg,
         ActuatorOrder::Second,
         0.1,
-        2.202622215657057,
+        2.17447599650153,
     ),
     (
         Preset::TruckHighCg,

@@ -28,6 +28,10 @@
 //!    outside (Υ > 0, by the sampling or a model error) is steered back
 //!    with `Υ̇ = −Υ/Δt` (back on ∂Ĝ within one sample); on ∂Ĝ that is the
 //!    paper's `Υ̇ = 0`.
+//!    The sample after an override counts as on ∂Ĝ (where the override put
+//!    the state, numerically a hair inside): the driver gets the wheel back
+//!    once the chain advanced one sample with δ^drv ([`chain_step`]) stays
+//!    in Ĝ; taken literally, "inside Ĝ" handed back every other sample.
 
 use serde::{Deserialize, Serialize};
 
@@ -306,6 +310,21 @@ pub fn invariance_rate_terms(order: usize, z: [f64; 3], t_star: f64) -> (f64, f6
     }
 }
 
+/// The chain `ż = A z + e_r u` (eq. 7) advanced by `h` with u held: the
+/// exact solution of the integrator chain of `order`.
+pub fn chain_step(order: usize, z: [f64; 3], u: f64, h: f64) -> [f64; 3] {
+    let (h2, h3) = (h * h / 2.0, h * h * h / 6.0);
+    if order == 2 {
+        [z[0] + h * z[1] + h2 * u, z[1] + h * u, 0.0]
+    } else {
+        [
+            z[0] + h * z[1] + h2 * z[2] + h3 * u,
+            z[1] + h * z[2] + h2 * u,
+            z[2] + h * u,
+        ]
+    }
+}
+
 /// What the last sample saw (for tests and telemetry-free diagnostics).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContinuousSample {
@@ -329,6 +348,8 @@ pub struct RacContinuous {
     stats: ControllerStats,
     last: Option<ContinuousSample>,
     evaluations: u64,
+    /// The last sample overrode the driver (the state is on ∂Ĝ).
+    overriding: bool,
 }
 
 impl RacContinuous {
@@ -345,6 +366,7 @@ impl RacContinuous {
             stats: ControllerStats::default(),
             last: None,
             evaluations: 0,
+            overriding: false,
         }
     }
     /// The braking bound U in use \[1/s^r].
@@ -387,7 +409,7 @@ impl RacContinuous {
             upsilon,
             upsilon_dot_driver: None,
         };
-        if upsilon < 0.0 {
+        if upsilon < 0.0 && !self.overriding {
             // Inside Ĝ: the driver steers (eq. 10, first case).
             self.evaluations += nf.evaluations as u64;
             self.last = Some(sample);
@@ -406,8 +428,18 @@ impl RacContinuous {
         let ydot_drv = free + gain * u_drv;
         sample.upsilon_dot_driver = Some(ydot_drv);
         self.last = Some(sample);
-        let target = -upsilon.max(0.0) / self.params.sample_period;
-        if ydot_drv <= target {
+        let dt = self.params.sample_period;
+        let target = -upsilon.max(0.0) / dt;
+        let passes = if self.overriding {
+            // Hand-back, the sampled form of "on ∂Ĝ while Υ̇(z, δ^drv) ≤ 0":
+            // the state one sample ahead with δ^drv is in Ĝ. An override
+            // leaves the state on ∂Ĝ, where the continuous test alone would
+            // call it inside and hand back every other sample (chatter).
+            invariance_function(order, chain_step(order, z, u_drv, dt), self.u_bound).0 <= 0.0
+        } else {
+            ydot_drv <= target
+        };
+        if passes {
             // On ∂Ĝ with Υ̇(z, δ^drv) ≤ 0: the driver keeps the wheel.
             return Decision::Driver;
         }
@@ -444,11 +476,15 @@ impl SteeringController for RacContinuous {
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
         self.stats.record_sample(0);
         let bound = 1.0 - self.params.epsilon;
-        if let Some(d) = off_four_wheel_decision(&self.model, input, bound, input.delta_drv) {
-            return d;
-        }
-        debug_assert!(input.state.phase == ContactPhase::FourWheel);
-        self.decide(input)
+        let d = match off_four_wheel_decision(&self.model, input, bound, input.delta_drv) {
+            Some(d) => d,
+            None => {
+                debug_assert!(input.state.phase == ContactPhase::FourWheel);
+                self.decide(input)
+            }
+        };
+        self.overriding = matches!(d, Decision::Override(_));
+        d
     }
     fn stats(&self) -> ControllerStats {
         self.stats
