@@ -22,17 +22,24 @@ pub struct ScenarioOverrides {
 }
 
 impl ScenarioOverrides {
-    /// `sc` with the overrides applied (`--set` first, then `--controller` and `--epsilon`).
+    /// `sc` with the overrides applied (`--set` first, then `--controller` and
+    /// `--epsilon`). Says on stderr when building it will take seconds (a
+    /// controller design, [`Scenario::pending_design`]).
     pub fn apply(&self, sc: Scenario) -> Result<Scenario, rollsim_core::scenario::ScenarioError> {
         let sc = if self.set.is_empty() {
             sc
         } else {
             sc.with_overrides(&self.set)?
         };
-        if self.controller.is_none() && self.epsilon.is_none() {
-            return Ok(sc);
+        let sc = if self.controller.is_none() && self.epsilon.is_none() {
+            sc
+        } else {
+            sc.with_controller(self.controller.as_deref(), self.epsilon)?
+        };
+        if let Some(note) = sc.pending_design()? {
+            eprintln!("{note}");
         }
-        sc.with_controller(self.controller.as_deref(), self.epsilon)
+        Ok(sc)
     }
 
     /// The overrides as `KEY=VALUE`, in the order they are applied (for the provenance).

@@ -477,3 +477,30 @@ fn switching_law_passes_the_driver_inside_and_overrides_with_the_invariance_inpu
     println!("{inside} samples inside Ĝ, {checked} unclamped overrides checked");
     assert!(inside > 1000 && checked > 10);
 }
+
+/// Building rac-continuous designs U unless it is tabled (a preset at
+/// ε = 0.1) or given: `Scenario::pending_design` says so beforehand, so
+/// that the CLI can tell the user why the start takes seconds.
+#[test]
+fn a_pending_design_is_announced() {
+    let sc = |text: &str| Scenario::from_str(text, std::path::Path::new("t.toml")).unwrap();
+    let base = "[vehicle]\npreset = \"truck-high-cg\"\n[controller]\nkind = \"rac-continuous\"\n";
+    assert_eq!(sc(base).pending_design().unwrap(), None);
+    let other_h = sc(&base.replace("[controller]", "h = 1.7\n[controller]"));
+    let note = other_h
+        .pending_design()
+        .unwrap()
+        .expect("h = 1.7 is not tabled");
+    assert!(
+        note.contains("design step 2") && note.contains("u_bound"),
+        "{note}"
+    );
+    let given =
+        sc(&format!("{base}u_bound = 3.0\n").replace("[controller]", "h = 1.7\n[controller]"));
+    assert_eq!(given.pending_design().unwrap(), None);
+    let eps = sc(&format!("{base}epsilon = 0.2\n"));
+    assert!(
+        eps.pending_design().unwrap().is_some(),
+        "ε = 0.2 is not tabled"
+    );
+}

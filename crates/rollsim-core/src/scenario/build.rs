@@ -687,6 +687,30 @@ impl Scenario {
         })
     }
 
+    /// What building this scenario will compute first, when that takes
+    /// seconds: rac-continuous without `u_bound` on a vehicle whose U is not
+    /// tabled runs design step 2 (5–40 s in release). `None`: nothing slow.
+    pub fn pending_design(&self) -> Result<Option<String>, ScenarioError> {
+        let ControllerSection::RacContinuous(p) = &self.file.controller else {
+            return Ok(None);
+        };
+        if p.u_bound.is_some() {
+            return Ok(None);
+        }
+        let model = VehicleModel::new(self.vehicle_params()?)
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_longitudinal(self.longitudinal())
+            .with_actuator_order(self.actuator_order()?);
+        Ok(
+            (!crate::control::rac_continuous::u_bound_is_ready(&model, p.epsilon)).then(|| {
+                "rac-continuous: designing the braking bound U for this vehicle (design step 2, \
+             5–40 s; `rollsim design --controller rac-continuous` prints it, \
+             `controller.u_bound` skips it)"
+                    .to_string()
+            }),
+        )
+    }
+
     /// The simulation configuration.
     pub fn sim_config(&self) -> SimConfig {
         let f = &self.file;

@@ -556,27 +556,51 @@ pub const DESIGNED_U: [(Preset, ActuatorOrder, f64, f64); 4] = [
     ),
 ];
 
+/// Whether [`cached_u_bound`] has U for this vehicle and ε without running
+/// the design (a preset in [`DESIGNED_U`], or designed before in this process).
+pub fn u_bound_is_ready(model: &VehicleModel, epsilon: f64) -> bool {
+    tabled_u(model, epsilon).is_some()
+        || cache()
+            .lock()
+            .map(|c| c.iter().any(|(k, _)| *k == cache_key(model, epsilon)))
+            .unwrap_or(false)
+}
+
+fn tabled_u(model: &VehicleModel, epsilon: f64) -> Option<f64> {
+    DESIGNED_U
+        .iter()
+        .find(|(preset, order, eps, _)| {
+            *order == model.actuator_order()
+                && eps.to_bits() == epsilon.to_bits()
+                && preset.params() == *model.params()
+        })
+        .map(|e| e.3)
+}
+
+fn cache() -> &'static Mutex<Vec<(String, f64)>> {
+    static CACHE: OnceLock<Mutex<Vec<(String, f64)>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(Vec::new()))
+}
+
+fn cache_key(model: &VehicleModel, epsilon: f64) -> String {
+    format!(
+        "{:?}|{:?}|{}",
+        model.params(),
+        model.actuator_order(),
+        epsilon.to_bits()
+    )
+}
+
 /// [`design_u_bound`]'s U: from [`DESIGNED_U`] for a preset, else designed
 /// once per (parameters, order, ε) in this process (the design is
 /// deterministic; suites build many controllers, and the lock makes
 /// concurrent builders wait for one design instead of each running it).
 pub fn cached_u_bound(model: &VehicleModel, epsilon: f64) -> f64 {
-    if let Some(&(_, _, _, u)) = DESIGNED_U.iter().find(|(preset, order, eps, _)| {
-        *order == model.actuator_order()
-            && eps.to_bits() == epsilon.to_bits()
-            && preset.params() == *model.params()
-    }) {
+    if let Some(u) = tabled_u(model, epsilon) {
         return u;
     }
-    static CACHE: OnceLock<Mutex<Vec<(String, f64)>>> = OnceLock::new();
-    let key = format!(
-        "{:?}|{:?}|{}",
-        model.params(),
-        model.actuator_order(),
-        epsilon.to_bits()
-    );
-    let mut cache = CACHE
-        .get_or_init(|| Mutex::new(Vec::new()))
+    let key = cache_key(model, epsilon);
+    let mut cache = cache()
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
     if let Some((_, u)) = cache.iter().find(|(k, _)| *k == key) {

@@ -37,10 +37,10 @@ use serde::{Deserialize, Serialize};
 
 mod design;
 pub use design::{
-    cached_u_bound, design_u_bound, ClosedLoopPattern, DesignIteration, UBoundDesign, UBoundPoint,
-    CLOSED_LOOP_DURATION_S, CLOSED_LOOP_PATTERNS, CLOSED_LOOP_STRIDE, DESIGNED_U,
-    DESIGN_AMPLITUDES_DEG, DESIGN_LEVELS, DESIGN_RAMP_RATES, DESIGN_REVERSALS_S, DESIGN_SPEEDS_KMH,
-    DESIGN_TOLERANCE, MAX_DESIGN_ITERATIONS, MODEL_ERROR_ALLOWANCE,
+    cached_u_bound, design_u_bound, u_bound_is_ready, ClosedLoopPattern, DesignIteration,
+    UBoundDesign, UBoundPoint, CLOSED_LOOP_DURATION_S, CLOSED_LOOP_PATTERNS, CLOSED_LOOP_STRIDE,
+    DESIGNED_U, DESIGN_AMPLITUDES_DEG, DESIGN_LEVELS, DESIGN_RAMP_RATES, DESIGN_REVERSALS_S,
+    DESIGN_SPEEDS_KMH, DESIGN_TOLERANCE, MAX_DESIGN_ITERATIONS, MODEL_ERROR_ALLOWANCE,
 };
 
 use super::{
