@@ -22,12 +22,12 @@ use std::time::{Duration, Instant};
 use criterion::measurement::WallTime;
 use criterion::{BatchSize, BenchmarkGroup, Criterion};
 use rollsim::core::control::{
-    ControllerStats, Decision, Handback, RacBackup, RacBackupParams, RacContinuous,
-    RacContinuousParams, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
-    SampleInput, SteeringController,
+    Decision, Handback, RacBackup, RacBackupParams, RacContinuous, RacContinuousParams,
+    RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams, SampleInput,
+    SteeringController,
 };
 use rollsim::core::experiments::adversarial::{
-    build_case, generate_case, ControllerChoice, SuiteConfig,
+    build_case, generate_case, ControllerChoice, SampleTiming, SuiteConfig, TimedController,
 };
 use rollsim::core::scenario::{ControllerSection, Scenario};
 use rollsim::core::sim::{Simulation, SteeringMode};
@@ -41,47 +41,22 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Wraps a controller and times each sample.
-struct Timed {
-    inner: Box<dyn SteeringController>,
-    times: Arc<Mutex<Vec<Duration>>>,
-}
-
-impl SteeringController for Timed {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn sample_period(&self) -> f64 {
-        self.inner.sample_period()
-    }
-    fn epsilon(&self) -> f64 {
-        self.inner.epsilon()
-    }
-    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
-        let t = Instant::now();
-        let d = self.inner.sample(input);
-        self.times.lock().unwrap().push(t.elapsed());
-        d
-    }
-    fn stats(&self) -> ControllerStats {
-        self.inner.stats()
-    }
-}
-
-/// Wraps the controller of `sim` (if any) in [`Timed`]; returns the sample times.
-fn time_controller(sim: &mut Simulation) -> Arc<Mutex<Vec<Duration>>> {
+/// Wraps the controller of `sim` (if any) in a [`TimedController`] that
+/// keeps every sample's time; returns those times \[s].
+fn time_controller(sim: &mut Simulation) -> Arc<Mutex<Vec<f64>>> {
     let times = Arc::new(Mutex::new(Vec::new()));
+    let every = times.clone();
     sim.wrap_controller(|inner| {
-        Box::new(Timed {
-            inner,
-            times: times.clone(),
-        })
+        Box::new(
+            TimedController::new(inner, Arc::new(Mutex::new(SampleTiming::default())))
+                .keeping_every_sample(every),
+        )
     });
     times
 }
 
-/// A scenario's simulation with the controller wrapped in [`Timed`].
-fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
+/// A scenario's simulation with its controller timed ([`time_controller`]).
+fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<f64>>>) {
     let mut sim = sc.build().unwrap();
     let times = time_controller(&mut sim);
     sim.set_recording(false);
@@ -91,26 +66,19 @@ fn timed_scenario(sc: &Scenario) -> (Simulation, Arc<Mutex<Vec<Duration>>>) {
 /// Per-sample times of a run: mean, median, 99.9th percentile and worst \[µs].
 /// The worst single samples include the operating system preempting the
 /// thread (rac-discrete, a few µs of work, shows outliers in the same run).
-fn spread(times: &mut [Duration]) -> [f64; 4] {
-    times.sort();
+fn spread(times: &mut [f64]) -> [f64; 4] {
+    times.sort_by(f64::total_cmp);
     let n = times.len();
     if n == 0 {
         return [0.0; 4];
     }
-    let at = |q: f64| times[((n as f64 * q) as usize).min(n - 1)].as_secs_f64() * 1e6;
-    let mean = times.iter().sum::<Duration>().as_secs_f64() / n as f64 * 1e6;
-    [mean, at(0.5), at(0.999), times[n - 1].as_secs_f64() * 1e6]
+    let at = |q: f64| times[((n as f64 * q) as usize).min(n - 1)] * 1e6;
+    let mean = times.iter().sum::<f64>() / n as f64 * 1e6;
+    [mean, at(0.5), at(0.999), times[n - 1] * 1e6]
 }
 
 /// One line of the timing report.
-fn print_line(
-    label: &str,
-    times: &mut [Duration],
-    steps: (f64, u64),
-    ovr: f64,
-    speed: f64,
-    lift: bool,
-) {
+fn print_line(label: &str, times: &mut [f64], steps: (f64, u64), ovr: f64, speed: f64, lift: bool) {
     let [mean, median, p999, worst] = spread(times);
     println!(
         "{label:<44} samples {:6}  mean {mean:8.1} µs  median {median:8.1} µs  99.9 % {p999:8.1} µs  worst {worst:8.1} µs  steps/sample {:6.1} (worst {:4})  override {:5.1} %  {speed:6.1}× real time{}",
@@ -122,7 +90,7 @@ fn print_line(
     );
 }
 
-fn report(label: &str, mut times: Vec<Duration>, sim: &Simulation, wall: f64) {
+fn report(label: &str, mut times: Vec<f64>, sim: &Simulation, wall: f64) {
     let s = sim.summary();
     print_line(
         label,

@@ -17,11 +17,9 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use anyhow::Context;
-use rollsim_core::control::{
-    ControllerStats, Decision, EpsilonSpec, SampleInput, SteeringController,
-};
+use rollsim_core::control::EpsilonSpec;
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling_with_actuator, ControllerChoice, SampleTiming,
+    authority_ceiling_with_actuator, ControllerChoice, SampleTiming, TimedController,
 };
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::Summary;
@@ -72,38 +70,6 @@ fn thread_cpu_s() -> f64 {
         .get_or_init(std::time::Instant::now)
         .elapsed()
         .as_secs_f64()
-}
-
-/// A controller whose `sample` calls are timed in thread CPU time.
-struct CpuTimed {
-    inner: Box<dyn SteeringController>,
-    timing: Arc<Mutex<SampleTiming>>,
-}
-
-impl SteeringController for CpuTimed {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn sample_period(&self) -> f64 {
-        self.inner.sample_period()
-    }
-    fn epsilon(&self) -> f64 {
-        self.inner.epsilon()
-    }
-    fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
-        let t0 = thread_cpu_s();
-        let d = self.inner.sample(input);
-        let e = (thread_cpu_s() - t0).max(0.0);
-        if let Ok(mut t) = self.timing.lock() {
-            t.samples += 1;
-            t.total_s += e;
-            t.worst_s = t.worst_s.max(e);
-        }
-        d
-    }
-    fn stats(&self) -> ControllerStats {
-        self.inner.stats()
-    }
 }
 
 /// One controller's row.
@@ -162,7 +128,9 @@ fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
     sim.set_recording(false);
     let timing = Arc::new(Mutex::new(SampleTiming::default()));
     let t2 = timing.clone();
-    sim.wrap_controller(move |inner| Box::new(CpuTimed { inner, timing: t2 }));
+    sim.wrap_controller(move |inner| {
+        Box::new(TimedController::new(inner, t2).with_clock(thread_cpu_s))
+    });
     let mut data = RunData {
         label: kind.to_string(),
         controller: kind.to_string(),

@@ -523,10 +523,25 @@ impl SampleTiming {
     }
 }
 
-/// A controller wrapped so that each [`SteeringController::sample`] is timed.
+/// Seconds on a monotonic wall clock since its first use in this process.
+pub fn wall_clock_s() -> f64 {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64()
+}
+
+/// A controller wrapped so that each [`SteeringController::sample`] is
+/// timed: on the wall clock by default ([`wall_clock_s`]), or another clock
+/// ([`TimedController::with_clock`], e.g. the thread's CPU time). The
+/// figures accumulate in a [`SampleTiming`]; every single time can be kept
+/// too ([`TimedController::keeping_every_sample`], for percentiles).
 pub struct TimedController {
     inner: Box<dyn SteeringController>,
     timing: std::sync::Arc<std::sync::Mutex<SampleTiming>>,
+    clock: fn() -> f64,
+    every: Option<std::sync::Arc<std::sync::Mutex<Vec<f64>>>>,
 }
 
 impl TimedController {
@@ -535,7 +550,25 @@ impl TimedController {
         inner: Box<dyn SteeringController>,
         timing: std::sync::Arc<std::sync::Mutex<SampleTiming>>,
     ) -> Self {
-        Self { inner, timing }
+        Self {
+            inner,
+            timing,
+            clock: wall_clock_s,
+            every: None,
+        }
+    }
+    /// Times with `clock` (seconds, monotonic) instead of the wall clock.
+    pub fn with_clock(mut self, clock: fn() -> f64) -> Self {
+        self.clock = clock;
+        self
+    }
+    /// Also appends every sample's time \[s] to `every`.
+    pub fn keeping_every_sample(
+        mut self,
+        every: std::sync::Arc<std::sync::Mutex<Vec<f64>>>,
+    ) -> Self {
+        self.every = Some(every);
+        self
     }
 }
 
@@ -550,13 +583,16 @@ impl SteeringController for TimedController {
         self.inner.epsilon()
     }
     fn sample(&mut self, input: &crate::control::SampleInput<'_>) -> crate::control::Decision {
-        let t = std::time::Instant::now();
+        let t0 = (self.clock)();
         let d = self.inner.sample(input);
-        let e = t.elapsed().as_secs_f64();
+        let e = ((self.clock)() - t0).max(0.0);
         if let Ok(mut tm) = self.timing.lock() {
             tm.samples += 1;
             tm.total_s += e;
             tm.worst_s = tm.worst_s.max(e);
+        }
+        if let Some(Ok(mut v)) = self.every.as_ref().map(|v| v.lock()) {
+            v.push(e);
         }
         d
     }
