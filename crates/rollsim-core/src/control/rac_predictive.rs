@@ -133,20 +133,8 @@ pub struct Predictor<'a> {
 /// largest magnitude over relative errors of ±`rho` on m2, c_φ and d_φ (the
 /// parameters that R's moment balance depends on directly, besides the
 /// geometry): R is linear in c_φ and d_φ and linear-fractional in m2, so the
-/// extreme lies on a vertex of the box.
+/// extreme lies on a vertex of the box. Returns (nominal R, robust R).
 pub fn robust_rollover(
-    p: &crate::vehicle::VehicleParams,
-    rho: f64,
-    phi: f64,
-    phi_dot: f64,
-    a_y: f64,
-    phi_ddot: f64,
-) -> f64 {
-    robust_rollover_pair(p, rho, phi, phi_dot, a_y, phi_ddot).1
-}
-
-/// [`robust_rollover`] with the nominal R it starts from: (nominal, robust).
-pub fn robust_rollover_pair(
     p: &crate::vehicle::VehicleParams,
     rho: f64,
     phi: f64,
@@ -266,7 +254,7 @@ pub(crate) fn derivative_disturbed_pair(
     let (phi, phi_dot) = (x[idx::PHI], x[idx::PHI_DOT]);
     let a_y = e.a_y + x[idx::V] * dist[0];
     let phi_ddot = e.phi_ddot + dist[2];
-    let (nominal, r) = robust_rollover_pair(p, rho, phi, phi_dot, a_y, phi_ddot);
+    let (nominal, r) = robust_rollover(p, rho, phi, phi_dot, a_y, phi_ddot);
     if !load_form || dist[2] == 0.0 {
         return (d, nominal, r);
     }
