@@ -660,7 +660,7 @@ fn continuous(args: &Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "  step 4 (eq. 10): δ^drv inside Ĝ and on ∂Ĝ while Υ̇(z, δ^drv) ≤ 0, else δ^inv from Υ̇ = 0 (eq. 9)"
+        "  step 4 (eq. 10): δ^drv inside Ĝ and on ∂Ĝ while Υ̇(z, δ^drv) ≤ 0 (the sample after an override: while the chain one sample ahead with δ^drv stays in Ĝ), else δ^inv from Υ̇ = 0 (eq. 9)"
     );
     println!(
         "  ({:.2} s, {} chassis evaluations)",
