@@ -71,6 +71,10 @@ pub struct Args {
     /// ε of rac-backup in the suite.
     #[arg(long, default_value_t = 0.1)]
     pub backup_epsilon: f64,
+    /// Also run rac-backup with these robust margins ε_lift (`lift_margin`,
+    /// each in (0, ε]), comma separated: the robust R keeps 1 − ε_lift.
+    #[arg(long, value_delimiter = ',', value_name = "M,M,...")]
+    pub backup_lift_margins: Vec<f64>,
     /// Leave rac-predictive out of the suite (it costs ~10× the others).
     #[arg(long)]
     pub no_predictive: bool,
@@ -292,6 +296,17 @@ fn choices(args: &Args) -> anyhow::Result<Vec<ControllerChoice>> {
     choices.push(ControllerChoice::Backup {
         epsilon: args.backup_epsilon,
     });
+    for &m in &args.backup_lift_margins {
+        let p = rollsim_core::control::RacBackupParams {
+            epsilon: args.backup_epsilon,
+            lift_margin: Some(m),
+            ..Default::default()
+        };
+        p.validate().map_err(|e| {
+            anyhow::anyhow!("--backup-lift-margins {m}: `{}` {}", e.field, e.allowed)
+        })?;
+        choices.push(ControllerChoice::BackupWith(p));
+    }
     if !args.no_continuous {
         choices.push(ControllerChoice::Continuous {
             epsilon: args.continuous_epsilon,

@@ -369,3 +369,26 @@ fn lift_margin_trades_authority_inside_the_box_for_safety_outside() {
         "ε_lift = 0.05 no longer lifts at ±20 %: update docs/rac_backup.md and the README"
     );
 }
+
+/// A campaign carries rac-backup's `lift_margin`: the controller it records
+/// gives back the same choice (shards and `rollsim merge` rebuild it), and
+/// a campaign without one reads as before.
+#[test]
+fn campaigns_carry_the_lift_margin() {
+    use rollsim_core::experiments::adversarial::CampaignController;
+    let choice = ControllerChoice::BackupWith(RacBackupParams {
+        lift_margin: Some(0.05),
+        ..RacBackupParams::default()
+    });
+    let c = CampaignController::of(&choice)
+        .expect("a margin-only backup filter is a campaign controller");
+    assert_eq!(c.label, "rac-backup ε=0.10 ε_lift=0.05");
+    let json = serde_json::to_string(&c).unwrap();
+    let back: CampaignController = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.choice(), Some(choice));
+    let plain = CampaignController::of(&BACKUP).unwrap();
+    assert!(!serde_json::to_string(&plain)
+        .unwrap()
+        .contains("lift_margin"));
+    assert_eq!(plain.choice(), Some(BACKUP));
+}

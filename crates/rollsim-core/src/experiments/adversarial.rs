@@ -298,6 +298,11 @@ impl ControllerChoice {
                 p.sample_period,
                 p.u_bound.map(|u| format!(" U={u:.3}")).unwrap_or_default()
             ),
+            ControllerChoice::BackupWith(p) if margin_only(p) => format!(
+                "rac-backup ε={:.2} ε_lift={:.2}",
+                p.epsilon,
+                p.lift_margin.unwrap_or(p.epsilon)
+            ),
             ControllerChoice::BackupWith(p) => format!(
                 "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}{}",
                 p.epsilon,
@@ -369,6 +374,18 @@ pub fn open_road() -> Course {
         pylons: Vec::new(),
         path: Vec::new(),
     }
+}
+
+/// A rac-backup filter that differs from the default only in ε and a set
+/// `lift_margin` (what `design --backup-lift-margins` and campaigns carry).
+fn margin_only(p: &RacBackupParams) -> bool {
+    p.lift_margin.is_some()
+        && *p
+            == RacBackupParams {
+                epsilon: p.epsilon,
+                lift_margin: p.lift_margin,
+                ..RacBackupParams::default()
+            }
 }
 
 /// Builds the simulation of one case (telemetry off).
@@ -835,27 +852,36 @@ pub struct CampaignController {
     pub kind: String,
     /// ε (`None` for `none`).
     pub epsilon: Option<f64>,
+    /// rac-backup's `lift_margin` ε_lift (absent: ε_lift = ε).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lift_margin: Option<f64>,
 }
 
 impl CampaignController {
     /// Describes `choice`; `None` for the choices with all parameters given
     /// (the command line never makes them).
     pub fn of(choice: &ControllerChoice) -> Option<Self> {
-        let (kind, epsilon) = match *choice {
+        let mut lift_margin = None;
+        let (kind, epsilon) = match choice {
             ControllerChoice::None => ("none", None),
-            ControllerChoice::Discrete {
+            &ControllerChoice::Discrete {
                 epsilon,
                 handback: Handback::State,
             } => ("rac-discrete", Some(epsilon)),
-            ControllerChoice::Predictive { epsilon } => ("rac-predictive", Some(epsilon)),
-            ControllerChoice::Backup { epsilon } => ("rac-backup", Some(epsilon)),
-            ControllerChoice::Continuous { epsilon } => ("rac-continuous", Some(epsilon)),
+            &ControllerChoice::Predictive { epsilon } => ("rac-predictive", Some(epsilon)),
+            &ControllerChoice::Backup { epsilon } => ("rac-backup", Some(epsilon)),
+            ControllerChoice::BackupWith(p) if margin_only(p) => {
+                lift_margin = p.lift_margin;
+                ("rac-backup", Some(p.epsilon))
+            }
+            &ControllerChoice::Continuous { epsilon } => ("rac-continuous", Some(epsilon)),
             _ => return None,
         };
         Some(Self {
             label: choice.label(),
             kind: kind.into(),
             epsilon,
+            lift_margin,
         })
     }
 
@@ -869,7 +895,14 @@ impl CampaignController {
                 handback: Handback::State,
             },
             "rac-predictive" => ControllerChoice::Predictive { epsilon: e },
-            "rac-backup" => ControllerChoice::Backup { epsilon: e },
+            "rac-backup" => match self.lift_margin {
+                None => ControllerChoice::Backup { epsilon: e },
+                Some(m) => ControllerChoice::BackupWith(RacBackupParams {
+                    epsilon: e,
+                    lift_margin: Some(m),
+                    ..RacBackupParams::default()
+                }),
+            },
             "rac-continuous" => ControllerChoice::Continuous { epsilon: e },
             _ => return None,
         })
