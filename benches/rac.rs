@@ -176,8 +176,35 @@ fn timing_report() {
     }
 }
 
-/// One recorded controller input.
-type Input = (f64, VehicleState, f64, AxleForceDemand);
+/// One controller input as the benches feed it: a [`SampleInput`], owned
+/// (recorded from a drive, or taken from the pylon course).
+#[derive(Clone, Copy)]
+struct Input {
+    t: f64,
+    state: VehicleState,
+    delta_drv: f64,
+    demand: AxleForceDemand,
+}
+
+impl Input {
+    fn of(input: &SampleInput<'_>) -> Self {
+        Self {
+            t: input.t,
+            state: *input.state,
+            delta_drv: input.delta_drv,
+            demand: input.demand,
+        }
+    }
+    /// One sample of `ctl` with this input.
+    fn sample(&self, ctl: &mut dyn SteeringController) -> Decision {
+        ctl.sample(&SampleInput {
+            t: self.t,
+            state: &self.state,
+            delta_drv: self.delta_drv,
+            demand: self.demand,
+        })
+    }
+}
 
 /// Wraps a controller and records every sample's input.
 struct Recorder {
@@ -196,10 +223,7 @@ impl SteeringController for Recorder {
         self.inner.epsilon()
     }
     fn sample(&mut self, input: &SampleInput<'_>) -> Decision {
-        self.inputs
-            .lock()
-            .unwrap()
-            .push((input.t, *input.state, input.delta_drv, input.demand));
+        self.inputs.lock().unwrap().push(Input::of(input));
         self.inner.sample(input)
     }
 }
@@ -227,34 +251,26 @@ fn adversarial_inputs(n: usize) -> Vec<(VehicleModel, Vec<Input>)> {
         .collect()
 }
 
-/// A course state as the benches feed it: (state, δ_drv \[rad], demand, t \[s]).
-type CourseState = (VehicleState, f64, AxleForceDemand, f64);
-
 /// Benchmarks one `ctl.sample` call a iteration over `set`, cycled in order.
 fn bench_sampling(
     g: &mut BenchmarkGroup<'_, WallTime>,
     name: &str,
     ctl: &mut dyn SteeringController,
-    set: &[CourseState],
+    set: &[Input],
 ) {
     let mut i = 0usize;
     g.bench_function(name, |b| {
         b.iter(|| {
-            let (st, drv, demand, t) = &set[i % set.len()];
+            let input = &set[i % set.len()];
             i += 1;
-            std::hint::black_box(ctl.sample(&SampleInput {
-                t: *t,
-                state: st,
-                delta_drv: *drv,
-                demand: *demand,
-            }))
+            std::hint::black_box(input.sample(ctl))
         })
     });
 }
 
 /// States of the pylon course drive (every 10 ms from 12 s to 22 s), with the
 /// driver's command and demand at that instant.
-fn course_states() -> Vec<CourseState> {
+fn course_states() -> Vec<Input> {
     let sc = scenario("pylon_course.toml");
     let mut sim = sc.build().unwrap();
     sim.set_recording(false);
@@ -268,7 +284,12 @@ fn course_states() -> Vec<CourseState> {
             let snap = sim.snapshot();
             let st = *sim.state();
             if st.phase == rollsim::core::sim::ContactPhase::FourWheel {
-                out.push((st, snap.delta_drv, AxleForceDemand::default(), snap.t));
+                out.push(Input {
+                    t: snap.t,
+                    state: st,
+                    delta_drv: snap.delta_drv,
+                    demand: AxleForceDemand::default(),
+                });
             }
         }
     }
@@ -280,7 +301,12 @@ fn benches(c: &mut Criterion) {
     let model = VehicleModel::new(scenario("pylon_course.toml").vehicle_params().unwrap()).unwrap();
     let layer: Vec<_> = states
         .iter()
-        .filter(|s| model.rollover_coefficient(&s.0.chassis(), s.0.x[8]).abs() >= 0.9)
+        .filter(|s| {
+            model
+                .rollover_coefficient(&s.state.chassis(), s.state.x[8])
+                .abs()
+                >= 0.9
+        })
         .cloned()
         .collect();
     println!(
@@ -326,14 +352,9 @@ fn benches(c: &mut Criterion) {
                     k = 0;
                     ctl = RacBackup::new(RacBackupParams::default(), drives[d].0.clone());
                 }
-                let (t, st, drv, demand) = &drives[d].1[k];
+                let input = drives[d].1[k];
                 k += 1;
-                std::hint::black_box(ctl.sample(&SampleInput {
-                    t: *t,
-                    state: st,
-                    delta_drv: *drv,
-                    demand: *demand,
-                }))
+                std::hint::black_box(input.sample(&mut ctl))
             })
         });
     }
@@ -344,13 +365,8 @@ fn benches(c: &mut Criterion) {
         // The states where Υ ≥ 0 (the coefficients a, b are needed there).
         let boundary: Vec<_> = states
             .iter()
-            .filter(|(st, drv, demand, t)| {
-                ctl.sample(&SampleInput {
-                    t: *t,
-                    state: st,
-                    delta_drv: *drv,
-                    demand: *demand,
-                });
+            .filter(|input| {
+                input.sample(&mut ctl);
                 ctl.last_sample().is_some_and(|s| s.upsilon >= 0.0)
             })
             .cloned()
