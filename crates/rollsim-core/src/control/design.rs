@@ -261,13 +261,7 @@ impl Search<'_> {
     /// |Ṙ| at point `x`, or `None` outside B ∩ (G \ ∂G) or for an invalid plant.
     fn value(&mut self, x: &[f64]) -> Option<(f64, f64, f64)> {
         self.evaluations += 1;
-        let q = ChassisState {
-            v: x[0],
-            beta: x[1],
-            r: x[2],
-            phi: x[3],
-            phi_dot: x[4],
-        };
+        let q = ChassisState::from_slice(x);
         let (xi1, rate) = (x[5], x[6]);
         let (vx, vy) = (q.v * q.beta.cos(), q.v * q.beta.sin());
         let p = self.nominal;

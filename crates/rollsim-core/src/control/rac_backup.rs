@@ -59,7 +59,7 @@
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
 use super::rac_predictive::{
-    derivative_disturbed_pair, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
+    derivative_disturbed, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
     DISTURBANCE_DECAY_TAU, DISTURBED, TERMINAL_LOOKAHEAD,
 };
 use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
@@ -190,8 +190,7 @@ impl BackupChecker<'_> {
             load_form: true,
         };
         let base = *state;
-        let (k1, nominal, robust) =
-            derivative_disturbed_pair(model, &base, c, demand, dist(0.0), form);
+        let (k1, nominal, robust) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
         let disturbed = base.phase == ContactPhase::FourWheel;
         state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
             let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
@@ -263,7 +262,7 @@ impl BackupChecker<'_> {
                 u = self.policy.next(u, &s, h);
                 self.rk4_step(&mut s, h, u_mid, |tt| self.disturbance_at(t + tt))
             } else {
-                let (_, nominal, robust) = derivative_disturbed_pair(
+                let (_, nominal, robust) = derivative_disturbed(
                     model,
                     &s,
                     u,

@@ -214,23 +214,12 @@ pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 /// carries), and the larger |R| of the two forms is returned: the spring form
 /// is off by the errors of c_φ and d_φ, the load form by those of m2, h and
 /// J_x; on the nominal plant (no disturbance) both agree.
+///
+/// Returns (derivative, R of the nominal parameters with the disturbance,
+/// the robust R of `form`): the backup filter compares both with their own
+/// bounds, the predictive RAC uses the robust one.
 #[inline]
 pub(crate) fn derivative_disturbed(
-    model: &VehicleModel,
-    s: &VehicleState,
-    c: f64,
-    demand: AxleForceDemand,
-    dist: [f64; 3],
-    form: RForm,
-) -> (StateVector, f64) {
-    let (d, _, r) = derivative_disturbed_pair(model, s, c, demand, dist, form);
-    (d, r)
-}
-
-/// [`derivative_disturbed`] with both forms of R it returns: (derivative,
-/// R of the nominal parameters with the disturbance, the robust R of `form`).
-#[inline]
-pub(crate) fn derivative_disturbed_pair(
     model: &VehicleModel,
     s: &VehicleState,
     c: f64,
@@ -279,14 +268,15 @@ pub(crate) fn rk4_held(
 ) -> (f64, StateVector) {
     let base = *state;
     let f = |x: &StateVector, t: f64| {
-        derivative_disturbed(
+        let (d, _, r) = derivative_disturbed(
             model,
             &VehicleState { x: *x, ..base },
             c,
             demand,
             dist(t),
             form,
-        )
+        );
+        (d, r)
     };
     let x0 = base.x;
     let (k1, r) = f(&x0, 0.0);
@@ -354,7 +344,7 @@ impl Predictor<'_> {
                 )
             } else {
                 // The last state: one evaluation for R (counted as a step).
-                let (d, r) = derivative_disturbed(
+                let (d, _, r) = derivative_disturbed(
                     model,
                     &s,
                     c,

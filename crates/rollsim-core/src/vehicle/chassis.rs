@@ -24,6 +24,20 @@ pub struct ChassisState {
     pub phi_dot: f64,
 }
 
+impl ChassisState {
+    /// The state from the first five entries of `x`, in the order
+    /// (v, β, r, φ, φ̇) of the fields (a design point, a smooth-model state).
+    pub fn from_slice(x: &[f64]) -> Self {
+        Self {
+            v: x[0],
+            beta: x[1],
+            r: x[2],
+            phi: x[3],
+            phi_dot: x[4],
+        }
+    }
+}
+
 /// Longitudinal force demand per axle \[N] (positive drives, negative brakes),
 /// turned into wheel slip for the HSRI tyres.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -126,13 +126,7 @@ pub fn smooth_state(st: &VehicleState) -> SmoothState {
 /// The drift field f(x) (the command's term `Γ δ` left out, the actuator
 /// unsaturated) and R(x), from one four-wheel chassis evaluation.
 pub fn drift(model: &VehicleModel, x: &SmoothState, demand: AxleForceDemand) -> (SmoothState, f64) {
-    let q = ChassisState {
-        v: x[0],
-        beta: x[1],
-        r: x[2],
-        phi: x[3],
-        phi_dot: x[4],
-    };
+    let q = ChassisState::from_slice(x);
     let e = model.chassis().evaluate(&q, x[5], demand, None);
     let act = model.actuator();
     let (d2, d3) = match act.order {
