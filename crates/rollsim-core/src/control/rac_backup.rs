@@ -59,12 +59,12 @@
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
 use super::rac_predictive::{
-    derivative_disturbed, interpolated_peak, DisturbanceEstimator, RForm, COMMAND_TOL,
-    DISTURBANCE_DECAY_TAU, DISTURBED, TERMINAL_LOOKAHEAD,
+    derivative_disturbed, interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL,
+    DISTURBANCE_DECAY_TAU, TERMINAL_LOOKAHEAD,
 };
 use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
 use crate::vehicle::chassis::front_unload_angle;
-use crate::vehicle::{idx, AxleForceDemand, ContactPhase, VehicleModel, VehicleState, G};
+use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].
 pub const SETTLE_MIN_TIME: f64 = 0.1;
@@ -172,10 +172,7 @@ pub struct BackupChecker<'a> {
 impl BackupChecker<'_> {
     /// One RK4 step of `h` from `state` with the command `c` held and the
     /// disturbance `dist(t)` (t from the start of the step), returning the
-    /// check's R ([`effective_r`]) at the start of the step: the same step as
-    /// the predictive RAC's `rk4_held`, but R (with its robust box and load
-    /// form, the costly part of a derivative) is evaluated only where it is
-    /// used, at the start; the three inner stages take the derivative alone.
+    /// check's R ([`effective_r`]) at the start of the step.
     #[inline]
     fn rk4_step(
         &self,
@@ -184,24 +181,11 @@ impl BackupChecker<'_> {
         c: f64,
         dist: impl Fn(f64) -> [f64; 3],
     ) -> f64 {
-        let (model, demand) = (self.model, self.demand);
         let form = RForm {
             robust_box: self.robust_box,
             load_form: true,
         };
-        let base = *state;
-        let (k1, nominal, robust) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
-        let disturbed = base.phase == ContactPhase::FourWheel;
-        state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
-            let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
-            if disturbed {
-                for (i, v) in DISTURBED.iter().zip(dist(frac * h)) {
-                    d[*i] += v;
-                }
-            }
-            d
-        });
-        model.project(state);
+        let (nominal, robust, _) = rk4_held(self.model, state, h, self.demand, c, dist, form);
         effective_r(nominal, robust, self.lift_shift)
     }
 

@@ -254,8 +254,11 @@ pub(crate) fn derivative_disturbed(
 }
 
 /// One RK4 step like [`crate::vehicle::rk4_vehicle`] with a constant command and
-/// the disturbance `dist(t)` (t from the start of the step), returning R and the
-/// derivative at the start of the step.
+/// the disturbance `dist(t)` (t from the start of the step), returning the two
+/// forms of R at the start of the step ([`derivative_disturbed`]: nominal,
+/// robust) and the derivative there. R (with its robust box and load form,
+/// the costly part of a derivative) is taken only at the start, where it is
+/// used; the three inner stages take the disturbed derivative alone.
 #[inline]
 pub(crate) fn rk4_held(
     model: &VehicleModel,
@@ -265,24 +268,24 @@ pub(crate) fn rk4_held(
     c: f64,
     dist: impl Fn(f64) -> [f64; 3],
     form: RForm,
-) -> (f64, StateVector) {
+) -> (f64, f64, StateVector) {
     let base = *state;
-    let f = |x: &StateVector, t: f64| {
-        let (d, _, r) = derivative_disturbed(
-            model,
-            &VehicleState { x: *x, ..base },
-            c,
-            demand,
-            dist(t),
-            form,
-        );
-        (d, r)
-    };
-    let x0 = base.x;
-    let (k1, r) = f(&x0, 0.0);
-    state.x = crate::numerics::rk4_from_k1(x0, k1, h, |x, frac| f(x, frac * h).0);
+    let (k1, nominal, robust) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
+    let four_wheel = base.phase == ContactPhase::FourWheel;
+    state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
+        let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
+        let dt = dist(frac * h);
+        // As derivative_disturbed: no disturbance off four wheels, or when
+        // there is none and no box (bit for bit the same derivative).
+        if four_wheel && !(dt == [0.0; 3] && form.robust_box <= 0.0) {
+            for (i, v) in DISTURBED.iter().zip(dt) {
+                d[*i] += v;
+            }
+        }
+        d
+    });
     model.project(state);
-    (r, k1)
+    (nominal, robust, k1)
 }
 
 impl Predictor<'_> {
@@ -333,7 +336,7 @@ impl Predictor<'_> {
             }
             let t0 = n as f64 * h;
             let (r, k1) = if n < self.n_steps {
-                rk4_held(
+                let (_, r, k1) = rk4_held(
                     model,
                     &mut s,
                     h,
@@ -341,7 +344,8 @@ impl Predictor<'_> {
                     c,
                     |t| self.disturbance_at(t0 + t),
                     RForm::spring(self.robust_box),
-                )
+                );
+                (r, k1)
             } else {
                 // The last state: one evaluation for R (counted as a step).
                 let (d, _, r) = derivative_disturbed(
