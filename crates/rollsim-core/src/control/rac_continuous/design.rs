@@ -487,6 +487,10 @@ pub fn design_u_bound(model: &VehicleModel, epsilon: f64) -> UBoundDesign {
         .map(|p| p.u_instantaneous)
         .fold(f64::INFINITY, f64::min);
     let mut worst = worst_of(&points);
+    // The set itself is not kept: only its size and its infeasible states.
+    let infeasible_of =
+        |pts: &[UBoundPoint]| pts.iter().filter(|p| p.u_equivalent.is_none()).count();
+    let (mut states, mut infeasible) = (points.len(), infeasible_of(&points));
     let open_loop_u = worst.and_then(|w| w.u_equivalent).unwrap_or(f64::INFINITY);
     let mut u_bound = open_loop_u;
     let drives: Vec<ClosedLoopDrive> = DESIGN_SPEEDS_KMH
@@ -511,7 +515,8 @@ pub fn design_u_bound(model: &VehicleModel, epsilon: f64) -> UBoundDesign {
             states: pts.len(),
             u_min,
         });
-        points.extend(pts);
+        states += pts.len();
+        infeasible += infeasible_of(&pts);
         if u_min >= (1.0 - DESIGN_TOLERANCE) * u_bound {
             converged = lifts == 0;
             break;
@@ -527,8 +532,8 @@ pub fn design_u_bound(model: &VehicleModel, epsilon: f64) -> UBoundDesign {
         open_loop_u,
         iterations,
         converged,
-        states: points.len(),
-        infeasible: points.iter().filter(|p| p.u_equivalent.is_none()).count(),
+        states,
+        infeasible,
         worst,
         instantaneous_min,
         evaluations,
