@@ -419,6 +419,17 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         Some(dir) => Some(write_campaign(dir, &campaign)?),
         None => None,
     };
+    // What the drives do without a controller (its row is the first), for
+    // the bound 1 − ε.
+    let open_loop_for = |bound: f64| {
+        OpenLoop::of_summaries(
+            campaign
+                .drives
+                .iter()
+                .map(|d| (d.index, d.runs[0].wheel_lift, d.runs[0].max_abs_r)),
+            bound,
+        )
+    };
     let table: Vec<Row> = all
         .iter()
         .zip(&campaign.table)
@@ -427,13 +438,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             let eps = CampaignController::of(choice)
                 .and_then(|c| c.epsilon)
                 .unwrap_or(0.1);
-            let open_loop = OpenLoop::of_summaries(
-                campaign
-                    .drives
-                    .iter()
-                    .map(|d| (d.index, d.runs[0].wheel_lift, d.runs[0].max_abs_r)),
-                1.0 - eps,
-            );
+            let open_loop = open_loop_for(1.0 - eps);
             Row {
                 report: SuiteReport::from_runs(choice.label(), runs, Some(&open_loop)),
                 ceiling: row.ceiling,
@@ -457,11 +462,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     println!(
         "{} of the drives do not lift without a controller (\"benign\"), {} stay below |R| = 0.9 (\"quiet\", for ε = 0.1; each controller's own 1 − ε is used); authority ceiling: max |R| of a slow ramp steer (nominal truck, 80 km/h) before the first override, truck / truck-high-cg",
         n - lifted.len(),
-        campaign
-            .drives
-            .iter()
-            .filter(|d| d.runs[0].max_abs_r < 0.9)
-            .count()
+        open_loop_for(0.9).quiet.len()
     );
     println!(
         "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
