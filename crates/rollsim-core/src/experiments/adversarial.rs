@@ -708,13 +708,17 @@ impl OpenLoop {
     }
 }
 
-/// Mean override fraction over the runs whose index is in `set` (sorted),
-/// with the number of those runs (`None`: no such run).
-fn override_on(runs: &[CaseRun], set: &[usize], inside: bool) -> (usize, Option<f64>) {
+/// Mean override fraction over the runs whose index is in `set` (sorted)
+/// (`inside`) or not in it, with the number of those runs (`None`: no such
+/// run); `runs` are (index, override fraction).
+fn override_on(
+    runs: impl Iterator<Item = (usize, f64)>,
+    set: &[usize],
+    inside: bool,
+) -> (usize, Option<f64>) {
     let sel: Vec<f64> = runs
-        .iter()
-        .filter(|r| set.binary_search(&r.index).is_ok() == inside)
-        .map(|r| r.summary.override_fraction)
+        .filter(|r| set.binary_search(&r.0).is_ok() == inside)
+        .map(|r| r.1)
         .collect();
     let n = sel.len();
     (n, (n > 0).then(|| sel.iter().sum::<f64>() / n as f64))
@@ -752,10 +756,13 @@ impl SuiteReport {
         }
         let ((benign_runs, benign_override_fraction), (quiet_runs, quiet_override_fraction)) =
             match open_loop {
-                Some(o) => (
-                    override_on(runs, &o.lifted, false),
-                    override_on(runs, &o.quiet, true),
-                ),
+                Some(o) => {
+                    let of = || runs.iter().map(|r| (r.index, r.summary.override_fraction));
+                    (
+                        override_on(of(), &o.lifted, false),
+                        override_on(of(), &o.quiet, true),
+                    )
+                }
                 None => ((0, None), (0, None)),
             };
         Self {
@@ -1124,11 +1131,11 @@ impl Campaign {
                     .iter()
                     .filter_map(|d| d.runs.get(k).map(|r| (d.index, r)))
                     .collect();
-                let benign: Vec<f64> = runs
-                    .iter()
-                    .filter(|r| open_loop_lifted.binary_search(&r.0).is_err())
-                    .map(|r| r.1.override_fraction)
-                    .collect();
+                let (benign_runs, benign_override_fraction) = override_on(
+                    runs.iter().map(|r| (r.0, r.1.override_fraction)),
+                    &open_loop_lifted,
+                    false,
+                );
                 let choice = c.choice().unwrap_or(ControllerChoice::None);
                 let stats = SuiteStats::from_metrics(c.label.clone(), &runs);
                 CampaignRow {
@@ -1137,9 +1144,8 @@ impl Campaign {
                     lifts: stats.lifts,
                     rollovers: stats.rollovers,
                     mean_override_fraction: stats.mean_override_fraction,
-                    benign_runs: benign.len(),
-                    benign_override_fraction: (!benign.is_empty())
-                        .then(|| benign.iter().sum::<f64>() / benign.len() as f64),
+                    benign_runs,
+                    benign_override_fraction,
                     mean_rms_override_deg: stats.mean_rms_override_deg,
                     max_abs_r: stats.max_abs_r,
                     mean_prediction_steps: stats.mean_prediction_steps,
