@@ -19,7 +19,7 @@ use std::sync::{Arc, Mutex};
 use anyhow::Context;
 use rollsim_core::control::EpsilonSpec;
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling_with_actuator, ControllerChoice, SampleTiming, TimedController,
+    authority_ceiling_with_actuator, wall_clock_s, ControllerChoice, SampleTiming, TimedController,
 };
 use rollsim_core::scenario::{ControllerSection, Scenario};
 use rollsim_core::sim::Summary;
@@ -65,11 +65,7 @@ fn thread_cpu_s() -> f64 {
             return ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64;
         }
     }
-    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
-    START
-        .get_or_init(std::time::Instant::now)
-        .elapsed()
-        .as_secs_f64()
+    wall_clock_s()
 }
 
 /// One controller's row.

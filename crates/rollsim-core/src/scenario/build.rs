@@ -687,6 +687,15 @@ impl Scenario {
         })
     }
 
+    /// The scenario's own vehicle with its longitudinal mode and actuator:
+    /// the nominal model that the driver and the controller use.
+    pub fn nominal_model(&self) -> Result<VehicleModel, ScenarioError> {
+        Ok(VehicleModel::new(self.vehicle_params()?)
+            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
+            .with_longitudinal(self.longitudinal())
+            .with_actuator_order(self.actuator_order()?))
+    }
+
     /// What building this scenario will compute first, when that takes
     /// seconds: rac-continuous without `u_bound` on a vehicle whose U is not
     /// tabled runs design step 2 (5–40 s in release). `None`: nothing slow.
@@ -697,10 +706,7 @@ impl Scenario {
         if p.u_bound.is_some() {
             return Ok(None);
         }
-        let model = VehicleModel::new(self.vehicle_params()?)
-            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
-            .with_longitudinal(self.longitudinal())
-            .with_actuator_order(self.actuator_order()?);
+        let model = self.nominal_model()?;
         Ok(
             (!crate::control::rac_continuous::u_bound_is_ready(&model, p.epsilon)).then(|| {
                 "rac-continuous: designing the braking bound U for this vehicle (design step 2, \
@@ -736,10 +742,7 @@ impl Scenario {
     pub fn build_with_plant(&self, plant: VehicleParams) -> Result<Simulation, ScenarioError> {
         let longitudinal = self.longitudinal();
         let order = self.actuator_order()?;
-        let nominal = VehicleModel::new(self.vehicle_params()?)
-            .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
-            .with_longitudinal(longitudinal)
-            .with_actuator_order(order);
+        let nominal = self.nominal_model()?;
         let plant = VehicleModel::new(plant)
             .map_err(|e| self.error("vehicle", e.field, e.to_string()))?
             .with_longitudinal(longitudinal)
