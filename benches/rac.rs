@@ -22,14 +22,14 @@ use std::time::{Duration, Instant};
 use criterion::measurement::WallTime;
 use criterion::{BatchSize, BenchmarkGroup, Criterion};
 use rollsim::core::control::{
-    Decision, Handback, RacBackup, RacBackupParams, RacContinuous, RacContinuousParams,
+    ControllerKind, Decision, RacBackup, RacBackupParams, RacContinuous, RacContinuousParams,
     RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams, SampleInput,
     SteeringController,
 };
 use rollsim::core::experiments::adversarial::{
-    build_case, generate_case, ControllerChoice, SampleTiming, SuiteConfig, TimedController,
+    build_case, generate_case, SampleTiming, SuiteConfig, TimedController,
 };
-use rollsim::core::scenario::{ControllerSection, Scenario};
+use rollsim::core::scenario::{ControllerSpec, Scenario};
 use rollsim::core::sim::{Simulation, SteeringMode};
 use rollsim::core::vehicle::{AxleForceDemand, VehicleModel, VehicleState};
 use std::sync::{Arc, Mutex};
@@ -106,26 +106,26 @@ fn timing_report() {
     println!("rac timing report (each controller sample timed; whole drives headless)");
     let base = scenario("pylon_course.toml");
     for (label, section) in [
-        ("pylon course, none", ControllerSection::None),
+        ("pylon course, none", ControllerSpec::None),
         (
             "pylon course, rac-discrete ε=0.1",
-            ControllerSection::RacDiscrete(RacDiscreteParams::default()),
+            ControllerSpec::RacDiscrete(RacDiscreteParams::default()),
         ),
         (
             "pylon course, rac-predictive ε=0.1",
-            ControllerSection::RacPredictive(RacPredictiveParams::default()),
+            ControllerSpec::RacPredictive(RacPredictiveParams::default()),
         ),
         (
             "pylon course, rac-backup ε=0.1",
-            ControllerSection::RacBackup(RacBackupParams::default()),
+            ControllerSpec::RacBackup(RacBackupParams::default()),
         ),
         (
             "pylon course, rac-continuous ε=0.1",
-            ControllerSection::RacContinuous(RacContinuousParams::default()),
+            ControllerSpec::RacContinuous(RacContinuousParams::default()),
         ),
     ] {
         let mut sc = base.clone();
-        sc.file.controller = section;
+        sc = sc.edit(|f| f.controller = section).unwrap();
         let (mut sim, times) = timed_scenario(&sc);
         let t = Instant::now();
         sim.run_to_end();
@@ -139,20 +139,17 @@ fn timing_report() {
         ..SuiteConfig::default()
     };
     for choice in [
-        ControllerChoice::Discrete {
-            epsilon: 0.1,
-            handback: Handback::State,
-        },
-        ControllerChoice::Predictive { epsilon: 0.1 },
-        ControllerChoice::Backup { epsilon: 0.1 },
-        ControllerChoice::Continuous { epsilon: 0.1 },
+        ControllerSpec::with_epsilon(ControllerKind::RacDiscrete, 0.1),
+        ControllerSpec::with_epsilon(ControllerKind::RacPredictive, 0.1),
+        ControllerSpec::with_epsilon(ControllerKind::RacBackup, 0.1),
+        ControllerSpec::with_epsilon(ControllerKind::RacContinuous, 0.1),
     ] {
         let mut all = Vec::new();
         let (mut sim_time, mut wall, mut steps, mut samples, mut worst_steps, mut ovr) =
             (0.0, 0.0, 0u64, 0u64, 0u64, 0.0);
         for i in 0..16 {
             let case = generate_case(&cfg, i);
-            let mut sim = build_case(&case, &choice, &cfg);
+            let mut sim = build_case(&case, &choice, &cfg).unwrap();
             let times = time_controller(&mut sim);
             let t = Instant::now();
             sim.run_to_end();
@@ -235,7 +232,12 @@ fn adversarial_inputs(n: usize) -> Vec<(VehicleModel, Vec<Input>)> {
     (0..n)
         .map(|i| {
             let case = generate_case(&cfg, i);
-            let mut sim = build_case(&case, &ControllerChoice::Backup { epsilon: 0.1 }, &cfg);
+            let mut sim = build_case(
+                &case,
+                &ControllerSpec::with_epsilon(ControllerKind::RacBackup, 0.1),
+                &cfg,
+            )
+            .unwrap();
             let inputs = Arc::new(Mutex::new(Vec::new()));
             sim.wrap_controller(|inner| {
                 Box::new(Recorder {
@@ -394,8 +396,11 @@ fn benches(c: &mut Criterion) {
         b.iter_batched(
             || {
                 let mut sc = scenario("pylon_course.toml");
-                sc.file.controller =
-                    ControllerSection::RacPredictive(RacPredictiveParams::default());
+                sc = sc
+                    .edit(|f| {
+                        f.controller = ControllerSpec::RacPredictive(RacPredictiveParams::default())
+                    })
+                    .unwrap();
                 let mut s = sc.build().unwrap();
                 s.set_recording(false);
                 s

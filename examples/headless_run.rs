@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("truck-high-cg", Preset::TruckHighCg),
         ("truck", Preset::Truck),
     ] {
-        scenario.file.vehicle.preset = Some(p);
+        scenario = scenario.edit(|f| f.vehicle.preset = Some(p))?;
         let mut sim = scenario.build()?;
         sim.run_to_end();
         let s = sim.summary();

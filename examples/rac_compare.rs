@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rollsim::core::control::{RacDiscreteParams, RacPredictiveParams};
-use rollsim::core::scenario::{ControllerSection, Scenario};
+use rollsim::core::scenario::{ControllerSpec, Scenario};
 use rollsim::core::sim::write_csv;
 
 fn main() -> anyhow::Result<()> {
@@ -32,13 +32,13 @@ fn main() -> anyhow::Result<()> {
         "× real time"
     );
     for section in [
-        ControllerSection::None,
-        ControllerSection::RacDiscrete(RacDiscreteParams::default()),
-        ControllerSection::RacPredictive(RacPredictiveParams::default()),
+        ControllerSpec::None,
+        ControllerSpec::RacDiscrete(RacDiscreteParams::default()),
+        ControllerSpec::RacPredictive(RacPredictiveParams::default()),
     ] {
         let mut sc = base.clone();
         let name = section.name();
-        sc.file.controller = section;
+        sc = sc.edit(|f| f.controller = section)?;
         let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
         sim.set_recording(out.is_some());
         let t = Instant::now();

@@ -5,7 +5,7 @@ use std::process::Command;
 
 use rollsim::app::Recording;
 use rollsim::core::driver::{CommandStream, DriverCommand};
-use rollsim::core::scenario::ControllerSection;
+use rollsim::core::scenario::ControllerSpec;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -44,7 +44,7 @@ fn run_refuses_unbounded_or_certainly_diverging_input() {
     let out = out.to_str().unwrap();
     refused(
         &["run", "scenarios/pylon_course.toml", "--dt", "1e-9", "--out", out],
-        "Error: scenarios/pylon_course.toml: `sim.dt (--dt)`: 1e-9 is not allowed: must be in [1e-5, 0.01] s",
+        "Error: scenarios/pylon_course.toml: `sim.dt`: 1e-9 is not allowed: must be in [1e-5, 0.01] s (from --dt 1e-9)",
     );
     let empty = d.join("empty.toml");
     std::fs::write(&empty, "").unwrap();
@@ -149,7 +149,7 @@ fn recording() -> Recording {
         rac_initially: true,
         rac_toggles: vec![],
         stream,
-        controller: Some(ControllerSection::RacPredictive(Default::default())),
+        controller: Some(ControllerSpec::RacPredictive(Default::default())),
     }
 }
 
@@ -196,7 +196,7 @@ fn replay_validates_everything_it_loads() {
     }
     // A discrete RAC recorded with ε = 5.
     let mut rec = recording();
-    rec.controller = Some(ControllerSection::RacDiscrete(Default::default()));
+    rec.controller = Some(ControllerSpec::RacDiscrete(Default::default()));
     let json = serde_json::to_string(&rec)
         .unwrap()
         .replace("\"epsilon\":0.1", "\"epsilon\":5");

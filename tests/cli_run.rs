@@ -66,9 +66,9 @@ fn overrides_rerun_from_the_summary_and_match_the_edited_file() {
     assert_eq!(
         v["provenance"]["overrides"],
         serde_json::json!([
+            "controller.kind=rac-discrete",
             "vehicle.h=1.3",
             "initial.speed_kmh=55",
-            "controller.kind=rac-discrete",
             "controller.epsilon=0.2"
         ])
     );

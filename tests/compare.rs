@@ -26,7 +26,7 @@ fn csv(rows: &[rollsim::core::sim::TelemetryRow]) -> Vec<u8> {
 #[test]
 fn compare_runs_are_bit_identical_to_separate_replays() {
     let rec = Recording::load(&demo_dir()).unwrap();
-    let (history, on_sim, off_sim) = CompareReplay::new(&rec, "auto").unwrap().run_to_end();
+    let (history, on_sim, off_sim) = CompareReplay::new(&rec, None).unwrap().run_to_end();
     let on = rec.replay(RacReplay::On).unwrap();
     let off = rec.replay(RacReplay::Off).unwrap();
     assert!(

@@ -75,7 +75,7 @@ fn an_unknown_controller_fails_before_any_run() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("--controllers magic") && err.contains("rac-continuous"),
+        err.contains("'magic' for '--controllers") && err.contains("rac-continuous"),
         "{err}"
     );
     assert!(!out.exists(), "nothing written");

@@ -107,8 +107,8 @@ fn physics_is_independent_of_the_renderer() {
 
     // The same through a saved recording (JSON round trip of every command).
     let rec = Recording {
-        scenario_path: sc.path.clone(),
-        scenario_text: sc.text.clone(),
+        scenario_path: sc.path().to_path_buf(),
+        scenario_text: sc.text().to_string(),
         steps,
         rac_initially: result.rac_initially,
         rac_toggles: result.rac_toggles.clone(),
@@ -132,7 +132,7 @@ fn physics_is_independent_of_the_renderer() {
 #[test]
 fn the_scripted_course_driver_replays_bit_exactly() {
     let mut sc = scenario("pylon_course_rac_discrete.toml");
-    sc.file.driver.preset = "aggressive".into();
+    sc = sc.edit(|f| f.driver.preset = "aggressive".into()).unwrap();
     let commands = Arc::new(CommandCell::default());
     // A device command that must be ignored.
     commands.set(DriverCommand::steer(1.0), Instant::now());

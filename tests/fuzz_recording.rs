@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use rollsim::app::{RacReplay, Recording};
 use rollsim::core::driver::{CommandStream, DriverCommand};
-use rollsim::core::scenario::ControllerSection;
+use rollsim::core::scenario::ControllerSpec;
 use rollsim::core::sim::{write_csv, EndReason};
 use serde_json::Value;
 
@@ -55,7 +55,7 @@ fn base_recording() -> Recording {
         rac_initially: true,
         rac_toggles: vec![(500, false), (900, true)],
         stream,
-        controller: Some(ControllerSection::RacPredictive(Default::default())),
+        controller: Some(ControllerSpec::RacPredictive(Default::default())),
     }
 }
 
@@ -196,7 +196,7 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
 
 /// The second base: the paper's discrete RAC recorded as the drive's choice.
 fn without_override(mut rec: Recording) -> Recording {
-    rec.controller = Some(ControllerSection::RacDiscrete(Default::default()));
+    rec.controller = Some(ControllerSpec::RacDiscrete(Default::default()));
     rec
 }
 

@@ -223,7 +223,7 @@ fn sweep_errors_name_the_key() {
         ),
         (
             vec!["--set", "vehicle.h=1.5", "--controller", "rac-magic"],
-            "controller.kind",
+            "invalid value 'rac-magic' for '--controller",
         ),
         (vec!["--set", "vehicle.h=1.5", "--jobs", "0"], "--jobs 0"),
         (

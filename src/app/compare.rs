@@ -4,7 +4,8 @@
 //! [`ReplayRun`] loop), so both are bit-identical to those replays; the
 //! compare view only reads their snapshots.
 
-use rollsim_core::scenario::ControllerSection;
+use rollsim_core::control::ControllerKind;
+use rollsim_core::scenario::ControllerSpec;
 use rollsim_core::sim::{Event, SceneInfo, Simulation, Snapshot, SteeringMode, Summary};
 use rollsim_render::hud::{CompareHud, Timeline};
 use serde::Serialize;
@@ -30,12 +31,11 @@ pub struct CompareReplay {
 
 impl CompareReplay {
     /// Both replays of `rec`; `controller` as `rollsim drive --controller`
-    /// (`auto`: the recording's controller, or the paper's rac-discrete when
-    /// it has none).
-    pub fn new(rec: &Recording, controller: &str) -> anyhow::Result<Self> {
-        let mut sc = rec.scenario()?;
-        let choice = choose_controller(&mut sc, controller)?;
-        if matches!(sc.file.controller, ControllerSection::None) {
+    /// (`None`, auto: the recording's controller, or rac-backup where it has
+    /// none).
+    pub fn new(rec: &Recording, controller: Option<ControllerKind>) -> anyhow::Result<Self> {
+        let (sc, choice) = choose_controller(&rec.scenario()?, controller, &[])?;
+        if matches!(sc.file().controller, ControllerSpec::None) {
             anyhow::bail!(
                 "--controller none: a compare replay needs a RAC for the controlled truck"
             );
@@ -323,12 +323,12 @@ pub const DEMO_OVERRIDES: [&str; 2] = ["initial.speed_kmh=88", "driver.preset=ag
 /// default), every step's command recorded ([`Recording::from_scripted`]). The path stored in
 /// it is relative, so the file does not depend on where the repository lies.
 pub fn demo_recording(root: &std::path::Path) -> anyhow::Result<Recording> {
-    let overrides: Vec<rollsim_core::scenario::Override> = DEMO_OVERRIDES
+    let overrides: Vec<rollsim_core::scenario::Setting> = DEMO_OVERRIDES
         .iter()
         .map(|o| o.parse().map_err(anyhow::Error::msg))
         .collect::<anyhow::Result<_>>()?;
     let sc = rollsim_core::scenario::Scenario::load(&root.join(DEMO_SCENARIO))?
-        .with_overrides(&overrides)?;
+        .with_settings(&overrides)?;
     let mut rec = Recording::from_scripted(&sc, None)?;
     rec.scenario_path = DEMO_SCENARIO.into();
     Ok(rec)

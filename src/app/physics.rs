@@ -111,8 +111,8 @@ pub fn spawn_physics(
     let build = move |sc: &Scenario| -> anyhow::Result<Simulation> {
         let mut sim = sc.build()?;
         // Room for the whole run: no page faults in the real-time loop.
-        let rows = (sc.file.end.t_max / sim.dt()).ceil() as usize
-            / sc.file.sim.telemetry_every.max(1) as usize;
+        let rows = (sc.file().end.t_max / sim.dt()).ceil() as usize
+            / sc.file().sim.telemetry_every.max(1) as usize;
         sim.reserve_telemetry(rows.min(4_000_000) + 16);
         Ok(sim)
     };

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rollsim_core::driver::{CommandStream, ReplayDriver};
 use rollsim_core::numfmt::{Short, Sig};
-use rollsim_core::scenario::{ControllerSection, Scenario, ScenarioError, MAX_STEERING_WHEEL_DEG};
+use rollsim_core::scenario::{
+    ControllerSpec, Scenario, ScenarioError, ScenarioErrorKind, MAX_STEERING_WHEEL_DEG,
+};
 use rollsim_core::sim::Simulation;
 use serde::{Deserialize, Serialize};
 
@@ -32,7 +34,7 @@ pub struct Recording {
     /// The controller the run used when it differs from the scenario text's
     /// (`rollsim drive --rac`); `None`: the scenario's own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub controller: Option<ControllerSection>,
+    pub controller: Option<ControllerSpec>,
 }
 
 /// How a replay treats the controller.
@@ -74,7 +76,7 @@ impl Recording {
 
     /// Everything a recording holds passes the checks of a scenario file:
     /// the scenario text, the controller it ran (`controller`, the same
-    /// [`ControllerSection::validate`]), and the command stream (steps in
+    /// [`ControllerSpec::validate`]), and the command stream (steps in
     /// order, steering within ±3600°, pedals in \[0, 1]). Errors name
     /// `origin` (the recording file) and the field.
     pub fn validate(&self, origin: &Path) -> Result<(), ScenarioError> {
@@ -84,8 +86,26 @@ impl Recording {
             line: None,
             column: None,
             field: Some(field),
+            kind: ScenarioErrorKind::Value,
             message,
         };
+        if self.steps == 0 {
+            return Err(err(
+                "steps".into(),
+                "0 is not allowed: a recording holds at least one physics step".into(),
+            ));
+        }
+        if let Some((step, _)) = self.stream.entries.last() {
+            if *step >= self.steps {
+                return Err(err(
+                    "stream.entries".into(),
+                    format!(
+                        "a command at step {step} is past the recording's {} steps (`steps` edited?)",
+                        self.steps
+                    ),
+                ));
+            }
+        }
         let max = MAX_STEERING_WHEEL_DEG.to_radians();
         let mut last = 0;
         for (i, (step, c)) in self.stream.entries.iter().enumerate() {
@@ -136,18 +156,21 @@ impl Recording {
     }
 
     fn scenario_from(&self, origin: &Path) -> Result<Scenario, ScenarioError> {
-        let mut sc = Scenario::from_str(&self.scenario_text, &self.scenario_path)?;
-        if let Some(c) = &self.controller {
-            c.validate().map_err(|e| ScenarioError {
-                file: origin.to_path_buf(),
-                line: None,
-                column: None,
-                field: Some(format!("controller.{}", e.field)),
-                message: format!("{} is not allowed: {}", Short(e.value), e.allowed),
-            })?;
-            sc.file.controller = c.clone();
+        let sc = Scenario::from_str(&self.scenario_text, &self.scenario_path)?;
+        match &self.controller {
+            Some(c) => {
+                c.validate().map_err(|e| ScenarioError {
+                    file: origin.to_path_buf(),
+                    line: None,
+                    column: None,
+                    field: Some(format!("controller.{}", e.field)),
+                    kind: ScenarioErrorKind::Value,
+                    message: format!("{} is not allowed: {}", Short(e.value), e.allowed),
+                })?;
+                sc.with_controller_spec(c, "the recorded controller")
+            }
+            None => Ok(sc),
         }
-        Ok(sc)
     }
 
     /// Replays the recording to its recorded length; returns the simulation.
@@ -191,12 +214,12 @@ impl Recording {
     /// bit and one with it off shows the same inputs without it.
     pub fn from_scripted(
         scenario: &Scenario,
-        controller: Option<ControllerSection>,
+        controller: Option<ControllerSpec>,
     ) -> anyhow::Result<Self> {
-        let mut sc = scenario.clone();
-        if let Some(c) = &controller {
-            sc.file.controller = c.clone();
-        }
+        let sc = match &controller {
+            Some(c) => scenario.with_controller_spec(c, "the drive's controller")?,
+            None => scenario.clone(),
+        };
         let mut sim = sc.build().map_err(|e| anyhow::anyhow!("{e}"))?;
         sim.set_recording(false);
         let mut stream = CommandStream::default();
@@ -206,8 +229,8 @@ impl Recording {
             stream.push(step, sim.last_command());
         }
         Ok(Recording {
-            scenario_path: scenario.path.clone(),
-            scenario_text: scenario.text.clone(),
+            scenario_path: scenario.path().to_path_buf(),
+            scenario_text: scenario.text().to_string(),
             steps: sim.steps(),
             rac_initially: true,
             rac_toggles: Vec::new(),
@@ -252,7 +275,7 @@ mod tests {
     use super::*;
     use rollsim_core::driver::DriverCommand;
 
-    fn recording(controller: Option<ControllerSection>) -> Recording {
+    fn recording(controller: Option<ControllerSpec>) -> Recording {
         let mut stream = CommandStream::default();
         for k in 0..50 {
             stream.push(
@@ -276,9 +299,9 @@ mod tests {
 
     #[test]
     fn a_drive_controller_override_is_saved_and_replayed() {
-        let rac = ControllerSection::RacDiscrete(Default::default());
+        let rac = ControllerSpec::RacDiscrete(Default::default());
         let rec = recording(Some(rac.clone()));
-        assert_eq!(rec.scenario().unwrap().file.controller, rac);
+        assert_eq!(rec.scenario().unwrap().file().controller, rac);
         let json = serde_json::to_string(&rec).unwrap();
         let back: Recording = serde_json::from_str(&json).unwrap();
         assert_eq!(back, rec);
@@ -295,8 +318,8 @@ mod tests {
             "older readers see the old format"
         );
         assert_eq!(
-            rec.scenario().unwrap().file.controller,
-            ControllerSection::None
+            rec.scenario().unwrap().file().controller,
+            ControllerSpec::None
         );
         let sim = rec.replay(RacReplay::AsRecorded).unwrap();
         assert!(!sim.snapshot().controller_active);

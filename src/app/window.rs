@@ -53,7 +53,7 @@ pub struct DriveOptions {
     pub controller_note: String,
     /// The controller of this drive when it is not the scenario text's own
     /// (saved with the recording so a replay runs it).
-    pub controller_override: Option<rollsim_core::scenario::ControllerSection>,
+    pub controller_override: Option<rollsim_core::scenario::ControllerSpec>,
     /// Real-time scheduling and CPU latency request for the physics thread.
     pub realtime: bool,
 }
@@ -331,8 +331,8 @@ impl App {
             return Ok(());
         }
         let rec = super::recording::Recording {
-            scenario_path: self.opts.scenario.path.clone(),
-            scenario_text: self.opts.scenario.text.clone(),
+            scenario_path: self.opts.scenario.path().to_path_buf(),
+            scenario_text: self.opts.scenario.text().to_string(),
             steps,
             rac_initially: result.rac_initially,
             rac_toggles: result.rac_toggles,
@@ -438,8 +438,8 @@ impl App {
             messages.push(COMPARE_OFFER.into());
         }
         let has_rac = !matches!(
-            self.opts.scenario.file.controller,
-            rollsim_core::scenario::ControllerSection::None
+            self.opts.scenario.file().controller,
+            rollsim_core::scenario::ControllerSpec::None
         );
         if has_rac && !published.current.controller_active {
             messages.push("RAC OFF (Space to switch on)".into());

@@ -2,6 +2,7 @@
 //! lists the allowed values in `--help` and in the error of a wrong one.
 
 use clap::ValueEnum;
+use rollsim::core::control::ControllerKind;
 use rollsim::render::CameraKind;
 
 /// `--camera`: the view of the rendered frames or window.
@@ -29,4 +30,64 @@ pub enum Scripted {
     Course,
     /// A 60° slalom at the steering wheel with a 4 s period.
     Slalom,
+}
+
+/// `--controller` / `--controllers`: a controller kind (the core's
+/// [`ControllerKind`], listed with its help by clap).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ControllerArg(pub ControllerKind);
+
+/// Every [`ControllerArg`], in [`ControllerKind::ALL`]'s order.
+const CONTROLLER_ARGS: [ControllerArg; 5] = [
+    ControllerArg(ControllerKind::ALL[0]),
+    ControllerArg(ControllerKind::ALL[1]),
+    ControllerArg(ControllerKind::ALL[2]),
+    ControllerArg(ControllerKind::ALL[3]),
+    ControllerArg(ControllerKind::ALL[4]),
+];
+
+impl ValueEnum for ControllerArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &CONTROLLER_ARGS
+    }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        let help = match self.0 {
+            ControllerKind::None => "no controller: the driver always steers",
+            ControllerKind::RacDiscrete => "the paper's discrete-time RAC (Theorem 2)",
+            ControllerKind::RacPredictive => "rollsim's predictive safety filter",
+            ControllerKind::RacBackup => "rollsim's backup-manoeuvre safety filter",
+            ControllerKind::RacContinuous => "the paper's continuous-time RAC (eqs. 4-10)",
+        };
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(help))
+    }
+}
+
+/// `drive --controller`: `auto` (the scenario's controller, or rac-backup
+/// where it has none) or a controller kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DriveControllerArg(pub Option<ControllerKind>);
+
+/// Every [`DriveControllerArg`]: `auto`, then the kinds.
+const DRIVE_CONTROLLER_ARGS: [DriveControllerArg; 6] = [
+    DriveControllerArg(None),
+    DriveControllerArg(Some(ControllerKind::ALL[0])),
+    DriveControllerArg(Some(ControllerKind::ALL[1])),
+    DriveControllerArg(Some(ControllerKind::ALL[2])),
+    DriveControllerArg(Some(ControllerKind::ALL[3])),
+    DriveControllerArg(Some(ControllerKind::ALL[4])),
+];
+
+impl ValueEnum for DriveControllerArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &DRIVE_CONTROLLER_ARGS
+    }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        match self.0 {
+            None => Some(
+                clap::builder::PossibleValue::new("auto")
+                    .help("the scenario's controller, rac-backup where it has none"),
+            ),
+            Some(k) => ControllerArg(k).to_possible_value(),
+        }
+    }
 }

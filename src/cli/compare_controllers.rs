@@ -17,11 +17,13 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use anyhow::Context;
-use rollsim_core::control::EpsilonSpec;
+use rollsim_core::control::ControllerKind;
 use rollsim_core::experiments::adversarial::{
-    authority_ceiling_with_actuator, wall_clock_s, ControllerChoice, SampleTiming, TimedController,
+    authority_ceiling_with_actuator, wall_clock_s, SampleTiming, TimedController,
 };
-use rollsim_core::scenario::{ControllerSection, Scenario};
+
+use super::choices::ControllerArg;
+use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::sim::Summary;
 use rollsim_core::vehicle::Preset;
 
@@ -39,10 +41,11 @@ pub struct Args {
         value_delimiter = ',',
         default_value = "none,rac-discrete,rac-continuous,rac-predictive,rac-backup"
     )]
-    pub controllers: Vec<String>,
-    /// Override a key of the scenario, validated like the file (repeatable).
+    #[arg(value_enum)]
+    pub controllers: Vec<ControllerArg>,
+    /// Set a key of the scenario, validated like the file (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<rollsim_core::scenario::Override>,
+    pub set: Vec<rollsim_core::scenario::Setting>,
     /// Output folder (default: out/<scenario-name>/compare-controllers/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -84,23 +87,6 @@ pub struct Row {
     pub timing: SampleTiming,
 }
 
-/// The controller choice for the authority ceiling with the scenario's parameters.
-fn ceiling_choice(section: &ControllerSection) -> Option<ControllerChoice> {
-    Some(match section {
-        ControllerSection::None => return None,
-        ControllerSection::RacDiscrete(p) => ControllerChoice::Discrete {
-            epsilon: match p.epsilon {
-                EpsilonSpec::Value(e) => e,
-                EpsilonSpec::Named(_) => return None,
-            },
-            handback: p.handback,
-        },
-        ControllerSection::RacPredictive(p) => ControllerChoice::PredictiveWith(p.clone()),
-        ControllerSection::RacBackup(p) => ControllerChoice::BackupWith(p.clone()),
-        ControllerSection::RacContinuous(p) => ControllerChoice::ContinuousWith(p.clone()),
-    })
-}
-
 /// y of the path `(x, y)` (x increasing) at `x`, linearly interpolated, held at the ends.
 fn y_at(path: &[(f64, f64)], x: f64) -> f64 {
     let i = path.partition_point(|p| p.0 < x);
@@ -119,7 +105,7 @@ fn y_at(path: &[(f64, f64)], x: f64) -> f64 {
 
 /// Runs the scenario with `kind`: the summary, the telemetry for the figure, the timing.
 fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
-    let kind = sc.file.controller.name();
+    let kind = sc.file().controller.name();
     let mut sim = sc.build()?;
     sim.set_recording(false);
     let timing = Arc::new(Mutex::new(SampleTiming::default()));
@@ -147,6 +133,9 @@ fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
         sim.step();
     }
     let summary = sim.summary();
+    summary
+        .real()
+        .with_context(|| format!("compare-controllers: the run with {kind}"))?;
     if let Some(e) = data.epsilon {
         data.label = format!("{kind} ε = {e}");
     }
@@ -156,23 +145,23 @@ fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let base = Scenario::load(&args.scenario)?.with_overrides(&args.set)?;
+    let base = Scenario::load(&args.scenario)?.with_settings(&args.set)?;
     if args.controllers.is_empty() {
         anyhow::bail!("--controllers: give at least one controller");
     }
     let order = base.actuator_order()?;
-    let preset = base.file.vehicle.preset.unwrap_or(Preset::Truck);
+    let preset = base.file().vehicle.preset.unwrap_or(Preset::Truck);
     // Every controller's scenario first, so that a bad name fails before any run.
     let scenarios = args
         .controllers
         .iter()
         .map(|kind| {
-            base.with_controller(Some(kind), None)
-                .with_context(|| format!("--controllers {kind}"))
+            base.with_controller(Some(kind.0), None)
+                .with_context(|| format!("--controllers {}", kind.0))
         })
         .collect::<anyhow::Result<Vec<Scenario>>>()?;
     // The uncontrolled path is the reference of the lateral deviation.
-    let (_, reference, _) = run_one(&base.with_controller(Some("none"), None)?)?;
+    let (_, reference, _) = run_one(&base.with_controller(Some(ControllerKind::None), None)?)?;
     let path: Vec<(f64, f64)> = reference
         .x
         .iter()
@@ -192,11 +181,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let ceiling = if args.no_ceiling {
             None
         } else {
-            ceiling_choice(&sc.file.controller)
-                .map(|c| authority_ceiling_with_actuator(preset, &c, order).max_abs_r)
+            match &sc.file().controller {
+                ControllerSpec::None => None,
+                spec => Some(authority_ceiling_with_actuator(preset, spec, order)?.max_abs_r),
+            }
         };
         rows.push(Row {
-            controller: kind.clone(),
+            controller: kind.0.name().to_string(),
             summary,
             max_lateral_deviation_m: dev,
             authority_ceiling: ceiling,

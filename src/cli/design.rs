@@ -25,14 +25,16 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::rac_continuous::design_u_bound;
-use rollsim_core::control::Handback;
+use rollsim_core::control::ControllerKind;
 use rollsim_core::experiments::adversarial::{
     export_case, generate_case, run_case, run_case_timed, AuthorityCeiling, Campaign,
-    CampaignConfig, CampaignController, CampaignDrive, CaseRun, ControllerChoice, DriveMetrics,
-    OpenLoop, SuiteConfig, SuiteReport, EXPORTED_PROFILE,
+    CampaignConfig, CampaignController, CampaignDrive, CaseRun, DriveMetrics, OpenLoop,
+    SuiteConfig, SuiteReport, EXPORTED_PROFILE,
 };
 use rollsim_core::numfmt::Short;
-use rollsim_core::scenario::{ControllerSection, Scenario};
+
+use super::choices::ControllerArg;
+use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams};
 
 /// Arguments of `rollsim design`.
@@ -42,8 +44,8 @@ pub struct Args {
     pub scenario: Option<PathBuf>,
     /// Override a key of the scenario, validated like the file (repeatable):
     /// `--set vehicle.h=2.0`.
-    #[arg(long = "set", value_name = "KEY=VALUE", requires = "scenario")]
-    pub set: Vec<rollsim_core::scenario::Override>,
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<rollsim_core::scenario::Setting>,
     /// Vehicle preset instead of a scenario: truck or truck-high-cg.
     #[arg(long, value_enum, conflicts_with = "scenario")]
     pub preset: Option<PresetArg>,
@@ -89,8 +91,8 @@ pub struct Args {
     pub json: bool,
     /// The controller to design: rac-discrete (Theorem 2's ε) or
     /// rac-continuous (the constant bound U of eq. 8).
-    #[arg(long, default_value = "rac-discrete", value_parser = ["rac-discrete", "rac-continuous"])]
-    pub controller: String,
+    #[arg(long, value_enum, default_value = "rac-discrete")]
+    pub controller: ControllerArg,
     /// Steering actuator order for rac-continuous (default: the scenario's, else 3).
     #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub actuator_order: Option<u8>,
@@ -186,20 +188,30 @@ pub fn validate(args: &Args) -> anyhow::Result<()> {
 }
 
 fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
-    if let Some(path) = &args.scenario {
-        let sc = Scenario::load(path)?.with_overrides(&args.set)?;
-        let p = sc.vehicle_params()?;
-        let dt = match &sc.file.controller {
-            ControllerSection::RacDiscrete(c) => Some(c.sample_period),
-            ControllerSection::RacPredictive(c) => Some(c.sample_period),
-            ControllerSection::RacBackup(c) => Some(c.sample_period),
-            ControllerSection::RacContinuous(c) => Some(c.sample_period),
-            ControllerSection::None => None,
-        };
-        return Ok((sc.name(), p, dt));
-    }
-    let (name, preset) = args.preset.unwrap_or(PresetArg::TruckHighCg).preset();
-    Ok((name.to_string(), preset.params(), None))
+    let sc = design_scenario(args)?;
+    let p = sc.vehicle_params()?;
+    let dt = match &sc.file().controller {
+        ControllerSpec::RacDiscrete(c) => Some(c.sample_period),
+        ControllerSpec::RacPredictive(c) => Some(c.sample_period),
+        ControllerSpec::RacBackup(c) => Some(c.sample_period),
+        ControllerSpec::RacContinuous(c) => Some(c.sample_period),
+        ControllerSpec::None => None,
+    };
+    Ok((sc.name(), p, dt))
+}
+
+/// The scenario the design is for: the file, or the preset's vehicle (a
+/// scenario of `[vehicle] preset = …`), with the `--set`s applied either way.
+fn design_scenario(args: &Args) -> anyhow::Result<Scenario> {
+    let sc = match &args.scenario {
+        Some(path) => Scenario::load(path)?,
+        None => {
+            let (name, _) = args.preset.unwrap_or(PresetArg::TruckHighCg).preset();
+            let text = format!("name = \"{name}\"\n[vehicle]\npreset = \"{name}\"\n");
+            Scenario::from_str(&text, Path::new(&format!("--preset {name}")))?
+        }
+    };
+    Ok(sc.with_settings(&args.set)?)
 }
 
 /// Runs the subcommand.
@@ -208,8 +220,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(n) = args.adversarial {
         return adversarial(&args, n);
     }
-    if args.controller == "rac-continuous" {
-        return continuous(&args);
+    match args.controller.0 {
+        ControllerKind::RacContinuous => return continuous(&args),
+        ControllerKind::RacDiscrete => {}
+        other => anyhow::bail!(
+            "--controller {other}: `rollsim design` designs rac-discrete (Theorem 2's ε) and rac-continuous (the bound U of eq. 8); for {other} run the campaign (--adversarial N)"
+        ),
+    }
+    if args.actuator_order.is_some() {
+        anyhow::bail!(
+            "--actuator-order: only the rac-continuous design (--controller rac-continuous) takes it"
+        );
     }
     let (name, params, scenario_dt) = vehicle(&args)?;
     let dt = args.sample_period.or(scenario_dt).unwrap_or(0.01);
@@ -274,45 +295,53 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The controllers of the suite, in the table's order (`none` first).
-fn choices(args: &Args) -> anyhow::Result<Vec<ControllerChoice>> {
-    let mut choices = vec![ControllerChoice::None];
+/// The controllers of the suite, in the table's order (`none` first), each
+/// checked by the core's [`ControllerSpec::validate`] with the option that set it named.
+fn choices(args: &Args) -> anyhow::Result<Vec<ControllerSpec>> {
+    use rollsim_core::control::{ControllerKind as K, RacBackupParams};
+    let mut choices: Vec<(String, ControllerSpec)> = vec![("".into(), ControllerSpec::None)];
     for &e in &args.epsilons {
-        choices.push(ControllerChoice::Discrete {
-            epsilon: e,
-            handback: Handback::State,
-        });
+        choices.push((
+            format!("--epsilons {}", Short(e)),
+            ControllerSpec::with_epsilon(K::RacDiscrete, e),
+        ));
     }
     if !args.no_predictive {
-        choices.push(ControllerChoice::Predictive {
-            epsilon: args.predictive_epsilon,
-        });
+        choices.push((
+            format!("--predictive-epsilon {}", Short(args.predictive_epsilon)),
+            ControllerSpec::with_epsilon(K::RacPredictive, args.predictive_epsilon),
+        ));
     }
-    for e in [args.predictive_epsilon, args.backup_epsilon] {
-        if !(e > 0.0 && e < 1.0) {
-            anyhow::bail!("ε {e} is not in (0, 1)");
-        }
-    }
-    choices.push(ControllerChoice::Backup {
-        epsilon: args.backup_epsilon,
-    });
+    choices.push((
+        format!("--backup-epsilon {}", Short(args.backup_epsilon)),
+        ControllerSpec::with_epsilon(K::RacBackup, args.backup_epsilon),
+    ));
     for &m in &args.backup_lift_margins {
-        let p = rollsim_core::control::RacBackupParams {
+        let p = RacBackupParams {
             epsilon: args.backup_epsilon,
             lift_margin: Some(m),
             ..Default::default()
         };
-        p.validate().map_err(|e| {
-            anyhow::anyhow!("--backup-lift-margins {m}: `{}` {}", e.field, e.allowed)
-        })?;
-        choices.push(ControllerChoice::BackupWith(p));
+        choices.push((
+            format!("--backup-lift-margins {}", Short(m)),
+            ControllerSpec::RacBackup(p),
+        ));
     }
     if !args.no_continuous {
-        choices.push(ControllerChoice::Continuous {
-            epsilon: args.continuous_epsilon,
-        });
+        choices.push((
+            format!("--continuous-epsilon {}", Short(args.continuous_epsilon)),
+            ControllerSpec::with_epsilon(K::RacContinuous, args.continuous_epsilon),
+        ));
     }
-    Ok(choices)
+    choices
+        .into_iter()
+        .map(|(option, spec)| {
+            spec.validate().map_err(|e| {
+                anyhow::anyhow!("{option}: {} `{}`: {}", spec.name(), e.field, e.allowed)
+            })?;
+            Ok(spec)
+        })
+        .collect()
 }
 
 /// The campaign's definition from the command line.
@@ -337,10 +366,7 @@ fn campaign_config(args: &Args, n: usize) -> anyhow::Result<CampaignConfig> {
         dt: suite.dt,
         delay_samples: suite.delay_samples,
         speed_kmh: suite.speed_kmh,
-        controllers: choices(args)?
-            .iter()
-            .filter_map(CampaignController::of)
-            .collect(),
+        controllers: choices(args)?.iter().map(CampaignController::of).collect(),
     })
 }
 
@@ -354,6 +380,11 @@ pub fn write_campaign(dir: &Path, campaign: &Campaign) -> anyhow::Result<PathBuf
 }
 
 fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
+    if args.scenario.is_some() || !args.set.is_empty() || args.preset.is_some() {
+        anyhow::bail!(
+            "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
+        );
+    }
     let config = campaign_config(args, n)?;
     let cfg = config.suite();
     let choices = choices(args)?;
@@ -370,7 +401,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             .expect("valid template"),
     );
     let start = Instant::now();
-    let mut all: Vec<(ControllerChoice, Vec<CaseRun>)> = Vec::new();
+    let mut all: Vec<(ControllerSpec, Vec<CaseRun>)> = Vec::new();
     for choice in &choices {
         // Cases are generated as they are run (each depends only on the seed
         // and its index), not allocated up front; the events are dropped.
@@ -378,12 +409,12 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
             .par_iter()
             .map(|&i| {
                 let c = generate_case(&cfg, i);
-                let mut r = run_case_timed(&c, choice, &cfg);
+                let mut r = run_case_timed(&c, choice, &cfg)?;
                 r.summary.events = Vec::new();
                 pb.inc(1);
-                r
+                Ok(r)
             })
-            .collect();
+            .collect::<Result<_, rollsim_core::control::ControllerError>>()?;
         all.push((choice.clone(), runs));
     }
     pb.finish_and_clear();
@@ -400,7 +431,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         .collect();
     if let Some(shard) = args.shard {
         let dir = args.out.as_deref().context("--shard needs --out DIR")?;
-        let campaign = Campaign::new(config, drives, false);
+        let campaign = Campaign::new(config, drives, false)?;
         let path = write_campaign(dir, &campaign)?;
         let text = serde_json::to_string_pretty(&super::sweep::ShardFile { shard })? + "\n";
         std::fs::write(dir.join("shard.json"), text)?;
@@ -414,7 +445,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let campaign = Campaign::new(config, drives, true);
+    let campaign = Campaign::new(config, drives, true)?;
     let written = match &args.out {
         Some(dir) => Some(write_campaign(dir, &campaign)?),
         None => None,
@@ -435,9 +466,7 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
         .zip(&campaign.table)
         .map(|((choice, runs), row)| {
             // "Quiet" drives stay below this controller's own bound 1 − ε.
-            let eps = CampaignController::of(choice)
-                .and_then(|c| c.epsilon)
-                .unwrap_or(0.1);
+            let eps = choice.epsilon_value().unwrap_or(0.1);
             let open_loop = open_loop_for(1.0 - eps);
             Row {
                 report: SuiteReport::from_runs(choice.label(), runs, Some(&open_loop)),
@@ -562,11 +591,8 @@ fn export(config: &CampaignConfig, k: usize, dir: &Path) -> anyhow::Result<()> {
     let runs: Vec<DriveMetrics> = config
         .controllers
         .par_iter()
-        .map(|c| {
-            let choice = c.choice().unwrap_or(ControllerChoice::None);
-            DriveMetrics::of(&c.label, &run_case(&case, &choice, &cfg))
-        })
-        .collect();
+        .map(|c| Ok(DriveMetrics::of(&c.label, &run_case(&case, &c.spec, &cfg)?)))
+        .collect::<Result<_, rollsim_core::control::ControllerError>>()?;
     let drive = CampaignDrive::of(&case, runs);
     let json = dir.join("campaign_drive.json");
     std::fs::write(&json, serde_json::to_string_pretty(&drive)? + "\n")
@@ -601,11 +627,7 @@ fn export(config: &CampaignConfig, k: usize, dir: &Path) -> anyhow::Result<()> {
 fn continuous(args: &Args) -> anyhow::Result<()> {
     let (name, params, _) = vehicle(args)?;
     let scenario_order = match &args.scenario {
-        Some(path) => Some(
-            Scenario::load(path)?
-                .with_overrides(&args.set)?
-                .actuator_order()?,
-        ),
+        Some(_) => Some(design_scenario(args)?.actuator_order()?),
         None => None,
     };
     let order = match args.actuator_order {

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use rollsim::app::input_thread::{ScriptedInput, ScriptedSteering};
 use rollsim::app::PresentPath;
 use rollsim::app::{drive, DriveOptions};
-use rollsim::core::scenario::Scenario;
+use rollsim::core::scenario::{Scenario, Setting};
 use rollsim::render::CameraKind;
 
-use super::choices::{Camera, Scripted};
+use super::choices::{Camera, DriveControllerArg, Scripted};
 use super::size::parse_size;
 
 /// Arguments of `rollsim drive`.
@@ -20,7 +20,7 @@ pub struct Args {
     /// Override a scenario key, validated like the file (repeatable):
     /// `--set initial.speed_kmh=80`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<rollsim_core::scenario::Override>,
+    pub set: Vec<rollsim_core::scenario::Setting>,
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -70,40 +70,47 @@ pub struct Args {
     /// rollsim's backup-manoeuvre safety filter rac-backup with ε = 0.1,
     /// T = 10 ms where the scenario has none), rac-backup, rac-discrete (the
     /// paper's), rac-predictive (default parameters) or none.
-    #[arg(long, default_value = "auto")]
-    pub controller: String,
+    #[arg(long, value_enum, default_value = "auto")]
+    pub controller: DriveControllerArg,
     /// Do not ask for real-time scheduling (SCHED_FIFO) of the physics
     /// thread nor for a 0 µs CPU wake-up latency (/dev/cpu_dma_latency).
     #[arg(long)]
     pub no_realtime: bool,
 }
 
-/// The `--scripted-input` choice. `course` makes the scenario's driver the
-/// two-point path follower with the aggressive preset (keys the scenario
-/// sets itself still override the preset).
-pub fn scripted_input(choice: Scripted, scenario: &mut Scenario) -> ScriptedInput {
+/// The `--scripted-input` choice, and the settings it adds: `course` makes
+/// the scenario's driver the two-point path follower with the aggressive
+/// preset (keys the scenario sets itself still override the preset).
+pub fn scripted_input(choice: Scripted) -> (ScriptedInput, Vec<Setting>) {
     match choice {
-        Scripted::Course => {
-            let d = &mut scenario.file.driver;
-            d.kind = rollsim_core::scenario::DriverKind::PathFollower;
-            d.preset = "aggressive".into();
-            ScriptedInput::Course
-        }
-        Scripted::Slalom => ScriptedInput::Slalom(ScriptedSteering {
-            amplitude: 60f64.to_radians(),
-            period: 4.0,
-        }),
+        Scripted::Course => (
+            ScriptedInput::Course,
+            ["driver.kind=path-follower", "driver.preset=aggressive"]
+                .iter()
+                .map(|s| s.parse().expect("a valid setting"))
+                .collect(),
+        ),
+        Scripted::Slalom => (
+            ScriptedInput::Slalom(ScriptedSteering {
+                amplitude: 60f64.to_radians(),
+                period: 4.0,
+            }),
+            Vec::new(),
+        ),
     }
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut scenario =
-        super::run::load_scenario(&args.scenario, None)?.with_overrides(&args.set)?;
-    let scripted = args
-        .scripted_input
-        .map(|s| scripted_input(s, &mut scenario));
-    let controller = rollsim::app::choose_controller(&mut scenario, &args.controller)?;
+    let (scripted, mut set) = match args.scripted_input.map(scripted_input) {
+        Some((s, set)) => (Some(s), set),
+        None => (None, Vec::new()),
+    };
+    // The user's own `--set` of a key wins over the scripted input's.
+    set.retain(|s| !args.set.iter().any(|u| u.key == s.key));
+    set.extend(args.set.iter().cloned());
+    let (scenario, controller) =
+        rollsim::app::choose_controller(&Scenario::load(&args.scenario)?, args.controller.0, &set)?;
     let name = scenario.name();
     let camera = CameraKind::from(args.camera);
     if let Some(b) = args.bench {
@@ -152,22 +159,17 @@ mod tests {
     fn scripted_input_choices() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fishhook.toml");
         let base = Scenario::load(&path).unwrap();
-        let mut sc = base.clone();
+        let (input, set) = scripted_input(Scripted::Course);
+        assert_eq!(input, ScriptedInput::Course);
+        let sc = base.with_settings(&set).unwrap();
         assert_eq!(
-            scripted_input(Scripted::Course, &mut sc),
-            ScriptedInput::Course
-        );
-        assert_eq!(
-            sc.file.driver.kind,
+            sc.file().driver.kind,
             rollsim_core::scenario::DriverKind::PathFollower
         );
-        assert_eq!(sc.file.driver.preset, "aggressive");
-        let mut sc = base.clone();
-        assert!(matches!(
-            scripted_input(Scripted::Slalom, &mut sc),
-            ScriptedInput::Slalom(_)
-        ));
-        assert_eq!(sc, base, "the slalom leaves the scenario alone");
+        assert_eq!(sc.file().driver.preset, "aggressive");
+        let (input, set) = scripted_input(Scripted::Slalom);
+        assert!(matches!(input, ScriptedInput::Slalom(_)));
+        assert!(set.is_empty(), "the slalom leaves the scenario alone");
     }
 
     #[derive(clap::Parser)]

@@ -138,8 +138,11 @@ fn read_campaign(dir: &Path) -> anyhow::Result<Campaign> {
     let path = dir.join("campaign.json");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a campaign.json of this rollsim", path.display()))
+    let c: Campaign = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a campaign.json of this rollsim", path.display()))?;
+    c.validate()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(c)
 }
 
 fn merge_campaign(args: &Args) -> anyhow::Result<()> {
@@ -170,7 +173,7 @@ fn merge_campaign(args: &Args) -> anyhow::Result<()> {
             config.drives
         );
     }
-    let campaign = Campaign::new(config, drives, true);
+    let campaign = Campaign::new(config, drives, true)?;
     let path = super::design::write_campaign(&args.out, &campaign)?;
     println!(
         "merged {} slice(s): {} drive(s) × {} controller(s); wrote {}",

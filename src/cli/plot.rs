@@ -235,6 +235,12 @@ pub fn load_run(dir: &Path) -> anyhow::Result<RunData> {
             .with_context(|| format!("cannot read {}", summary.display()))?;
         let s: SummaryJson = serde_json::from_str(&text)
             .with_context(|| format!("{} is not a rollsim summary", summary.display()))?;
+        s.summary.real().with_context(|| {
+            format!(
+                "{}: the run diverged, its numbers are not real: nothing to plot",
+                dir.display()
+            )
+        })?;
         d.controller = s.summary.controller;
         d.epsilon = s.summary.epsilon;
         d.scenario = s.summary.scenario;

@@ -34,15 +34,15 @@ pub struct Provenance {
 impl Provenance {
     /// The provenance of running `sc` (already overridden by `overrides`).
     pub fn of(sc: &Scenario, overrides: Vec<String>) -> anyhow::Result<Self> {
-        let scenario_toml = toml::to_string(&sc.file).context("cannot serialise the scenario")?;
+        let scenario_toml = toml::to_string(&sc.file()).context("cannot serialise the scenario")?;
         Ok(Self {
             rollsim_version: env!("CARGO_PKG_VERSION").to_string(),
             git_commit: env!("ROLLSIM_GIT_COMMIT").to_string(),
-            scenario_path: sc.path.clone(),
+            scenario_path: sc.path().to_path_buf(),
             overrides,
             scenario_toml,
             vehicle: sc.plant_params()?,
-            dt: sc.file.sim.dt,
+            dt: sc.file().sim.dt,
         })
     }
 

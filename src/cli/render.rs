@@ -300,7 +300,7 @@ pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = args.overrides.apply(Scenario::load(&args.scenario)?)?;
     let at = resolve_at(&scenario, &args.at)?;
-    let limit = scenario.file.end.t_max + TAIL;
+    let limit = scenario.file().end.t_max + TAIL;
     let mut schedule = Schedule::new(&at, args.every, args.until, limit)?;
     let mut sim = scenario.build()?;
     let scene = sim.scene_info();
@@ -334,6 +334,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     while let Some(t) = schedule.next(finished_at) {
         advance_to(&mut sim, t, &mut finished_at);
+        // A diverged state is not drawn: its numbers are not real.
+        if sim.end_reason() == Some(rollsim_core::sim::EndReason::Diverged) {
+            sim.summary().real()?;
+        }
         let snapshot = sim.snapshot();
         let frame = Frame {
             camera: Some(Camera::for_kind(args.camera.into(), &scene, &snapshot)),

@@ -16,6 +16,7 @@ use rollsim::app::{CompareReplay, PresentPath, RacReplay, Recording};
 use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
 
 use super::choices::Camera as CameraArg;
+use super::choices::DriveControllerArg;
 use super::moments::{parse_moment, EventName, Moment};
 use super::plot::{self, RunData};
 use super::size::parse_size;
@@ -35,10 +36,10 @@ pub struct Args {
     /// Replay twice in lockstep: with the RAC (solid truck) and without (ghost).
     #[arg(long)]
     pub compare: bool,
-    /// --compare: the controlled truck's RAC: auto (the recording's, or the
-    /// paper's rac-discrete where it has none), rac-discrete, rac-predictive.
-    #[arg(long, default_value = "auto")]
-    pub controller: String,
+    /// --compare: the controlled truck's RAC: auto (the recording's, or
+    /// rac-backup where it has none) or a controller kind.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub controller: DriveControllerArg,
     /// --compare --out: more frames, at times [s] or events (override,
     /// wheel-lift, rollover), comma separated; the first override, the
     /// ghost's wheel lift and its rollover are always rendered.
@@ -112,7 +113,7 @@ fn compare(args: Args) -> anyhow::Result<()> {
     let camera = CameraKind::from(args.camera);
     let size = [args.size.0, args.size.1];
     let rec = Recording::load(&args.recording)?;
-    let replay = CompareReplay::new(&rec, &args.controller)?;
+    let replay = CompareReplay::new(&rec, args.controller.0)?;
     println!("rollsim replay --compare: {}", replay.controller_note);
     match &args.out {
         Some(out) => {

@@ -10,8 +10,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::{write_csv, EndReason, Simulation, Summary};
 
+use rollsim_core::experiments::output::{check_writable, write_files};
+
 use super::provenance::{Provenance, SummaryFile};
-use super::scenario_args::ScenarioOverrides;
+use super::scenario_args::{apply_edits, ScenarioOverrides};
 
 /// Arguments of `rollsim run`.
 #[derive(clap::Args, Debug)]
@@ -28,39 +30,25 @@ pub struct Args {
     /// Output folder (default: out/<scenario-name>/).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Physics step in seconds (overrides the scenario's `sim.dt`).
-    #[arg(long)]
+    /// Physics step in seconds (sets the scenario's `sim.dt`).
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Print the summary (with its provenance) as one JSON object on stdout and nothing else.
     #[arg(long)]
     pub quiet: bool,
 }
 
-/// Loads a scenario, applying a `--dt` override (checked like the file's
-/// `sim.dt`: range, work bounds, RK4 stability).
-pub fn load_scenario(path: &Path, dt: Option<f64>) -> anyhow::Result<Scenario> {
-    load_dt(Scenario::load(path)?, dt)
-}
-
-/// Applies a `--dt` override.
-fn load_dt(mut sc: Scenario, dt: Option<f64>) -> anyhow::Result<Scenario> {
-    if let Some(dt) = dt {
-        sc.set_dt(dt)?;
-    }
-    Ok(sc)
-}
-
-/// Loads a scenario and applies the command line's overrides (`--set`,
-/// `--controller`, `--epsilon`, then `--dt`); returns it with its provenance.
+/// Loads a scenario and applies the command line's edits (`--controller`,
+/// `--set`, `--epsilon`, `--dt`, in that order, validated once); returns it
+/// with its provenance.
 pub fn load_with_overrides(
     path: &Path,
     overrides: &ScenarioOverrides,
     dt: Option<f64>,
 ) -> anyhow::Result<(Scenario, Provenance)> {
-    let sc = load_dt(overrides.apply(Scenario::load(path)?)?, dt)?;
-    let mut applied = overrides.applied();
-    applied.extend(dt.iter().map(|dt| format!("sim.dt={dt}")));
-    let prov = Provenance::of(&sc, applied)?;
+    let edits = overrides.edits(dt);
+    let sc = apply_edits(Scenario::load(path)?, &edits)?;
+    let prov = Provenance::of(&sc, edits.applied())?;
     Ok((sc, prov))
 }
 
@@ -69,8 +57,12 @@ pub fn load_with_overrides(
 pub fn run(args: Args) -> anyhow::Result<()> {
     let (sc, prov) = match (&args.from_summary, &args.scenario) {
         (Some(file), _) => {
-            let prov = SummaryFile::read(file)?.provenance;
-            (prov.scenario(file)?, prov)
+            // The rerun's provenance is its own (this build, the plant it
+            // runs), with the same edits as the recorded run.
+            let old = SummaryFile::read(file)?.provenance;
+            let sc = old.scenario(file)?;
+            let prov = Provenance::of(&sc, old.overrides)?;
+            (sc, prov)
         }
         (None, Some(path)) => load_with_overrides(path, &args.overrides, args.dt)?,
         (None, None) => anyhow::bail!("give a scenario file or --from-summary FILE"),
@@ -78,6 +70,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(sc.name()));
+    check_writable(&out)?;
     let (summary, file) = run_scenario(&sc, prov, &out)?;
     if args.quiet {
         println!("{}", serde_json::to_string(&file)?);
@@ -89,13 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// An error when the run ended with `end_reason = "diverged"`: its numbers are not real.
 pub fn fail_if_diverged(summary: &Summary) -> anyhow::Result<()> {
-    if summary.end_reason == Some(EndReason::Diverged) {
-        match &summary.divergence {
-            Some(d) => anyhow::bail!("{}: {d}", summary.scenario),
-            None => anyhow::bail!("{}: the simulation diverged", summary.scenario),
-        }
-    }
-    Ok(())
+    Ok(summary.real()?)
 }
 
 /// Seconds of wall time after which a run shows its progress.
@@ -143,7 +130,7 @@ pub fn simulate(
     sim.set_recording(record);
     let start = Instant::now();
     if progress {
-        run_with_progress(&mut sim, sc.file.end.t_max);
+        run_with_progress(&mut sim, sc.file().end.t_max);
     } else {
         sim.run_to_end();
     }
@@ -162,28 +149,49 @@ pub fn run_scenario(
 ) -> anyhow::Result<(Summary, SummaryFile)> {
     let (sim, summary) = simulate(sc, true, true)?;
     let file = SummaryFile::new(&summary, prov)?;
-    write_outputs(&sim, &file, out)?;
+    write_run(&sim, &summary, &file, out)?;
     Ok((summary, file))
 }
 
-/// Writes a finished simulation's `telemetry.csv`, `summary.json` and `scene.json` into `out`.
+/// Writes a finished run into `out` ([`write_outputs`]), except that a
+/// diverged run does not replace an earlier result there: its numbers are
+/// not real, and the earlier ones stay.
+pub fn write_run(
+    sim: &Simulation,
+    summary: &Summary,
+    file: &SummaryFile,
+    out: &Path,
+) -> anyhow::Result<()> {
+    if summary.real().is_err() && out.join("summary.json").exists() {
+        eprintln!(
+            "{}: the run diverged, so the earlier result there is kept (nothing written)",
+            out.display()
+        );
+        return Ok(());
+    }
+    write_outputs(sim, file, out)
+}
+
+/// Writes a finished simulation's `telemetry.csv`, `scene.json` and
+/// `summary.json` into `out`, all or nothing (a failure leaves the folder's
+/// earlier files as they were).
 pub fn write_outputs(
     sim: &Simulation,
     summary: &impl serde::Serialize,
     out: &Path,
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let csv = out.join("telemetry.csv");
-    let file =
-        std::fs::File::create(&csv).with_context(|| format!("cannot write {}", csv.display()))?;
-    write_csv(std::io::BufWriter::new(file), sim.telemetry())
-        .with_context(|| format!("cannot write {}", csv.display()))?;
-    let scene = out.join("scene.json");
-    std::fs::write(&scene, serde_json::to_string_pretty(sim.course())?)
-        .with_context(|| format!("cannot write {}", scene.display()))?;
-    let json = out.join("summary.json");
-    std::fs::write(&json, serde_json::to_string_pretty(summary)?)
-        .with_context(|| format!("cannot write {}", json.display()))?;
+    let mut csv = Vec::new();
+    write_csv(&mut csv, sim.telemetry()).context("cannot write the telemetry")?;
+    let scene = serde_json::to_string_pretty(sim.course())?.into_bytes();
+    let json = serde_json::to_string_pretty(summary)?.into_bytes();
+    write_files(
+        out,
+        &[
+            ("telemetry.csv", csv),
+            ("scene.json", scene),
+            ("summary.json", json),
+        ],
+    )?;
     Ok(())
 }
 
@@ -293,16 +301,21 @@ mod tests {
         );
     }
 
-    /// A run that diverges (c_φ = 1e12 set past the loader's RK4 check)
+    /// A run that diverges (a plant with c_φ = 1e12, past the loader's RK4 check)
     /// writes its outputs, says so, and fails: `rollsim run` exits non-zero.
     #[test]
     fn a_diverged_run_is_an_error() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pylon_course.toml");
-        let mut sc = Scenario::load(&path).unwrap();
-        sc.file.vehicle.c_phi = Some(1e12);
+        let sc = Scenario::load(&path).unwrap();
+        let mut stiff = sc.plant_params().unwrap();
+        stiff.c_phi = 1e12;
+        let mut sim = sc.build_with_plant(stiff).unwrap();
+        sim.run_to_end();
+        let summary = sim.summary();
         let out = std::env::temp_dir().join(format!("rollsim-diverged-{}", std::process::id()));
         let prov = Provenance::of(&sc, Vec::new()).unwrap();
-        let summary = run_scenario(&sc, prov, &out).unwrap().0;
+        let file = SummaryFile::new(&summary, prov).unwrap();
+        write_run(&sim, &summary, &file, &out).unwrap();
         assert!(!summary.completed);
         assert!(describe(&summary, &out).contains("DIVERGED"));
         let e = fail_if_diverged(&summary).unwrap_err().to_string();
@@ -313,6 +326,13 @@ mod tests {
         assert!(e.ends_with("(dt ≤ 4.826e-4 s): use a smaller dt"), "{e}");
         let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert!(json.contains("\"end_reason\": \"diverged\"") && json.contains("\"divergence\""));
+        // A diverged run does not replace a result that is there.
+        std::fs::write(out.join("summary.json"), "good").unwrap();
+        write_run(&sim, &summary, &file, &out).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(out.join("summary.json")).unwrap(),
+            "good"
+        );
         std::fs::remove_dir_all(&out).ok();
     }
 }

@@ -1,60 +1,53 @@
 //! The options every command that takes a scenario shares: `--set KEY=VALUE`
-//! (repeatable), `--controller KIND`, `--epsilon E`. They are applied through
-//! the core's [`Scenario::with_overrides`] / [`Scenario::with_controller`], so
-//! an override is validated exactly like the file.
+//! (repeatable), `--controller KIND`, `--epsilon E`. They become one
+//! [`Edits`] applied by the core's [`Scenario::edited`] (one order, one
+//! validation, each option applied or refused).
 
-use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::scenario::{Edits, Scenario, ScenarioError, Setting};
 
-/// Scenario overrides on the command line.
+use super::choices::ControllerArg;
+
+/// Scenario edits on the command line.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ScenarioOverrides {
-    /// Override a scenario key, validated like the file (repeatable):
+    /// Set a scenario key, validated like the file (repeatable):
     /// `--set vehicle.h=2.0 --set initial.speed_kmh=90`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<Override>,
-    /// Run this controller instead of the scenario's (none, rac-discrete,
-    /// rac-predictive, ...; the scenario's parameters stay when it already runs it).
-    #[arg(long, value_name = "KIND")]
-    pub controller: Option<String>,
-    /// Boundary-layer width ε of the controller.
+    pub set: Vec<Setting>,
+    /// Run this controller instead of the scenario's (the scenario's
+    /// parameters stay when it already runs it; `--set controller.KEY=…`
+    /// sets the chosen controller's keys).
+    #[arg(long, value_name = "KIND", value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// Boundary-layer width ε of the controller, in (0, 1).
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
 }
 
 impl ScenarioOverrides {
-    /// `sc` with the overrides applied (`--set` first, then `--controller` and
-    /// `--epsilon`). Says on stderr when building it will take seconds (a
-    /// controller design, [`Scenario::pending_design`]).
-    pub fn apply(&self, sc: Scenario) -> Result<Scenario, rollsim_core::scenario::ScenarioError> {
-        let sc = if self.set.is_empty() {
-            sc
-        } else {
-            sc.with_overrides(&self.set)?
-        };
-        let sc = if self.controller.is_none() && self.epsilon.is_none() {
-            sc
-        } else {
-            sc.with_controller(self.controller.as_deref(), self.epsilon)?
-        };
-        if let Some(note) = sc.pending_design()? {
-            eprintln!("{note}");
+    /// The edits, with a `--dt` where the command has one.
+    pub fn edits(&self, dt: Option<f64>) -> Edits {
+        Edits {
+            controller: self.controller.map(|c| c.0),
+            set: self.set.clone(),
+            epsilon: self.epsilon,
+            dt,
         }
-        Ok(sc)
     }
 
-    /// The overrides as `KEY=VALUE`, in the order they are applied (for the provenance).
-    pub fn applied(&self) -> Vec<String> {
-        let mut v: Vec<String> = self.set.iter().map(|o| o.to_string()).collect();
-        v.extend(
-            self.controller
-                .iter()
-                .map(|c| format!("controller.kind={c}")),
-        );
-        v.extend(
-            self.epsilon
-                .iter()
-                .map(|e| format!("controller.epsilon={e}")),
-        );
-        v
+    /// `sc` with the edits applied. Says on stderr when building it will
+    /// take seconds (a controller design, [`Scenario::pending_design`]).
+    pub fn apply(&self, sc: Scenario) -> Result<Scenario, ScenarioError> {
+        apply_edits(sc, &self.edits(None))
     }
+}
+
+/// `sc` with `edits` applied; says on stderr when building it will take
+/// seconds (a controller design).
+pub fn apply_edits(sc: Scenario, edits: &Edits) -> Result<Scenario, ScenarioError> {
+    let sc = sc.edited(edits)?;
+    if let Some(note) = sc.pending_design()? {
+        eprintln!("{note}");
+    }
+    Ok(sc)
 }

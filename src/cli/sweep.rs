@@ -33,7 +33,11 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rollsim_core::scenario::Override;
+use rollsim_core::control::ControllerKind;
+use rollsim_core::numfmt::Short;
+use rollsim_core::scenario::Setting;
+
+use super::choices::ControllerArg;
 use rollsim_core::sim::Summary;
 use serde::{Deserialize, Serialize};
 
@@ -65,13 +69,13 @@ pub struct Args {
     /// Controllers to run every cell with, comma separated (none,
     /// rac-discrete, rac-predictive, rac-backup; default: the scenario's,
     /// after the cell's `--set`s).
-    #[arg(long, value_name = "KIND,...", value_delimiter = ',')]
-    pub controller: Vec<String>,
+    #[arg(long, value_name = "KIND,...", value_delimiter = ',', value_enum)]
+    pub controller: Vec<ControllerArg>,
     /// Boundary-layer width ε of the controllers (not applied to `none`).
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
-    /// Physics step in seconds (overrides the scenario's `sim.dt`).
-    #[arg(long)]
+    /// Physics step in seconds (sets the scenario's `sim.dt`).
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Output folder.
     #[arg(long)]
@@ -175,7 +179,7 @@ impl std::str::FromStr for Axis {
             if v.is_empty() {
                 return Err(format!("`{key}`: `{raw}` has an empty value"));
             }
-            format!("{key}={v}").parse::<Override>()?;
+            format!("{key}={v}").parse::<Setting>()?;
         }
         Ok(Self {
             key: key.to_string(),
@@ -200,7 +204,7 @@ pub struct SweepSpec {
     /// The swept keys, the first outermost.
     pub axes: Vec<Axis>,
     /// The controllers every cell runs with.
-    pub controllers: Vec<String>,
+    pub controllers: Vec<ControllerKind>,
     /// No `--controller`: each cell runs the scenario's controller (after
     /// its `--set`s, so `controller.kind` and its keys can be swept too).
     pub controller_from_scenario: bool,
@@ -319,14 +323,20 @@ impl SweepSpec {
             .zip(self.cell_values(cell))
             .map(|(a, v)| {
                 format!("{}={v}", a.key)
-                    .parse::<Override>()
+                    .parse::<Setting>()
                     .map_err(anyhow::Error::msg)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
+        let kind = ControllerKind::from_name(controller).with_context(|| {
+            format!(
+                "controller `{controller}`: allowed are {}",
+                ControllerKind::names()
+            )
+        })?;
         Ok(ScenarioOverrides {
             set,
-            controller: (!self.controller_from_scenario).then(|| controller.to_string()),
-            epsilon: self.epsilon.filter(|_| controller != "none"),
+            controller: (!self.controller_from_scenario).then_some(ControllerArg(kind)),
+            epsilon: self.epsilon.filter(|_| kind != ControllerKind::None),
         })
     }
 
@@ -341,7 +351,7 @@ impl SweepSpec {
 
     /// Position of `controller` in the sweep's list (the rows' order).
     pub fn controller_index(&self, controller: &str) -> Option<usize> {
-        self.controllers.iter().position(|c| c == controller)
+        self.controllers.iter().position(|c| c.name() == controller)
     }
 
     /// One row of `sweep.csv` (without the line break).
@@ -418,7 +428,11 @@ pub fn read_rows(path: &Path, spec: &SweepSpec) -> anyhow::Result<Vec<Row>> {
                 "{}: controller `{}` is not one of this sweep's ({})",
                 path.display(),
                 fields[1],
-                spec.controllers.join(", ")
+                spec.controllers
+                    .iter()
+                    .map(|c| c.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
         }
         rows.push(Row {
@@ -488,9 +502,9 @@ pub fn write_heatmaps(dir: &Path, spec: &SweepSpec, rows: &[Row]) -> anyhow::Res
         cell / inner % spec.axes[axis].values.len()
     };
     let mut written = Vec::new();
-    for controller in &spec.controllers {
+    for controller in spec.controllers.iter().map(|c| c.name()) {
         let mut grids = vec![vec![vec![None::<f64>; ny]; nx]; 3];
-        for r in rows.iter().filter(|r| &r.controller == controller) {
+        for r in rows.iter().filter(|r| r.controller == controller) {
             let f = csv_split(&r.line).unwrap_or_default();
             let num = |c: usize| f.get(c).and_then(|v| v.parse::<f64>().ok());
             let outcome = if f.get(c_end).is_some_and(|e| e == "diverged") {
@@ -582,14 +596,22 @@ pub fn spec_of(args: &Args) -> anyhow::Result<SweepSpec> {
         .with_context(|| format!("the grid has more than {MAX_CELLS} cells"))?;
     let (base, prov) = load_with_overrides(&args.scenario, &ScenarioOverrides::default(), args.dt)?;
     let controllers = if args.controller.is_empty() {
-        vec![base.file.controller.name().to_string()]
+        vec![base.file().controller.kind()]
     } else {
-        args.controller.clone()
+        args.controller.iter().map(|c| c.0).collect()
     };
     let mut seen = HashSet::new();
     for c in &controllers {
-        if !seen.insert(c.as_str()) {
+        if !seen.insert(*c) {
             bail!("--controller {c}: listed twice");
+        }
+    }
+    if let Some(e) = args.epsilon {
+        if controllers.iter().all(|&c| c == ControllerKind::None) {
+            bail!(
+                "--epsilon {}: every run of this sweep has no controller, so ε would change nothing (give --controller KIND)",
+                Short(e)
+            );
         }
     }
     let sim = base.build()?;
@@ -687,13 +709,18 @@ fn run_cell(
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.jobs == Some(0) {
-        bail!("--jobs 0: give at least one worker");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match args.jobs {
+        Some(0) => bail!("--jobs 0: give at least one worker"),
+        Some(n) if n > cores => bail!(
+            "--jobs {n}: this machine has {cores} core(s); give 1 to {cores} (the default is all of them)"
+        ),
+        _ => {}
     }
     let spec = spec_of(&args)?;
     let mine: Vec<(usize, &str)> = (0..spec.cells)
         .filter(|&c| args.shard.is_none_or(|s| s.contains(c)))
-        .flat_map(|c| spec.controllers.iter().map(move |k| (c, k.as_str())))
+        .flat_map(|c| spec.controllers.iter().map(move |k| (c, k.name())))
         .collect();
     // Every run is loaded (validated like the file) before anything is written.
     mine.par_iter()

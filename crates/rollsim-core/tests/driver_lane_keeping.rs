@@ -7,7 +7,7 @@
 mod common;
 
 use rollsim_core::driver::StraightDriver;
-use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::sim::{SimConfig, Simulation, Summary};
 use rollsim_core::vehicle::{Preset, VehicleModel, VehicleState};
 use rollsim_core::world::{Course, PathPoint, Road};
@@ -16,7 +16,7 @@ use rollsim_core::world::{Course, PathPoint, Road};
 const CONTROLLERS: &[&str] = &["none", "rac-discrete", "rac-predictive"];
 
 /// `kind = NAME` with the controller's default parameters.
-fn controller(name: &str) -> ControllerSection {
+fn controller(name: &str) -> ControllerSpec {
     toml::from_str(&format!("kind = \"{name}\"")).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
@@ -61,8 +61,8 @@ fn the_driver_stays_on_the_road_with_every_controller() {
     for &(file, kmh, bound) in COURSES {
         for &name in CONTROLLERS {
             let mut sc = load(file);
-            sc.file.initial.speed_kmh = kmh;
-            sc.file.controller = controller(name);
+            sc = sc.edit(|f| f.initial.speed_kmh = kmh).unwrap();
+            sc = sc.edit(|f| f.controller = controller(name)).unwrap();
             let s = run(&sc);
             println!("{kmh} km/h {}", describe(&s));
             assert!(!s.wheel_lift, "{}", describe(&s));
@@ -139,7 +139,7 @@ fn driver_presets_and_overrides_in_a_scenario() {
     let sc = common::scenario(
         "[vehicle]\npreset = \"truck\"\n[driver]\nkind = \"path-follower\"\npreset = \"calm\"\nlag = 0.3\n",
     );
-    let p = sc.file.driver.two_point_params().unwrap();
+    let p = sc.file().driver.two_point_params().unwrap();
     assert_eq!(p.lag, 0.3);
     assert_eq!(p.preview_time, DriverPreset::Calm.params().preview_time);
     let err = |text: &str| {

@@ -211,7 +211,9 @@ fn one_case(base: &str, path: &Path, case: u64) -> Counts {
         }
         Err(_) => panic!("case {case}: loading panicked on\n{text}"),
     };
-    sc.file.end.t_max = sc.file.end.t_max.min(SIM_SECONDS);
+    sc = sc
+        .edit(|f| f.end.t_max = sc.file().end.t_max.min(SIM_SECONDS))
+        .unwrap();
     let start = Instant::now();
     let run = std::panic::catch_unwind(|| {
         let mut sim = match sc.build() {

@@ -2,7 +2,9 @@
 //! the same run as the edited file, the same validation, errors that name the key.
 mod common;
 
-use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::control::ControllerKind;
+
+use rollsim_core::scenario::{Scenario, Setting};
 use rollsim_core::sim::write_csv;
 
 const BASE: &str = r#"
@@ -30,8 +32,8 @@ fn csv(sc: &Scenario) -> Vec<u8> {
 }
 
 fn set(sc: &Scenario, sets: &[&str]) -> Result<Scenario, String> {
-    let o: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
-    sc.with_overrides(&o).map_err(|e| e.to_string())
+    let o: Vec<Setting> = sets.iter().map(|s| s.parse().unwrap()).collect();
+    sc.with_settings(&o).map_err(|e| e.to_string())
 }
 
 #[test]
@@ -46,7 +48,7 @@ fn an_override_gives_the_same_telemetry_as_the_edited_file() {
         .replace("speed_kmh = 60.0", "speed_kmh = 72.5");
     assert_eq!(csv(&over), csv(&common::scenario(&edited)));
     assert_ne!(csv(&over), csv(&base), "the override changed the run");
-    assert_eq!(over.file.vehicle.h, Some(1.5));
+    assert_eq!(over.file().vehicle.h, Some(1.5));
 }
 
 #[test]
@@ -68,9 +70,9 @@ fn a_bad_override_names_the_key_and_what_is_allowed() {
         e.contains("`initial.speed_kmh`") && e.contains("fast"),
         "{e}"
     );
-    let e = "vehicle".parse::<Override>().unwrap_err();
+    let e = "vehicle".parse::<Setting>().unwrap_err();
     assert!(e.contains("KEY=VALUE"), "{e}");
-    let e = "vehicle.h.x=1".parse::<Override>().unwrap_err();
+    let e = "vehicle.h.x=1".parse::<Setting>().unwrap_err();
     assert!(e.contains("section.key"), "{e}");
     let e = set(&base, &["vehicle=1"]).unwrap_err();
     assert!(e.contains("is a section"), "{e}");
@@ -84,29 +86,28 @@ fn strings_need_no_quotes_and_the_controller_can_be_replaced() {
         &["controller.kind=rac-discrete", "controller.epsilon=0.2"],
     )
     .unwrap();
-    assert_eq!(sc.file.controller.name(), "rac-discrete");
+    assert_eq!(sc.file().controller.name(), "rac-discrete");
     let sc = base
-        .with_controller(Some("rac-predictive"), Some(0.15))
+        .with_controller(Some(ControllerKind::RacPredictive), Some(0.15))
         .unwrap();
-    assert_eq!(sc.file.controller.name(), "rac-predictive");
+    assert_eq!(sc.file().controller.name(), "rac-predictive");
     let e = base
         .with_controller(None, Some(0.15))
         .unwrap_err()
         .to_string();
     assert!(e.contains("runs no controller"), "{e}");
     let e = base
-        .with_controller(Some("rac-discrete"), Some(-1.0))
+        .with_controller(Some(ControllerKind::RacDiscrete), Some(-1.0))
         .unwrap_err()
         .to_string();
     assert!(e.contains("`controller.epsilon`"), "{e}");
-    let e = base
-        .with_controller(Some("pid"), None)
-        .unwrap_err()
-        .to_string();
+    let e = set(&base, &["controller.kind=pid"]).unwrap_err();
     assert!(e.contains("`controller.kind`") && e.contains("pid"), "{e}");
     // A shipped scenario with its own controller keeps its parameters.
     let file = common::scenarios_dir().join("pylon_course_rac_discrete.toml");
     let own = Scenario::load(&file).unwrap();
-    let same = own.with_controller(Some("rac-discrete"), None).unwrap();
-    assert_eq!(same.file, own.file);
+    let same = own
+        .with_controller(Some(ControllerKind::RacDiscrete), None)
+        .unwrap();
+    assert_eq!(same.file(), own.file());
 }

@@ -2,7 +2,7 @@
 //! controller keep the `[vehicle]` model.
 use std::path::Path;
 
-use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::scenario::{Scenario, Setting};
 use rollsim_core::sim::write_csv;
 
 const BASE: &str = "[vehicle]\npreset = \"truck-high-cg\"\n[initial]\nspeed_kmh = 80.0\n[driver]\nkind = \"j-turn\"\n[controller]\nkind = \"rac-discrete\"\n[end]\nt_max = 4.0\n";
@@ -39,15 +39,15 @@ fn plant_errors_change_the_plant_only() {
     );
     // An override sets them too, and the TOML of the resolved file keeps them.
     let set = base
-        .with_overrides(&[
-            "plant.h=0.1".parse::<Override>().unwrap(),
+        .with_settings(&[
+            "plant.h=0.1".parse::<Setting>().unwrap(),
             "plant.c_phi=-0.05".parse().unwrap(),
         ])
         .unwrap();
     assert_eq!(set.plant_params().unwrap(), plant);
-    let text = toml::to_string(&set.file).unwrap();
+    let text = toml::to_string(&set.file()).unwrap();
     assert!(text.contains("[plant]"), "{text}");
-    assert!(!toml::to_string(&base.file).unwrap().contains("[plant]"));
+    assert!(!toml::to_string(&base.file()).unwrap().contains("[plant]"));
 }
 
 #[test]

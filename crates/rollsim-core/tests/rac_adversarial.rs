@@ -5,10 +5,13 @@
 //!
 //! Numbers are printed (`cargo test -- --nocapture`) so the lift table can be read off.
 
+use rollsim_core::control::{
+    ControllerKind, ControllerSpec, EpsilonSpec, Handback, RacDiscreteParams,
+};
+
 use rayon::prelude::*;
-use rollsim_core::control::Handback;
 use rollsim_core::experiments::adversarial::{
-    generate_suite, run_case, AdversarialCase, ControllerChoice, SuiteConfig, SuiteStats,
+    generate_suite, run_case, AdversarialCase, SuiteConfig, SuiteStats,
 };
 use rollsim_core::sim::Summary;
 
@@ -17,10 +20,10 @@ const MAIN_CASES: usize = 400;
 /// Cases of the ±20 % and the delay suites.
 const STRESS_CASES: usize = 200;
 
-fn run_all(cases: &[AdversarialCase], choice: ControllerChoice, cfg: &SuiteConfig) -> SuiteStats {
+fn run_all(cases: &[AdversarialCase], choice: ControllerSpec, cfg: &SuiteConfig) -> SuiteStats {
     let runs: Vec<(usize, Summary)> = cases
         .par_iter()
-        .map(|c| (c.index, run_case(c, &choice, cfg)))
+        .map(|c| (c.index, run_case(c, &choice, cfg).unwrap()))
         .collect();
     let st = SuiteStats::from_runs(choice.label(), &runs);
     println!(
@@ -85,12 +88,17 @@ fn suite_dt_2ms_agrees_with_1ms() {
     };
     let cases = generate_suite(&c2, 24);
     for choice in [
-        ControllerChoice::None,
-        ControllerChoice::Predictive { epsilon: 0.1 },
+        ControllerSpec::None,
+        ControllerSpec::with_epsilon(ControllerKind::RacPredictive, 0.1),
     ] {
         let pairs: Vec<(Summary, Summary)> = cases
             .par_iter()
-            .map(|c| (run_case(c, &choice, &c1), run_case(c, &choice, &c2)))
+            .map(|c| {
+                (
+                    run_case(c, &choice, &c1).unwrap(),
+                    run_case(c, &choice, &c2).unwrap(),
+                )
+            })
             .collect();
         let agree = pairs
             .iter()
@@ -123,16 +131,21 @@ fn adversarial_suite_lift_table() {
         cfg.duration,
         cfg.dt * 1e3
     );
-    let none = run_all(&cases, ControllerChoice::None, &cfg);
+    let none = run_all(&cases, ControllerSpec::None, &cfg);
     let discrete = run_all(
         &cases,
-        ControllerChoice::Discrete {
-            epsilon: 0.1,
+        ControllerSpec::RacDiscrete(RacDiscreteParams {
+            epsilon: EpsilonSpec::Value(0.1),
             handback: Handback::State,
-        },
+            ..Default::default()
+        }),
         &cfg,
     );
-    let predictive = run_all(&cases, ControllerChoice::Predictive { epsilon: 0.1 }, &cfg);
+    let predictive = run_all(
+        &cases,
+        ControllerSpec::with_epsilon(ControllerKind::RacPredictive, 0.1),
+        &cfg,
+    );
     // The suite has teeth.
     assert!(
         none.lifts * 10 >= none.runs * 3,
@@ -171,8 +184,12 @@ fn predictive_rac_robust_to_20_percent_parameter_errors() {
     assert!(cases
         .iter()
         .any(|c| c.errors.iter().any(|e| e.abs() > 0.15)));
-    let none = run_all(&cases, ControllerChoice::None, &cfg);
-    let predictive = run_all(&cases, ControllerChoice::Predictive { epsilon: 0.1 }, &cfg);
+    let none = run_all(&cases, ControllerSpec::None, &cfg);
+    let predictive = run_all(
+        &cases,
+        ControllerSpec::with_epsilon(ControllerKind::RacPredictive, 0.1),
+        &cfg,
+    );
     assert!(none.lifts * 10 >= none.runs * 3);
     assert_eq!(
         predictive.lifts, 0,
@@ -189,8 +206,12 @@ fn predictive_rac_robust_to_one_sample_of_delay() {
         ..SuiteConfig::default()
     };
     let cases = generate_suite(&cfg, STRESS_CASES);
-    let none = run_all(&cases, ControllerChoice::None, &cfg);
-    let predictive = run_all(&cases, ControllerChoice::Predictive { epsilon: 0.1 }, &cfg);
+    let none = run_all(&cases, ControllerSpec::None, &cfg);
+    let predictive = run_all(
+        &cases,
+        ControllerSpec::with_epsilon(ControllerKind::RacPredictive, 0.1),
+        &cfg,
+    );
     assert!(none.lifts * 10 >= none.runs * 3);
     assert_eq!(
         predictive.lifts, 0,

@@ -8,16 +8,21 @@
 mod common;
 
 use rayon::prelude::*;
-use rollsim_core::control::{command_smoothness, RacBackupParams, RacDiscreteParams};
+use rollsim_core::control::{
+    command_smoothness, ControllerKind, ControllerSpec, RacBackupParams, RacDiscreteParams,
+};
 use rollsim_core::experiments::adversarial::{
     authority_ceiling, build_case, generate_suite, run_case_timed, AdversarialCase, CaseRun,
-    ControllerChoice, OpenLoop, SuiteConfig, SuiteReport,
+    OpenLoop, SuiteConfig, SuiteReport,
 };
-use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::scenario::Scenario;
 use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
 use rollsim_core::vehicle::Preset;
 
-const BACKUP: ControllerChoice = ControllerChoice::Backup { epsilon: 0.1 };
+/// rac-backup with its defaults (ε = 0.1).
+fn backup() -> ControllerSpec {
+    ControllerSpec::with_epsilon(ControllerKind::RacBackup, 0.1)
+}
 /// Largest mean override fraction on the drives that do not lift open loop
 /// (see `backup_rac_never_lifts_and_leaves_benign_drives_alone`; measured
 /// 10.31 % at ±10 %).
@@ -33,14 +38,10 @@ const MEAN_STEPS_MAX: f64 = 27.5;
 /// Override on the pylon course, at most rac-discrete's plus this (issue 10).
 const PYLON_OVERRIDE_EXCESS_MAX: f64 = 0.01;
 
-fn run_all(
-    cases: &[AdversarialCase],
-    choice: &ControllerChoice,
-    cfg: &SuiteConfig,
-) -> Vec<CaseRun> {
+fn run_all(cases: &[AdversarialCase], choice: &ControllerSpec, cfg: &SuiteConfig) -> Vec<CaseRun> {
     cases
         .par_iter()
-        .map(|c| run_case_timed(c, choice, cfg))
+        .map(|c| run_case_timed(c, choice, cfg).unwrap())
         .collect()
 }
 
@@ -74,11 +75,12 @@ fn print(r: &SuiteReport) {
 /// (none, backup).
 fn suite(cfg: &SuiteConfig, n: usize) -> (SuiteReport, SuiteReport) {
     let cases = generate_suite(cfg, n);
-    let none = run_all(&cases, &ControllerChoice::None, cfg);
+    let none = run_all(&cases, &ControllerSpec::None, cfg);
     let open_loop = OpenLoop::of(&none, 1.0 - 0.1);
     let none = SuiteReport::from_runs("none".into(), &none, Some(&open_loop));
-    let backup = run_all(&cases, &BACKUP, cfg);
-    let backup = SuiteReport::from_runs(BACKUP.label(), &backup, Some(&open_loop));
+    let spec = backup();
+    let runs = run_all(&cases, &spec, cfg);
+    let backup = SuiteReport::from_runs(spec.label(), &runs, Some(&open_loop));
     println!(
         "{n} drives, seed {}, ±{:.0} % plant errors, delay {} sample(s)",
         cfg.seed,
@@ -179,7 +181,7 @@ fn backup_rac_robust_to_one_sample_of_delay() {
 #[test]
 fn authority_ceiling_is_near_one_minus_epsilon() {
     for preset in [Preset::Truck, Preset::TruckHighCg] {
-        let c = authority_ceiling(preset, &BACKUP);
+        let c = authority_ceiling(preset, &backup()).unwrap();
         println!("{preset:?}: rac-backup ceiling {c:?}");
         assert!(!c.lifted);
         assert!(c.first_override_t.is_some(), "the ramp reaches the bound");
@@ -191,10 +193,10 @@ fn authority_ceiling_is_near_one_minus_epsilon() {
     }
 }
 
-fn pylon_course(section: ControllerSection) -> (Summary, Vec<TelemetryRow>) {
+fn pylon_course(section: ControllerSpec) -> (Summary, Vec<TelemetryRow>) {
     let mut sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    sc.file.controller = section;
+    sc = sc.edit(|f| f.controller = section).unwrap();
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
     sim.run_to_end();
     (sim.summary(), sim.telemetry().to_vec())
@@ -210,8 +212,8 @@ fn sampled_commands(rows: &[TelemetryRow], every: usize) -> Vec<(f64, bool)> {
 
 #[test]
 fn backup_rac_on_the_pylon_course() {
-    let (d, _) = pylon_course(ControllerSection::RacDiscrete(RacDiscreteParams::default()));
-    let (b, rows) = pylon_course(ControllerSection::RacBackup(RacBackupParams::default()));
+    let (d, _) = pylon_course(ControllerSpec::RacDiscrete(RacDiscreteParams::default()));
+    let (b, rows) = pylon_course(ControllerSpec::RacBackup(RacBackupParams::default()));
     for s in [&d, &b] {
         println!(
             "{}: completed {}, lifts {}, max|R| {:.3}, override {:.2} % in {} episodes, RMS override {:.2}°",
@@ -253,15 +255,15 @@ fn shipped_backup_scenario_is_the_pylon_course() {
     };
     let b = load("pylon_course_rac_backup.toml");
     assert_eq!(
-        b.file.controller,
-        ControllerSection::RacBackup(RacBackupParams::default())
+        b.file().controller,
+        ControllerSpec::RacBackup(RacBackupParams::default())
     );
     let none = load("pylon_course.toml");
-    assert_eq!(b.file.vehicle, none.file.vehicle);
-    assert_eq!(b.file.road, none.file.road);
-    assert_eq!(b.file.pylons, none.file.pylons);
-    assert_eq!(b.file.initial, none.file.initial);
-    assert_eq!(b.file.driver, none.file.driver);
+    assert_eq!(b.file().vehicle, none.file().vehicle);
+    assert_eq!(b.file().road, none.file().road);
+    assert_eq!(b.file().pylons, none.file().pylons);
+    assert_eq!(b.file().initial, none.file().initial);
+    assert_eq!(b.file().driver, none.file().driver);
 }
 
 #[test]
@@ -285,7 +287,7 @@ fn benign_open_loop_time_above(cfg: &SuiteConfig, n: usize, bounds: &[f64]) -> (
     let per_drive: Vec<Option<Vec<f64>>> = generate_suite(cfg, n)
         .par_iter()
         .map(|c| {
-            let mut sim = build_case(c, &ControllerChoice::None, cfg);
+            let mut sim = build_case(c, &ControllerSpec::None, cfg).unwrap();
             let mut above = vec![0usize; bounds.len()];
             let mut steps = 0usize;
             while !sim.is_finished() {
@@ -329,14 +331,14 @@ fn benign_drives_exceed_the_bound_open_loop() {
 #[test]
 fn lift_margin_trades_authority_inside_the_box_for_safety_outside() {
     let with_margin = |m: Option<f64>| {
-        ControllerChoice::BackupWith(RacBackupParams {
+        ControllerSpec::RacBackup(RacBackupParams {
             lift_margin: m,
             ..RacBackupParams::default()
         })
     };
     let run = |cfg: &SuiteConfig, n: usize| {
         let cases = generate_suite(cfg, n);
-        let none = run_all(&cases, &ControllerChoice::None, cfg);
+        let none = run_all(&cases, &ControllerSpec::None, cfg);
         let open_loop = OpenLoop::of(&none, 0.9);
         [None, Some(0.05)].map(|m| {
             let choice = with_margin(m);
@@ -370,25 +372,31 @@ fn lift_margin_trades_authority_inside_the_box_for_safety_outside() {
     );
 }
 
-/// A campaign carries rac-backup's `lift_margin`: the controller it records
-/// gives back the same choice (shards and `rollsim merge` rebuild it), and
-/// a campaign without one reads as before.
+/// A campaign carries its controllers whole (kind and every parameter,
+/// rac-backup's `lift_margin` included): a slice read back gives the same
+/// controller (shards and `rollsim merge` rebuild it), and an edited label
+/// or parameter is refused.
 #[test]
-fn campaigns_carry_the_lift_margin() {
+fn campaigns_carry_the_whole_controller() {
     use rollsim_core::experiments::adversarial::CampaignController;
-    let choice = ControllerChoice::BackupWith(RacBackupParams {
+    let choice = ControllerSpec::RacBackup(RacBackupParams {
         lift_margin: Some(0.05),
         ..RacBackupParams::default()
     });
-    let c = CampaignController::of(&choice)
-        .expect("a margin-only backup filter is a campaign controller");
+    let c = CampaignController::of(&choice);
     assert_eq!(c.label, "rac-backup ε=0.10 ε_lift=0.05");
     let json = serde_json::to_string(&c).unwrap();
     let back: CampaignController = serde_json::from_str(&json).unwrap();
-    assert_eq!(back.choice(), Some(choice));
-    let plain = CampaignController::of(&BACKUP).unwrap();
-    assert!(!serde_json::to_string(&plain)
-        .unwrap()
-        .contains("lift_margin"));
-    assert_eq!(plain.choice(), Some(BACKUP));
+    assert_eq!(back.spec, choice);
+    back.validate().unwrap();
+    let plain = CampaignController::of(&backup());
+    assert_eq!(plain.label, "rac-backup ε=0.10");
+    let relabelled: CampaignController =
+        serde_json::from_str(&json.replace("ε_lift=0.05", "ε_lift=0.01")).unwrap();
+    assert!(relabelled.validate().unwrap_err().contains("label"));
+    let out_of_range: CampaignController =
+        serde_json::from_str(&json.replace("\"lift_margin\":0.05", "\"lift_margin\":0.5")).unwrap();
+    assert!(out_of_range.validate().unwrap_err().contains("lift_margin"));
+    let bogus = json.replace("\"kind\":\"rac-backup\"", "\"kind\":\"bogus\"");
+    assert!(serde_json::from_str::<CampaignController>(&bogus).is_err());
 }

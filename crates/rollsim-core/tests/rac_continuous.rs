@@ -3,15 +3,16 @@
 //!
 //! Numbers are printed (`cargo test --test rac_continuous -- --nocapture`).
 
+use rollsim_core::control::{ControllerKind, ControllerSpec};
+
 use rayon::prelude::*;
 use rollsim_core::control::rac_continuous::{
     design_u_bound, invariance_function, normal_form, smooth_state, DESIGNED_U,
 };
 use rollsim_core::experiments::adversarial::{
-    generate_suite, run_case_timed_with_actuator, CaseRun, ControllerChoice, SuiteConfig,
-    SuiteReport,
+    generate_suite, run_case_timed_with_actuator, CaseRun, SuiteConfig, SuiteReport,
 };
-use rollsim_core::scenario::{Override, Scenario};
+use rollsim_core::scenario::{Scenario, Setting};
 use rollsim_core::vehicle::{
     rk4_vehicle, ActuatorOrder, AxleForceDemand, Preset, VehicleModel, VehicleState,
 };
@@ -187,7 +188,7 @@ fn designed_table_is_the_design() {
     }
 }
 
-fn suite(order: ActuatorOrder, error_box: f64, n: usize, choice: ControllerChoice) -> SuiteReport {
+fn suite(order: ActuatorOrder, error_box: f64, n: usize, choice: ControllerSpec) -> SuiteReport {
     let cfg = SuiteConfig {
         error_box,
         ..SuiteConfig::default()
@@ -195,7 +196,7 @@ fn suite(order: ActuatorOrder, error_box: f64, n: usize, choice: ControllerChoic
     let cases = generate_suite(&cfg, n);
     let runs: Vec<CaseRun> = cases
         .par_iter()
-        .map(|c| run_case_timed_with_actuator(c, &choice, &cfg, order))
+        .map(|c| run_case_timed_with_actuator(c, &choice, &cfg, order).unwrap())
         .collect();
     let r = SuiteReport::from_runs(choice.label(), &runs, None);
     println!(
@@ -220,11 +221,11 @@ fn run_scenario(file: &str, controller: &str, order: u8) -> rollsim_core::sim::S
         .join("../../scenarios")
         .join(file);
     let sc = Scenario::load(&path).unwrap();
-    let o: Override = format!("vehicle.actuator_order={order}").parse().unwrap();
+    let o: Setting = format!("vehicle.actuator_order={order}").parse().unwrap();
     let sc = sc
-        .with_overrides(&[o])
+        .with_settings(&[o])
         .unwrap()
-        .with_controller(Some(controller), None)
+        .with_controller(Some(controller.parse().unwrap()), None)
         .unwrap();
     let mut sim = sc.build().unwrap();
     sim.set_recording(false);
@@ -333,12 +334,12 @@ fn autonomy_against_the_discrete_rac() {
 /// take-over states into the operating set.
 #[test]
 fn adversarial_second_order_exact_plant() {
-    let none = suite(ActuatorOrder::Second, 0.0, 400, ControllerChoice::None);
+    let none = suite(ActuatorOrder::Second, 0.0, 400, ControllerSpec::None);
     let r = suite(
         ActuatorOrder::Second,
         0.0,
         400,
-        ControllerChoice::Continuous { epsilon: 0.1 },
+        ControllerSpec::with_epsilon(ControllerKind::RacContinuous, 0.1),
     );
     assert!(none.stats.lifts >= 300);
     assert_eq!(r.stats.lifts, 0, "lifted {:?}", r.stats.lifted);
@@ -350,12 +351,12 @@ fn adversarial_second_order_exact_plant() {
 /// and 74 without a controller).
 #[test]
 fn adversarial_third_order_ten_percent_measured() {
-    let none = suite(ActuatorOrder::Third, 0.1, 100, ControllerChoice::None);
+    let none = suite(ActuatorOrder::Third, 0.1, 100, ControllerSpec::None);
     let r = suite(
         ActuatorOrder::Third,
         0.1,
         100,
-        ControllerChoice::Continuous { epsilon: 0.1 },
+        ControllerSpec::with_epsilon(ControllerKind::RacContinuous, 0.1),
     );
     assert!(r.stats.lifts < none.stats.lifts && r.stats.rollovers < none.stats.rollovers);
 }
@@ -429,10 +430,10 @@ fn switching_law_passes_the_driver_inside_and_overrides_with_the_invariance_inpu
         Decision, RacContinuous, RacContinuousParams, SampleInput, SteeringController,
     };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/j_turn.toml");
-    let o: Override = "vehicle.actuator_order=2".parse().unwrap();
+    let o: Setting = "vehicle.actuator_order=2".parse().unwrap();
     let mut sim = Scenario::load(&path)
         .unwrap()
-        .with_overrides(&[o])
+        .with_settings(&[o])
         .unwrap()
         .build()
         .unwrap();

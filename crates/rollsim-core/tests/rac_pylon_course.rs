@@ -6,7 +6,7 @@
 mod common;
 
 use rollsim_core::control::{EpsilonSpec, Handback, RacDiscreteParams};
-use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::sim::{SteeringMode, Summary, TelemetryRow};
 use rollsim_core::vehicle::longitudinal::pedal_demand;
 use rollsim_core::vehicle::{ChassisState, VehicleModel};
@@ -57,8 +57,8 @@ fn without_a_controller_the_driver_lifts_the_wheels() {
 #[test]
 fn shipped_rac_scenarios_use_the_paper_settings() {
     let d = scenario("pylon_course_rac_discrete.toml");
-    match &d.file.controller {
-        ControllerSection::RacDiscrete(p) => {
+    match &d.file().controller {
+        ControllerSpec::RacDiscrete(p) => {
             assert_eq!(p.epsilon, EpsilonSpec::Value(0.1));
             assert_eq!(p.sample_period, 0.01);
         }
@@ -66,18 +66,18 @@ fn shipped_rac_scenarios_use_the_paper_settings() {
     }
     let p = scenario("pylon_course_rac_predictive.toml");
     assert!(matches!(
-        p.file.controller,
-        ControllerSection::RacPredictive(_)
+        p.file().controller,
+        ControllerSpec::RacPredictive(_)
     ));
     // Same course and driver as the uncontrolled scenario. (The
     // predictive scenario is another helper's file: it still runs the old
     // 80 km/h course with 60 m spacing and 35 m lane changes.)
     let none = scenario("pylon_course.toml");
-    assert_eq!(d.file.vehicle, none.file.vehicle);
-    assert_eq!(d.file.road, none.file.road);
-    assert_eq!(d.file.pylons, none.file.pylons);
-    assert_eq!(d.file.initial, none.file.initial);
-    assert_eq!(d.file.driver, none.file.driver);
+    assert_eq!(d.file().vehicle, none.file().vehicle);
+    assert_eq!(d.file().road, none.file().road);
+    assert_eq!(d.file().pylons, none.file().pylons);
+    assert_eq!(d.file().initial, none.file().initial);
+    assert_eq!(d.file().driver, none.file().driver);
 }
 
 /// The decision unit of eq. (16): the RAC takes over only in the boundary
@@ -135,14 +135,14 @@ fn the_paper_point_holds_with_margin_in_speed() {
     let none = scenario("pylon_course.toml");
     for kmh in [84.0, 88.0] {
         let mut sc = none.clone();
-        sc.file.initial.speed_kmh = kmh;
+        sc = sc.edit(|f| f.initial.speed_kmh = kmh).unwrap();
         let (s, _) = run(&sc);
         println!("{kmh} km/h {}", describe(&s));
         assert!(s.wheel_lift, "{kmh} km/h: {}", describe(&s));
     }
     for kmh in [84.0, 92.0] {
         let mut sc = base.clone();
-        sc.file.initial.speed_kmh = kmh;
+        sc = sc.edit(|f| f.initial.speed_kmh = kmh).unwrap();
         let (s, _) = run(&sc);
         println!("{kmh} km/h {}", describe(&s));
         assert!(
@@ -159,10 +159,14 @@ fn rac_discrete_on_the_pylon_course_is_measured() {
     let sc = scenario("pylon_course.toml");
     for eps in [0.1, 0.2, 0.3] {
         let mut sc = sc.clone();
-        sc.file.controller = ControllerSection::RacDiscrete(RacDiscreteParams {
-            epsilon: EpsilonSpec::Value(eps),
-            ..RacDiscreteParams::default()
-        });
+        sc = sc
+            .edit(|f| {
+                f.controller = ControllerSpec::RacDiscrete(RacDiscreteParams {
+                    epsilon: EpsilonSpec::Value(eps),
+                    ..RacDiscreteParams::default()
+                })
+            })
+            .unwrap();
         let (s, _) = run(&sc);
         println!("ε = {eps}: {}", describe(&s));
         assert!(s.override_episodes > 0);
@@ -176,7 +180,9 @@ fn rac_discrete_on_the_pylon_course_is_measured() {
 #[test]
 fn rac_predictive_on_the_pylon_course() {
     let mut sc = scenario("pylon_course.toml");
-    sc.file.controller = ControllerSection::RacPredictive(Default::default());
+    sc = sc
+        .edit(|f| f.controller = ControllerSpec::RacPredictive(Default::default()))
+        .unwrap();
     let (s, rows) = run(&sc);
     println!("88 km/h {}", describe(&s));
     assert!(!s.wheel_lift && !s.rolled_over);
@@ -188,7 +194,7 @@ fn rac_predictive_on_the_pylon_course() {
         s.left_road,
         "measured: the capped truck runs wide at 88 km/h"
     );
-    sc.file.initial.speed_kmh = 80.0;
+    sc = sc.edit(|f| f.initial.speed_kmh = 80.0).unwrap();
     let (s, _) = run(&sc);
     println!("80 km/h {}", describe(&s));
     assert!(
@@ -219,10 +225,14 @@ fn rac_discrete_hand_back_rules() {
     let model = VehicleModel::new(base.vehicle_params().unwrap()).unwrap();
     for handback in [Handback::State, Handback::DriverAngle] {
         let mut sc = base.clone();
-        sc.file.controller = ControllerSection::RacDiscrete(RacDiscreteParams {
-            handback,
-            ..RacDiscreteParams::default()
-        });
+        sc = sc
+            .edit(|f| {
+                f.controller = ControllerSpec::RacDiscrete(RacDiscreteParams {
+                    handback,
+                    ..RacDiscreteParams::default()
+                })
+            })
+            .unwrap();
         let (s, rows) = run(&sc);
         println!("{handback:?}: {}", describe(&s));
         let (mut on, mut off) = (0, 0);

@@ -1,6 +1,7 @@
-//! The README tells the truth about defaults (issue 11): its scenario-format
-//! block shows every key with the code's default, and its table of shipped
-//! scenarios matches the files.
+//! The scenario-format page tells the truth about defaults (issue 11; the
+//! page was the README's section until issue 20 moved it to
+//! docs/scenario-format.md): its TOML block shows every key with the code's
+//! default, and its table of shipped scenarios matches the files.
 
 mod common;
 
@@ -9,17 +10,18 @@ use std::path::Path;
 use rollsim_core::scenario::{DriverKind, DriverSection, Scenario, ScenarioFile};
 use rollsim_core::vehicle::{Preset, VehicleParams};
 
+/// docs/scenario-format.md.
 fn readme() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario-format.md");
     std::fs::read_to_string(path).unwrap()
 }
 
-/// The README's text between `## Scenario format` and the next `## `.
+/// The page's text between its title `# Scenario format` and the next `## `.
 fn format_section(readme: &str) -> &str {
     let start = readme
-        .find("## Scenario format")
-        .expect("README has a Scenario format section");
-    let rest = &readme[start + 3..];
+        .find("# Scenario format")
+        .expect("docs/scenario-format.md has a Scenario format title");
+    let rest = &readme[start + 2..];
     &rest[..rest.find("\n## ").unwrap_or(rest.len())]
 }
 
@@ -63,7 +65,8 @@ fn mentions(text: &str, key: &str) -> bool {
 fn the_readme_format_block_shows_the_code_defaults() {
     let readme = readme();
     let block = toml_block(format_section(&readme));
-    let shown: toml::Table = toml::from_str(block).unwrap_or_else(|e| panic!("README block: {e}"));
+    let shown: toml::Table =
+        toml::from_str(block).unwrap_or_else(|e| panic!("scenario-format.md block: {e}"));
     let defaults = toml::Table::try_from(ScenarioFile::default()).unwrap();
     // Every section with every key the code serialises: shown with its
     // default, or (empty lists) at least named in a comment.
@@ -74,17 +77,17 @@ fn the_readme_format_block_shows_the_code_defaults() {
         let shown_sec = shown
             .get(section)
             .and_then(|v| v.as_table())
-            .unwrap_or_else(|| panic!("README block lacks [{section}]"));
+            .unwrap_or_else(|| panic!("scenario-format.md block lacks [{section}]"));
         let text = section_text(block, section);
         for (key, default) in table {
             match shown_sec.get(key) {
                 Some(v) => assert_eq!(
                     v, default,
-                    "README `{section}.{key}` = {v}, the code's default is {default}"
+                    "scenario-format.md `{section}.{key}` = {v}, the code's default is {default}"
                 ),
                 None => assert!(
                     default.as_array().is_some_and(|a| a.is_empty()) && mentions(&text, key),
-                    "README block lacks `{section}.{key}` (default {default})"
+                    "scenario-format.md block lacks `{section}.{key}` (default {default})"
                 ),
             }
         }
@@ -95,11 +98,11 @@ fn the_readme_format_block_shows_the_code_defaults() {
             }
             assert!(
                 table.contains_key(key),
-                "README shows `{section}.{key}`, which has no default of that value"
+                "scenario-format.md shows `{section}.{key}`, which has no default of that value"
             );
         }
     }
-    // `[vehicle]`: an empty section is the preset the README shows.
+    // `[vehicle]`: an empty section is the preset the page shows.
     let preset = shown["vehicle"]["preset"].as_str().unwrap();
     let empty = Scenario::from_str("[vehicle]\n", Path::new("empty.toml")).unwrap();
     let shown_params: VehicleParams = Preset::from_name(preset).unwrap().params();
@@ -113,7 +116,7 @@ fn the_readme_format_block_shows_the_code_defaults() {
     for (key, _, _) in DriverSection::default().two_point_keys() {
         assert!(
             mentions(&driver, key),
-            "README [driver] does not name `{key}`"
+            "scenario-format.md [driver] does not name `{key}`"
         );
     }
     for key in [
@@ -127,7 +130,7 @@ fn the_readme_format_block_shows_the_code_defaults() {
     ] {
         assert!(
             mentions(&driver, key),
-            "README [driver] does not name `{key}`"
+            "scenario-format.md [driver] does not name `{key}`"
         );
     }
     assert!(mentions(&section_text(block, "initial"), "y"));
@@ -135,7 +138,7 @@ fn the_readme_format_block_shows_the_code_defaults() {
     assert!(mentions(&section_text(block, "pylons"), "vehicle_width"));
 }
 
-/// One row of the README's shipped-scenario table.
+/// One row of the page's shipped-scenario table.
 struct Row {
     file: String,
     speed_kmh: f64,
@@ -177,10 +180,13 @@ fn the_readme_lists_every_shipped_scenario_truthfully() {
     files.sort();
     let mut listed: Vec<String> = rows.iter().map(|r| r.file.clone()).collect();
     listed.sort();
-    assert_eq!(listed, files, "the README's table and scenarios/ differ");
+    assert_eq!(
+        listed, files,
+        "the shipped-scenario table of scenario-format.md and scenarios/ differ"
+    );
     for r in &rows {
         let sc = Scenario::load(&common::scenarios_dir().join(&r.file)).unwrap();
-        let f = &sc.file;
+        let f = &sc.file();
         assert_eq!(r.speed_kmh, f.initial.speed_kmh, "{}: speed", r.file);
         let driver = if f.driver.kind == DriverKind::PathFollower {
             format!("path-follower ({})", f.driver.preset)

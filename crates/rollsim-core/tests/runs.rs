@@ -114,7 +114,7 @@ fn pylon_course_lifts_high_cg_truck_only() {
     let path = common::scenarios_dir().join("pylon_course.toml");
     let mut sc = Scenario::load(&path).unwrap();
     assert_eq!(sc.vehicle_params().unwrap().h, 1.8);
-    sc.file.initial.speed_kmh = 84.0;
+    sc = sc.edit(|f| f.initial.speed_kmh = 84.0).unwrap();
     let mut sim = sc.build().unwrap();
     sim.run_to_end();
     let high = sim.summary();
@@ -124,7 +124,9 @@ fn pylon_course_lifts_high_cg_truck_only() {
         high.max_abs_r
     );
     let mut low = sc.clone();
-    low.file.vehicle.preset = Some(rollsim_core::vehicle::Preset::Truck);
+    low = low
+        .edit(|f| f.vehicle.preset = Some(rollsim_core::vehicle::Preset::Truck))
+        .unwrap();
     let mut sim = low.build().unwrap();
     sim.run_to_end();
     let low = sim.summary();

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use rollsim_core::control::{EpsilonSpec, RacDiscreteParams, RacPredictiveParams};
 use rollsim_core::driver::SteeringProfile;
-use rollsim_core::scenario::{ControllerSection, Scenario};
+use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::sim::{EndReason, SimConfig};
 use rollsim_core::vehicle::{Preset, VehicleParams};
 
@@ -191,10 +191,11 @@ fn a_stiff_roll_mode_is_refused_with_the_largest_stable_step() {
 
 #[test]
 fn a_divergence_at_run_time_ends_the_run_as_diverged() {
-    // c_phi = 1e12 set past the loader: the 1 ms step blows up in the first lane change.
-    let mut sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml")).unwrap();
-    sc.file.vehicle.c_phi = Some(1e12);
-    let mut sim = sc.build().unwrap();
+    // A plant with c_phi = 1e12 (build_with_plant, which the loader does not check): the 1 ms step blows up in the first lane change.
+    let sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml")).unwrap();
+    let mut stiff = sc.plant_params().unwrap();
+    stiff.c_phi = 1e12;
+    let mut sim = sc.build_with_plant(stiff).unwrap();
     sim.run_to_end();
     let s = sim.summary();
     assert_eq!(s.end_reason, Some(EndReason::Diverged));
@@ -274,7 +275,7 @@ fn a_library_caller_gets_the_same_checks() {
         ..Default::default()
     };
     assert_eq!(
-        ControllerSection::RacPredictive(e)
+        ControllerSpec::RacPredictive(e)
             .validate()
             .unwrap_err()
             .to_string(),
@@ -305,10 +306,11 @@ fn set_dt_checks_the_override_like_the_file() {
     let mut sc = common::scenario("[vehicle]\n");
     assert_eq!(
         sc.set_dt(1e-9).unwrap_err().to_string(),
-        "test.toml: `sim.dt (--dt)`: 1e-9 is not allowed: must be in [1e-5, 0.01] s"
+        "test.toml: `sim.dt`: 1e-9 is not allowed: must be in [1e-5, 0.01] s (from --dt 1e-9)"
     );
     assert_eq!(
-        sc.file.sim.dt, 1e-3,
+        sc.file().sim.dt,
+        1e-3,
         "a refused override leaves the scenario as it was"
     );
     sc.set_dt(5e-4).unwrap();

@@ -77,9 +77,10 @@ fn every_shipped_scenario_round_trips_telemetry_and_summary() {
 
 #[test]
 fn a_diverged_summary_round_trips_with_its_divergence() {
-    let mut sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml")).unwrap();
-    sc.file.vehicle.c_phi = Some(1e12);
-    let mut sim = sc.build().unwrap();
+    let sc = Scenario::load(&common::scenarios_dir().join("pylon_course.toml")).unwrap();
+    let mut stiff = sc.plant_params().unwrap();
+    stiff.c_phi = 1e12;
+    let mut sim = sc.build_with_plant(stiff).unwrap();
     sim.run_to_end();
     let summary = sim.summary();
     assert_eq!(summary.end_reason, Some(EndReason::Diverged));

@@ -114,9 +114,9 @@ impl PyScenario {
         } else {
             Some(Item::Value(to_toml(value)?))
         };
-        let text = patch(&self.inner.text, key, item).map_err(PyKeyError::new_err)?;
+        let text = patch(&self.inner.text(), key, item).map_err(PyKeyError::new_err)?;
         let inner =
-            CoreScenario::from_str(&text, &self.inner.path).map_err(|e| scenario_error(py, &e))?;
+            CoreScenario::from_str(&text, &self.inner.path()).map_err(|e| scenario_error(py, &e))?;
         Ok(Self {
             inner,
             drive: self.drive.clone(),
@@ -261,17 +261,17 @@ impl PyScenario {
     /// The file the scenario came from.
     #[getter]
     fn path(&self) -> PathBuf {
-        self.inner.path.clone()
+        self.inner.path().to_path_buf()
     }
     /// The TOML text (after overrides).
     #[getter]
     fn text(&self) -> String {
-        self.inner.text.clone()
+        self.inner.text().to_string()
     }
     /// The controller kind (`none`, `rac-discrete`, ...).
     #[getter]
     fn controller_kind(&self) -> &'static str {
-        self.inner.file.controller.name()
+        self.inner.file().controller.name()
     }
     /// For a drive of the adversarial suite: `index`, `seed`, `kind`,
     /// `preset`, `speed_kmh`, `duration`, `errors` (parameter → relative
@@ -312,8 +312,8 @@ impl PyScenario {
         format!(
             "Scenario(name='{}', path='{}', controller='{}')",
             self.inner.name(),
-            self.inner.path.display(),
-            self.inner.file.controller.name()
+            self.inner.path().display(),
+            self.inner.file().controller.name()
         )
     }
 }

@@ -10,10 +10,10 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
-use rollsim_core::control::Handback;
+use rollsim_core::control::{ControllerKind, ControllerSpec};
 use rollsim_core::driver::{DriverCommand, ProfileDriver};
 use rollsim_core::experiments::adversarial::{
-    generate_suite, open_road, run_case, ControllerChoice, SuiteConfig,
+    generate_suite, open_road, run_case, SuiteConfig,
 };
 use rollsim_core::sim::{write_csv, Simulation, TelemetryRow, TELEMETRY_HEADER};
 use rollsim_core::vehicle::{VehicleParams, VehicleState};
@@ -100,7 +100,7 @@ pub fn build(
                 .map_err(|e| scenario_error(py, &e))?,
         };
         let mut config = sc.inner.sim_config();
-        if sc.inner.file.end.x_end.is_none() {
+        if sc.inner.file().end.x_end.is_none() {
             config.x_end = f64::INFINITY;
         }
         return Ok(Built {
@@ -121,7 +121,7 @@ pub fn build(
         // The core's builder, with a placeholder controller slot that the
         // Python controller then takes (the scenario's own controller, if
         // any, is dropped).
-        let base = if sc.inner.file.controller.name() == "none" {
+        let base = if sc.inner.file().controller.name() == "none" {
             let d = PyDict::new(py);
             d.set_item("kind", "rac-discrete")?;
             sc.with_set(py, "controller", &d)?
@@ -678,18 +678,20 @@ pub fn _reference_adversarial<'py>(
         ..SuiteConfig::default()
     };
     let choice = match epsilon {
-        Some(epsilon) => ControllerChoice::Discrete {
-            epsilon,
-            handback: Handback::State,
-        },
-        None => ControllerChoice::None,
+        Some(epsilon) => ControllerSpec::with_epsilon(ControllerKind::RacDiscrete, epsilon),
+        None => ControllerSpec::None,
     };
     let cases = generate_suite(&cfg, n);
     let jsons: Vec<String> = py.detach(|| {
         cases
             .iter()
-            .map(|c| serde_json::to_string(&run_case(c, &choice, &cfg)).unwrap_or_default())
-            .collect()
-    });
+            .map(|c| {
+                run_case(c, &choice, &cfg)
+                    .map(|s| serde_json::to_string(&s).unwrap_or_default())
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<Vec<String>, String>>()
+    })
+    .map_err(PyValueError::new_err)?;
     jsons.iter().map(|s| json_loads(py, s)).collect()
 }

@@ -71,14 +71,20 @@ pub use params::*;
 pub mod rac_backup;
 pub mod rac_continuous;
 pub use rac_continuous::{RacContinuous, RacContinuousParams};
+pub mod invariance;
+pub mod prediction;
 pub mod rac_discrete;
 pub mod rac_predictive;
+pub use invariance::{invariance_angle, InvarianceAngle};
+pub use prediction::{Prediction, Predictor};
 pub use rac_backup::{BackupChecker, BackupPolicy, RacBackup};
-pub use rac_discrete::{invariance_angle, InvarianceAngle, RacDiscrete};
-pub use rac_predictive::{Prediction, Predictor, RacPredictive};
+pub use rac_discrete::RacDiscrete;
+pub use rac_predictive::RacPredictive;
 pub mod design;
 pub mod smoothness;
+pub mod spec;
 pub use smoothness::{command_smoothness, Smoothness};
+pub use spec::{ControllerError, ControllerKind, ControllerSpec};
 
 /// The decision of a model-based RAC outside the four-wheel model's validity
 /// (§1.3): `None` on four wheels (decide normally); the driver once rolled

@@ -58,7 +58,7 @@
 //! counted in [`ControllerStats`]; most checks end within a few steps
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
-use super::rac_predictive::{
+use super::prediction::{
     derivative_disturbed, interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL,
     DISTURBANCE_DECAY_TAU, TERMINAL_LOOKAHEAD,
 };

@@ -19,10 +19,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::control::{
-    EpsilonSpec, Handback, RacBackup, RacBackupParams, RacContinuous, RacContinuousParams,
-    RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams, SteeringController,
-};
+use crate::control::{ControllerError, ControllerSpec, SteeringController};
 use crate::driver::{ProfileDriver, SteeringProfile};
 use crate::sim::{SimConfig, Simulation, Summary};
 use crate::vehicle::{
@@ -237,132 +234,6 @@ pub fn generate_suite(cfg: &SuiteConfig, n: usize) -> Vec<AdversarialCase> {
     (0..n).map(|i| generate_case(cfg, i)).collect()
 }
 
-/// A controller to run a case with.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ControllerChoice {
-    /// No controller.
-    None,
-    /// The paper's discrete RAC.
-    Discrete {
-        /// ε.
-        epsilon: f64,
-        /// Hand-back rule.
-        handback: Handback,
-    },
-    /// The predictive RAC with default parameters but ε.
-    Predictive {
-        /// ε.
-        epsilon: f64,
-    },
-    /// The predictive RAC with all parameters given.
-    PredictiveWith(RacPredictiveParams),
-    /// The backup-manoeuvre safety filter with default parameters but ε.
-    Backup {
-        /// ε.
-        epsilon: f64,
-    },
-    /// The backup-manoeuvre safety filter with all parameters given.
-    BackupWith(RacBackupParams),
-    /// The paper's continuous-time RAC with default parameters but ε.
-    Continuous {
-        /// ε.
-        epsilon: f64,
-    },
-    /// The continuous-time RAC with all parameters given.
-    ContinuousWith(RacContinuousParams),
-}
-
-impl ControllerChoice {
-    /// A label such as `rac-discrete ε=0.10`.
-    pub fn label(&self) -> String {
-        match self {
-            ControllerChoice::None => "none".into(),
-            ControllerChoice::Discrete { epsilon, handback } => format!(
-                "rac-discrete{} ε={epsilon:.2}",
-                if *handback == Handback::DriverAngle {
-                    " (driver-angle)"
-                } else {
-                    ""
-                }
-            ),
-            ControllerChoice::Predictive { epsilon } => format!("rac-predictive ε={epsilon:.2}"),
-            ControllerChoice::PredictiveWith(p) => format!(
-                "rac-predictive ε={:.2} H={:.2} h_p={:.3} ρ={:.2}",
-                p.epsilon, p.horizon, p.prediction_step, p.robust_box
-            ),
-            ControllerChoice::Backup { epsilon } => format!("rac-backup ε={epsilon:.2}"),
-            ControllerChoice::Continuous { epsilon } => format!("rac-continuous ε={epsilon:.2}"),
-            ControllerChoice::ContinuousWith(p) => format!(
-                "rac-continuous ε={:.2} Δt={:.3}{}",
-                p.epsilon,
-                p.sample_period,
-                p.u_bound.map(|u| format!(" U={u:.3}")).unwrap_or_default()
-            ),
-            ControllerChoice::BackupWith(p) if margin_only(p) => format!(
-                "rac-backup ε={:.2} ε_lift={:.2}",
-                p.epsilon,
-                p.lift_margin.unwrap_or(p.epsilon)
-            ),
-            ControllerChoice::BackupWith(p) => format!(
-                "rac-backup ε={:.2} H={:.2} h_b={:.3} k={:.2} ρ={:.2}{}",
-                p.epsilon,
-                p.horizon,
-                p.prediction_step,
-                p.roll_rate_gain,
-                p.robust_box,
-                p.lift_margin
-                    .map(|m| format!(" ε_lift={m:.2}"))
-                    .unwrap_or_default()
-            ),
-        }
-    }
-    /// Builds the controller with the nominal model.
-    pub fn build(&self, nominal: &VehicleModel) -> Option<Box<dyn SteeringController>> {
-        match self {
-            ControllerChoice::None => None,
-            &ControllerChoice::Discrete { epsilon, handback } => Some(Box::new(RacDiscrete::new(
-                RacDiscreteParams {
-                    epsilon: EpsilonSpec::Value(epsilon),
-                    handback,
-                    ..RacDiscreteParams::default()
-                },
-                nominal.clone(),
-                epsilon,
-            ))),
-            &ControllerChoice::Predictive { epsilon } => Some(Box::new(RacPredictive::new(
-                RacPredictiveParams {
-                    epsilon,
-                    ..RacPredictiveParams::default()
-                },
-                nominal.clone(),
-            ))),
-            ControllerChoice::PredictiveWith(p) => {
-                Some(Box::new(RacPredictive::new(p.clone(), nominal.clone())))
-            }
-            &ControllerChoice::Backup { epsilon } => Some(Box::new(RacBackup::new(
-                RacBackupParams {
-                    epsilon,
-                    ..RacBackupParams::default()
-                },
-                nominal.clone(),
-            ))),
-            ControllerChoice::BackupWith(p) => {
-                Some(Box::new(RacBackup::new(p.clone(), nominal.clone())))
-            }
-            &ControllerChoice::Continuous { epsilon } => Some(Box::new(RacContinuous::new(
-                RacContinuousParams {
-                    epsilon,
-                    ..RacContinuousParams::default()
-                },
-                nominal.clone(),
-            ))),
-            ControllerChoice::ContinuousWith(p) => {
-                Some(Box::new(RacContinuous::new(p.clone(), nominal.clone())))
-            }
-        }
-    }
-}
-
 /// The open road the drives run on (no pylons; wide enough never to leave it).
 pub fn open_road() -> Course {
     Course {
@@ -376,41 +247,29 @@ pub fn open_road() -> Course {
     }
 }
 
-/// A rac-backup filter that differs from the default only in ε and a set
-/// `lift_margin` (what `design --backup-lift-margins` and campaigns carry).
-fn margin_only(p: &RacBackupParams) -> bool {
-    p.lift_margin.is_some()
-        && *p
-            == RacBackupParams {
-                epsilon: p.epsilon,
-                lift_margin: p.lift_margin,
-                ..RacBackupParams::default()
-            }
-}
-
 /// Builds the simulation of one case (telemetry off).
 pub fn build_case(
     case: &AdversarialCase,
-    choice: &ControllerChoice,
+    choice: &ControllerSpec,
     cfg: &SuiteConfig,
-) -> Simulation {
+) -> Result<Simulation, ControllerError> {
     build_case_with_actuator(case, choice, cfg, ActuatorOrder::Third)
 }
 
 /// [`build_case`] with a steering actuator of `order` for plant and nominal model.
 pub fn build_case_with_actuator(
     case: &AdversarialCase,
-    choice: &ControllerChoice,
+    choice: &ControllerSpec,
     cfg: &SuiteConfig,
     order: ActuatorOrder,
-) -> Simulation {
+) -> Result<Simulation, ControllerError> {
     let nominal = VehicleModel::new(case.nominal_params())
         .expect("preset is valid")
         .with_actuator_order(order);
     let plant = VehicleModel::new(case.plant_params())
         .expect("errors within the box keep the plant valid")
         .with_actuator_order(order);
-    let controller = choice.build(&nominal);
+    let controller = choice.build(&nominal)?;
     let mut sim = Simulation::new(
         format!("adversarial-{}-{}", case.index, case.kind.name()),
         plant,
@@ -428,14 +287,18 @@ pub fn build_case_with_actuator(
         },
     );
     sim.set_recording(false);
-    sim
+    Ok(sim)
 }
 
 /// Runs one case with `choice` and returns its summary.
-pub fn run_case(case: &AdversarialCase, choice: &ControllerChoice, cfg: &SuiteConfig) -> Summary {
-    let mut sim = build_case(case, choice, cfg);
+pub fn run_case(
+    case: &AdversarialCase,
+    choice: &ControllerSpec,
+    cfg: &SuiteConfig,
+) -> Result<Summary, ControllerError> {
+    let mut sim = build_case(case, choice, cfg)?;
     sim.run_to_end();
-    sim.summary()
+    Ok(sim.summary())
 }
 
 /// Aggregate figures of a controller over a suite.
@@ -632,29 +495,29 @@ pub struct CaseRun {
 /// Runs one case with `choice`, timing each controller sample.
 pub fn run_case_timed(
     case: &AdversarialCase,
-    choice: &ControllerChoice,
+    choice: &ControllerSpec,
     cfg: &SuiteConfig,
-) -> CaseRun {
+) -> Result<CaseRun, ControllerError> {
     run_case_timed_with_actuator(case, choice, cfg, ActuatorOrder::Third)
 }
 
 /// [`run_case_timed`] with a steering actuator of `order` for plant and nominal model.
 pub fn run_case_timed_with_actuator(
     case: &AdversarialCase,
-    choice: &ControllerChoice,
+    choice: &ControllerSpec,
     cfg: &SuiteConfig,
     order: ActuatorOrder,
-) -> CaseRun {
-    let mut sim = build_case_with_actuator(case, choice, cfg, order);
+) -> Result<CaseRun, ControllerError> {
+    let mut sim = build_case_with_actuator(case, choice, cfg, order)?;
     let timing = std::sync::Arc::new(std::sync::Mutex::new(SampleTiming::default()));
     sim.wrap_controller(|inner| Box::new(TimedController::new(inner, timing.clone())));
     sim.run_to_end();
     let timing = timing.lock().map(|t| *t).unwrap_or_default();
-    CaseRun {
+    Ok(CaseRun {
         index: case.index,
         summary: sim.summary(),
         timing,
-    }
+    })
 }
 
 /// Indices of the runs that lifted a wheel.
@@ -745,7 +608,7 @@ pub struct SuiteReport {
 
 impl SuiteReport {
     /// Aggregates case runs; `open_loop` is what the same cases do without
-    /// a controller ([`OpenLoop::of`] a run with [`ControllerChoice::None`]).
+    /// a controller ([`OpenLoop::of`] a run with [`ControllerSpec::None`]).
     pub fn from_runs(controller: String, runs: &[CaseRun], open_loop: Option<&OpenLoop>) -> Self {
         let pairs: Vec<(usize, Summary)> =
             runs.iter().map(|r| (r.index, r.summary.clone())).collect();
@@ -792,22 +655,25 @@ pub struct AuthorityCeiling {
 }
 
 /// Measures the [`AuthorityCeiling`] of `choice` on the nominal `preset`.
-pub fn authority_ceiling(preset: Preset, choice: &ControllerChoice) -> AuthorityCeiling {
+pub fn authority_ceiling(
+    preset: Preset,
+    choice: &ControllerSpec,
+) -> Result<AuthorityCeiling, ControllerError> {
     authority_ceiling_with_actuator(preset, choice, ActuatorOrder::Third)
 }
 
 /// [`authority_ceiling`] with a steering actuator of `order`.
 pub fn authority_ceiling_with_actuator(
     preset: Preset,
-    choice: &ControllerChoice,
+    choice: &ControllerSpec,
     order: ActuatorOrder,
-) -> AuthorityCeiling {
+) -> Result<AuthorityCeiling, ControllerError> {
     use crate::driver::{OpenLoopManoeuvre, RampSteer};
     use crate::sim::SteeringMode;
     let model = VehicleModel::new(preset.params())
         .expect("preset is valid")
         .with_actuator_order(order);
-    let controller = choice.build(&model);
+    let controller = choice.build(&model)?;
     let mut sim = Simulation::new(
         format!("authority-ceiling-{}", choice.label()),
         model,
@@ -831,88 +697,55 @@ pub fn authority_ceiling_with_actuator(
     while !sim.is_finished() {
         let snap = sim.snapshot();
         if snap.mode == SteeringMode::Override {
-            return AuthorityCeiling {
+            return Ok(AuthorityCeiling {
                 max_abs_r,
                 first_override_t: Some(snap.t),
                 lifted: false,
-            };
+            });
         }
         max_abs_r = max_abs_r.max(snap.rollover_coefficient.abs());
         sim.step();
     }
     let s = sim.summary();
-    AuthorityCeiling {
+    Ok(AuthorityCeiling {
         max_abs_r: max_abs_r.max(s.max_abs_r),
         first_override_t: None,
         lifted: s.wheel_lift,
-    }
+    })
 }
 
-/// A campaign's controller, as data (what [`ControllerChoice`] the
-/// command line builds): `none`, `rac-discrete` (state hand-back),
-/// `rac-predictive` or `rac-backup`, each with its ε.
+/// A campaign's controller: the [`ControllerSpec`] every drive runs with
+/// (kind and every parameter) and its row label.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CampaignController {
-    /// The row's label ([`ControllerChoice::label`]).
+    /// The row's label ([`ControllerSpec::label`] of `spec`).
     pub label: String,
-    /// Scenario name of the controller.
-    pub kind: String,
-    /// ε (`None` for `none`).
-    pub epsilon: Option<f64>,
-    /// rac-backup's `lift_margin` ε_lift (absent: ε_lift = ε).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lift_margin: Option<f64>,
+    /// The controller.
+    pub spec: ControllerSpec,
 }
 
 impl CampaignController {
-    /// Describes `choice`; `None` for the choices with all parameters given
-    /// (the command line never makes them).
-    pub fn of(choice: &ControllerChoice) -> Option<Self> {
-        let mut lift_margin = None;
-        let (kind, epsilon) = match choice {
-            ControllerChoice::None => ("none", None),
-            &ControllerChoice::Discrete {
-                epsilon,
-                handback: Handback::State,
-            } => ("rac-discrete", Some(epsilon)),
-            &ControllerChoice::Predictive { epsilon } => ("rac-predictive", Some(epsilon)),
-            &ControllerChoice::Backup { epsilon } => ("rac-backup", Some(epsilon)),
-            ControllerChoice::BackupWith(p) if margin_only(p) => {
-                lift_margin = p.lift_margin;
-                ("rac-backup", Some(p.epsilon))
-            }
-            &ControllerChoice::Continuous { epsilon } => ("rac-continuous", Some(epsilon)),
-            _ => return None,
-        };
-        Some(Self {
-            label: choice.label(),
-            kind: kind.into(),
-            epsilon,
-            lift_margin,
-        })
+    /// The campaign's record of `spec`.
+    pub fn of(spec: &ControllerSpec) -> Self {
+        Self {
+            label: spec.label(),
+            spec: spec.clone(),
+        }
     }
 
-    /// The choice it describes (`None` for an unknown kind).
-    pub fn choice(&self) -> Option<ControllerChoice> {
-        let e = self.epsilon.unwrap_or(0.1);
-        Some(match self.kind.as_str() {
-            "none" => ControllerChoice::None,
-            "rac-discrete" => ControllerChoice::Discrete {
-                epsilon: e,
-                handback: Handback::State,
-            },
-            "rac-predictive" => ControllerChoice::Predictive { epsilon: e },
-            "rac-backup" => match self.lift_margin {
-                None => ControllerChoice::Backup { epsilon: e },
-                Some(m) => ControllerChoice::BackupWith(RacBackupParams {
-                    epsilon: e,
-                    lift_margin: Some(m),
-                    ..RacBackupParams::default()
-                }),
-            },
-            "rac-continuous" => ControllerChoice::Continuous { epsilon: e },
-            _ => return None,
-        })
+    /// Checks a record read back from a file: the parameters in range and
+    /// the label the one its spec has (an edited label would relabel a row).
+    pub fn validate(&self) -> Result<(), String> {
+        self.spec.validate().map_err(|e| e.to_string())?;
+        if self.label != self.spec.label() {
+            return Err(format!(
+                "label `{}` is not the controller's (`{}`)",
+                self.label,
+                self.spec.label()
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -1020,6 +853,69 @@ impl DriveMetrics {
     }
 }
 
+impl DriveMetrics {
+    /// Checks figures read back from a file: the label `label`, every
+    /// number finite, |R| and the override fraction in \[0, 1], the end
+    /// reason one rollsim writes.
+    pub fn validate(&self, label: &str) -> Result<(), String> {
+        if self.controller != label {
+            return Err(format!(
+                "`controller` = `{}`: expected `{label}`",
+                self.controller
+            ));
+        }
+        let unit = [
+            ("max_abs_r", self.max_abs_r),
+            ("override_fraction", self.override_fraction),
+        ];
+        for (field, v) in unit {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!(
+                    "`{field}` = {}: must be in [0, 1]",
+                    crate::numfmt::Short(v)
+                ));
+            }
+        }
+        let nonneg = [
+            ("max_abs_phi", self.max_abs_phi),
+            ("max_abs_a_y", self.max_abs_a_y),
+            ("rms_override_deg", self.rms_override_deg),
+        ];
+        for (field, v) in nonneg {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(format!(
+                    "`{field}` = {}: must be a finite number ≥ 0",
+                    crate::numfmt::Short(v)
+                ));
+            }
+        }
+        if !(self.min_margin.is_finite() && self.min_margin <= 1.0) {
+            return Err(format!(
+                "`min_margin` = {}: must be finite and ≤ 1",
+                crate::numfmt::Short(self.min_margin)
+            ));
+        }
+        if self.wheel_lift != (self.wheel_lift_count > 0) || (self.rolled_over && !self.wheel_lift)
+        {
+            return Err(
+                "`wheel_lift`, `wheel_lift_count` and `rolled_over` contradict each other".into(),
+            );
+        }
+        let known = self.end_reason.is_empty()
+            || serde_json::from_value::<crate::sim::EndReason>(serde_json::Value::String(
+                self.end_reason.clone(),
+            ))
+            .is_ok();
+        if !known {
+            return Err(format!(
+                "`end_reason` = `{}`: not a reason rollsim writes",
+                self.end_reason
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One drive of a campaign: how it was generated and its runs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignDrive {
@@ -1102,21 +998,108 @@ pub struct Campaign {
 impl Campaign {
     /// A campaign of `drives` (any order; sorted by index); `complete`: with
     /// the table (aggregates over the drives, authority ceilings).
-    pub fn new(config: CampaignConfig, mut drives: Vec<CampaignDrive>, complete: bool) -> Self {
+    /// `Err` where a controller of `config` cannot be built (its parameters
+    /// out of range).
+    pub fn new(
+        config: CampaignConfig,
+        mut drives: Vec<CampaignDrive>,
+        complete: bool,
+    ) -> Result<Self, ControllerError> {
         drives.sort_by_key(|d| d.index);
         let table = if complete {
-            Self::table(&config, &drives)
+            Self::table(&config, &drives)?
         } else {
             Vec::new()
         };
-        Self {
+        Ok(Self {
             config,
             table,
             drives,
-        }
+        })
     }
 
-    fn table(config: &CampaignConfig, drives: &[CampaignDrive]) -> Vec<CampaignRow> {
+    /// Checks a campaign read back from a file (a slice to merge): the
+    /// controllers valid and `none` first, every drive one of the campaign's
+    /// (its kind, preset, speed and plant errors regenerated from the seed
+    /// and its index must match), one run per controller under its label,
+    /// and every figure possible (finite; |R|, override fraction in \[0, 1]).
+    /// The message names the drive and the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let c = &self.config;
+        if c.controllers.first().map(|c| &c.spec) != Some(&ControllerSpec::None) {
+            return Err("config.controllers: the first controller must be `none`".into());
+        }
+        for (k, ctl) in c.controllers.iter().enumerate() {
+            ctl.validate()
+                .map_err(|e| format!("config.controllers[{k}]: {e}"))?;
+        }
+        let checks = [
+            ("config.dt", c.dt, c.dt > 0.0 && c.dt <= 0.01),
+            (
+                "config.duration",
+                c.duration,
+                c.duration > 0.0 && c.duration <= 600.0,
+            ),
+            (
+                "config.error_box",
+                c.error_box,
+                (0.0..0.5).contains(&c.error_box),
+            ),
+            (
+                "config.speed_kmh",
+                c.speed_kmh.0,
+                c.speed_kmh.0 > 0.0 && c.speed_kmh.0 <= c.speed_kmh.1 && c.speed_kmh.1 <= 200.0,
+            ),
+        ];
+        for (field, v, ok) in checks {
+            if !(ok && v.is_finite()) {
+                return Err(format!(
+                    "{field} = {}: not a value rollsim writes",
+                    crate::numfmt::Short(v)
+                ));
+            }
+        }
+        let suite = c.suite();
+        for d in &self.drives {
+            let at = |field: &str| format!("drive {}: `{field}`", d.index);
+            if d.index >= c.drives {
+                return Err(format!(
+                    "{}: the campaign has drives 0..={}",
+                    at("index"),
+                    c.drives.saturating_sub(1)
+                ));
+            }
+            let want = CampaignDrive::of(&generate_case(&suite, d.index), Vec::new());
+            if (want.kind, want.preset, want.speed_kmh, &want.plant_errors)
+                != (d.kind, d.preset, d.speed_kmh, &d.plant_errors)
+            {
+                return Err(format!(
+                    "{}: kind, preset, speed or plant errors are not those of drive {} of this campaign (seed {})",
+                    at("index"),
+                    d.index,
+                    c.seed
+                ));
+            }
+            if d.runs.len() != c.controllers.len() {
+                return Err(format!(
+                    "{}: {} runs for {} controllers",
+                    at("runs"),
+                    d.runs.len(),
+                    c.controllers.len()
+                ));
+            }
+            for (r, ctl) in d.runs.iter().zip(&c.controllers) {
+                r.validate(&ctl.label)
+                    .map_err(|e| format!("drive {} ({}): {e}", d.index, ctl.label))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn table(
+        config: &CampaignConfig,
+        drives: &[CampaignDrive],
+    ) -> Result<Vec<CampaignRow>, ControllerError> {
         let open_loop_lifted: Vec<usize> = drives
             .iter()
             .filter(|d| d.runs.first().is_some_and(|r| r.wheel_lift))
@@ -1136,9 +1119,10 @@ impl Campaign {
                     &open_loop_lifted,
                     false,
                 );
-                let choice = c.choice().unwrap_or(ControllerChoice::None);
+                let [truck, high_cg] =
+                    [Preset::Truck, Preset::TruckHighCg].map(|p| authority_ceiling(p, &c.spec));
                 let stats = SuiteStats::from_metrics(c.label.clone(), &runs);
-                CampaignRow {
+                Ok(CampaignRow {
                     controller: stats.controller,
                     runs: stats.runs,
                     lifts: stats.lifts,
@@ -1151,9 +1135,8 @@ impl Campaign {
                     mean_prediction_steps: stats.mean_prediction_steps,
                     worst_prediction_steps: stats.worst_prediction_steps,
                     lifted: stats.lifted,
-                    ceiling: [Preset::Truck, Preset::TruckHighCg]
-                        .map(|p| authority_ceiling(p, &choice)),
-                }
+                    ceiling: [truck?, high_cg?],
+                })
             })
             .collect()
     }

@@ -3,3 +3,4 @@
 //! ← sim ← scenario / experiments): it may use everything below it, nothing
 //! below uses it.
 pub mod adversarial;
+pub mod output;

@@ -4,11 +4,9 @@ use std::path::PathBuf;
 
 use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
-use super::{ControllerSection, DriverKind, PylonLayout, Scenario, ScenarioError};
+use super::{ControllerSpec, DriverKind, PylonLayout, Scenario, ScenarioError};
+use crate::control::SteeringController;
 use crate::control::MIN_PREDICTION_STEP;
-use crate::control::{
-    EpsilonSpec, RacBackup, RacContinuous, RacDiscrete, RacPredictive, SteeringController,
-};
 use crate::driver::{
     Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
     SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
@@ -41,7 +39,7 @@ pub const MAX_PLANT_ERROR: f64 = 0.9;
 
 impl Scenario {
     /// Checks every range that serde cannot: the same checks as
-    /// [`VehicleParams::validate`], [`ControllerSection::validate`] and
+    /// [`VehicleParams::validate`], [`ControllerSpec::validate`] and
     /// [`SimConfig::validate`] (located in the file), the course, the
     /// driver, and RK4 stability of the step (see [`crate::sim::divergence`]).
     pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
@@ -62,6 +60,12 @@ impl Scenario {
                 Err(bad(section, key, v, allowed))
             }
         };
+        // The name names the output folder (`out/<name>/`): one safe path component.
+        if let Some(name) = &f.name {
+            if let Err(why) = check_name(name) {
+                return Err(self.error("", "name", why));
+            }
+        }
         // Road.
         within(
             "road",
@@ -366,7 +370,7 @@ impl Scenario {
             let (section, key) = self.blame("vehicle", e.involves, "sim", "dt");
             self.error(section, key, e.to_string())
         })?;
-        if let ControllerSection::RacPredictive(p) = &f.controller {
+        if let ControllerSpec::RacPredictive(p) = &f.controller {
             check_step_stability(&params, p.prediction_step, MIN_PREDICTION_STEP).map_err(|e| {
                 self.error(
                     "controller",
@@ -663,28 +667,10 @@ impl Scenario {
         &self,
         model: &VehicleModel,
     ) -> Result<Option<Box<dyn SteeringController>>, ScenarioError> {
-        Ok(match &self.file.controller {
-            ControllerSection::None => None,
-            ControllerSection::RacDiscrete(p) => {
-                let eps = match p.epsilon {
-                    EpsilonSpec::Value(e) => e,
-                    EpsilonSpec::Named(_) => {
-                        crate::control::theorem2_epsilon(model, p.sample_period)
-                            .map_err(|e| self.error("controller", "epsilon", e))?
-                    }
-                };
-                Some(Box::new(RacDiscrete::new(p.clone(), model.clone(), eps)))
-            }
-            ControllerSection::RacContinuous(p) => {
-                Some(Box::new(RacContinuous::new(p.clone(), model.clone())))
-            }
-            ControllerSection::RacPredictive(p) => {
-                Some(Box::new(RacPredictive::new(p.clone(), model.clone())))
-            }
-            ControllerSection::RacBackup(p) => {
-                Some(Box::new(RacBackup::new(p.clone(), model.clone())))
-            }
-        })
+        self.file
+            .controller
+            .build(model)
+            .map_err(|e| self.error("controller", e.field(), e.to_string()))
     }
 
     /// The scenario's own vehicle with its longitudinal mode and actuator:
@@ -700,7 +686,7 @@ impl Scenario {
     /// seconds: rac-continuous without `u_bound` on a vehicle whose U is not
     /// tabled runs design step 2 (5–40 s in release). `None`: nothing slow.
     pub fn pending_design(&self) -> Result<Option<String>, ScenarioError> {
-        let ControllerSection::RacContinuous(p) = &self.file.controller else {
+        let ControllerSpec::RacContinuous(p) = &self.file.controller else {
             return Ok(None);
         };
         if p.u_bound.is_some() {
@@ -759,6 +745,30 @@ impl Scenario {
             driver,
             controller,
             self.sim_config(),
+        ))
+    }
+}
+
+/// Longest scenario name \[characters].
+pub const MAX_NAME_CHARS: usize = 100;
+
+/// A scenario name is one safe path component (it names `out/<name>/`):
+/// 1 to 100 characters of letters, digits, `-`, `_`, `.`, `+`, not starting
+/// with `.` or `-`. `Err` says why not.
+pub fn check_name(name: &str) -> Result<(), String> {
+    let allowed = "a name is one folder name: 1 to 100 letters, digits, `-`, `_`, `.` or `+`, not starting with `.` or `-`";
+    let ok = !name.is_empty()
+        && name.chars().count() <= MAX_NAME_CHARS
+        && !name.starts_with(['.', '-'])
+        && name
+            .chars()
+            .all(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | '+'));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "`{}` is not allowed: {allowed}",
+            name.escape_debug()
         ))
     }
 }

@@ -14,8 +14,29 @@ pub struct ScenarioError {
     pub column: Option<usize>,
     /// Dotted field path (`vehicle.m2`), where known.
     pub field: Option<String>,
+    /// What kind of error it is (for callers and tests; the message says it in words).
+    pub kind: ScenarioErrorKind,
     /// What is wrong and what is allowed.
     pub message: String,
+}
+
+/// The kind of a [`ScenarioError`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScenarioErrorKind {
+    /// The file cannot be read.
+    Io,
+    /// The file is larger than [`super::MAX_SCENARIO_BYTES`].
+    TooLarge,
+    /// Not TOML, or a key, type or variant the format does not have.
+    Parse,
+    /// A required section or key is missing.
+    Missing,
+    /// A value outside what is allowed (range, finiteness, work bounds).
+    Value,
+    /// Keys or options that contradict each other (set twice, `lane` and `y`).
+    Conflict,
+    /// An option that would change nothing (a controller key without a controller).
+    NotApplicable,
 }
 
 struct Located<'a>(&'a ScenarioError);

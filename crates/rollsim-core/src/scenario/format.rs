@@ -3,9 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{
-    ControlParamError, RacBackupParams, RacContinuousParams, RacDiscreteParams, RacPredictiveParams,
-};
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::params::vehicle_param_list;
 use crate::vehicle::{Longitudinal, Preset, VehicleParams};
@@ -70,7 +67,7 @@ pub struct ScenarioFile {
     pub driver: DriverSection,
     /// Controller.
     #[serde(default)]
-    pub controller: ControllerSection,
+    pub controller: ControllerSpec,
     /// Integration settings.
     #[serde(default)]
     pub sim: SimSection,
@@ -443,47 +440,9 @@ impl DriverSection {
     }
 }
 
-/// `[controller]`: `kind = "none" | "rac-discrete" | "rac-predictive" | "rac-backup" | "rac-continuous"` and its keys.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum ControllerSection {
-    /// No controller: the driver always steers.
-    #[default]
-    None,
-    /// The paper's discrete-time RAC (Theorem 2).
-    RacDiscrete(RacDiscreteParams),
-    /// rollsim's predictive safety filter.
-    RacPredictive(RacPredictiveParams),
-    /// rollsim's backup-manoeuvre safety filter.
-    RacBackup(RacBackupParams),
-    /// The paper's continuous-time RAC (eqs. 4–10).
-    RacContinuous(RacContinuousParams),
-}
-
-impl ControllerSection {
-    /// Checks the controller's parameters (the same checks for a scenario
-    /// file, a recording and a library caller).
-    pub fn validate(&self) -> Result<(), ControlParamError> {
-        match self {
-            Self::None => Ok(()),
-            Self::RacDiscrete(p) => p.validate(),
-            Self::RacContinuous(p) => p.validate(),
-            Self::RacPredictive(p) => p.validate(),
-            Self::RacBackup(p) => p.validate(),
-        }
-    }
-
-    /// The scenario name of the controller.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::None => "none",
-            Self::RacDiscrete(_) => "rac-discrete",
-            Self::RacContinuous(_) => "rac-continuous",
-            Self::RacPredictive(_) => "rac-predictive",
-            Self::RacBackup(_) => "rac-backup",
-        }
-    }
-}
+/// `[controller]`: the controller's kind and its keys (one type with the
+/// campaign's and the command line's, [`crate::control::ControllerSpec`]).
+pub use crate::control::ControllerSpec;
 
 /// `[sim]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

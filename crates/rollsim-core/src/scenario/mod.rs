@@ -11,34 +11,117 @@ mod overrides;
 
 pub use build::*;
 pub use courses::*;
-pub use error::ScenarioError;
+pub use error::{ScenarioError, ScenarioErrorKind};
 pub use format::*;
-pub use overrides::Override;
+pub use overrides::{Edits, Setting};
 
 use std::path::{Path, PathBuf};
 
 use error::{key_at, line_col, locate_key};
 
-/// A loaded and validated scenario.
+/// Largest scenario file rollsim reads \[bytes] (16 MiB).
+pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+
+/// Why [`read_bounded`] gave no text.
+#[derive(Debug)]
+pub enum BoundedReadError {
+    /// More than the limit.
+    TooLarge,
+    /// Not readable (or not UTF-8).
+    Io(std::io::Error),
+}
+
+/// Reads at most `limit` bytes of UTF-8 text from `path` (a larger file, or
+/// an endless one such as `/dev/zero`, is refused without reading it all).
+pub fn read_bounded(path: &Path, limit: u64) -> Result<String, BoundedReadError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(BoundedReadError::Io)?;
+    let mut buf = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut buf)
+        .map_err(BoundedReadError::Io)?;
+    if buf.len() as u64 > limit {
+        return Err(BoundedReadError::TooLarge);
+    }
+    String::from_utf8(buf)
+        .map_err(|e| BoundedReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+}
+
+/// A loaded and validated scenario: made only by loading a file
+/// ([`Scenario::load`], [`Scenario::from_str`]) or by compiling an edited
+/// [`ScenarioFile`] ([`Scenario::compile`], [`Scenario::edit`],
+/// [`Scenario::edited`]), each of which runs every check; it is read-only,
+/// so no edit can skip them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// Where it came from (for messages and relative paths).
-    pub path: PathBuf,
+    path: PathBuf,
     /// The source text.
-    pub text: String,
+    text: String,
     /// The parsed file.
-    pub file: ScenarioFile,
+    file: ScenarioFile,
 }
 
 impl Scenario {
-    /// Reads and validates a scenario file.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+    /// Where it came from (messages name it; relative file names resolve against its folder).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The source text (the file's, or the compiled edit's).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The validated file.
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// Compiles an edited file: the same checks as loading a file of that
+    /// text from `path`.
+    pub fn compile(file: &ScenarioFile, path: &Path) -> Result<Self, ScenarioError> {
+        let text = toml::to_string(file).map_err(|e| ScenarioError {
             file: path.to_path_buf(),
             line: None,
             column: None,
             field: None,
-            message: format!("cannot read the scenario file: {e}"),
+            kind: ScenarioErrorKind::Value,
+            message: format!("cannot write the edited scenario as TOML: {e}"),
+        })?;
+        Self::from_str(&text, path)
+    }
+
+    /// This scenario with the file edited by `edit`, compiled (every check
+    /// runs again); the scenario itself is unchanged.
+    pub fn edit(&self, edit: impl FnOnce(&mut ScenarioFile)) -> Result<Self, ScenarioError> {
+        let mut file = self.file.clone();
+        edit(&mut file);
+        Self::compile(&file, &self.path)
+    }
+
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let err = |kind, message: String| ScenarioError {
+            file: path.to_path_buf(),
+            line: None,
+            column: None,
+            field: None,
+            kind,
+            message,
+        };
+        let text = read_bounded(path, MAX_SCENARIO_BYTES).map_err(|e| match e {
+            BoundedReadError::TooLarge => err(
+                ScenarioErrorKind::TooLarge,
+                format!(
+                    "the scenario file is larger than {} MiB: a scenario is a short TOML file (long steering profiles go in a CSV `driver.file`)",
+                    MAX_SCENARIO_BYTES >> 20
+                ),
+            ),
+            BoundedReadError::Io(e) => err(
+                ScenarioErrorKind::Io,
+                format!("cannot read the scenario file: {e}"),
+            ),
         })?;
         Self::from_str(&text, path)
     }
@@ -59,6 +142,7 @@ impl Scenario {
                 line,
                 column,
                 field,
+                kind: ScenarioErrorKind::Parse,
                 message: e.message().trim().to_string(),
             }
         })?;
@@ -73,23 +157,15 @@ impl Scenario {
         Ok(sc)
     }
 
-    /// Overrides the physics step (`rollsim run --dt`) and checks the
-    /// scenario again with it (range, work bounds, RK4 stability).
+    /// Sets the physics step (`rollsim run --dt`) through [`Scenario::edited`]
+    /// (range, work bounds, RK4 stability checked like the file); a refused
+    /// step leaves the scenario as it was.
     pub fn set_dt(&mut self, dt: f64) -> Result<(), ScenarioError> {
-        let old = self.file.sim.dt;
-        self.file.sim.dt = dt;
-        let checked = self.validate().map_err(|mut e| {
-            if e.field.as_deref() == Some("sim.dt") {
-                e.line = None;
-                e.column = None;
-                e.field = Some("sim.dt (--dt)".into());
-            }
-            e
-        });
-        if checked.is_err() {
-            self.file.sim.dt = old;
-        }
-        checked
+        *self = self.edited(&Edits {
+            dt: Some(dt),
+            ..Edits::default()
+        })?;
+        Ok(())
     }
 
     /// `[vehicle]` is required (an empty file is not a scenario).
@@ -106,6 +182,7 @@ impl Scenario {
             line: None,
             column: None,
             field: Some("vehicle".into()),
+            kind: ScenarioErrorKind::Missing,
             message: "a scenario needs a `[vehicle]` section (e.g. `[vehicle]` with `preset = \"truck\"`); every other section is optional".into(),
         })
     }
@@ -122,8 +199,20 @@ impl Scenario {
 
     /// An error about `section.key`, located in the source where possible.
     pub fn error(&self, section: &str, key: &str, message: impl Into<String>) -> ScenarioError {
+        self.error_of(ScenarioErrorKind::Value, section, key, message)
+    }
+
+    /// An error of `kind` about `section.key`, located in the source where possible.
+    pub fn error_of(
+        &self,
+        kind: ScenarioErrorKind,
+        section: &str,
+        key: &str,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         let loc = locate_key(&self.text, section, key);
         ScenarioError {
+            kind,
             file: self.path.clone(),
             line: loc.map(|l| l.0),
             column: loc.map(|l| l.1),

@@ -1,14 +1,24 @@
-//! Overrides of scenario keys (`--set vehicle.h=2.0`, `--controller`,
-//! `--epsilon`), applied to the file's TOML tree and validated exactly like
-//! the file: the result is loaded through [`Scenario::from_str`], so a bad
-//! value gets the same message as in a file, with the key and the override
-//! that set it named.
+//! Edits of a scenario from outside its file: the command line's `--set
+//! KEY=VALUE`, `--controller`, `--epsilon` and `--dt` (and Python's keyword
+//! settings). All of them go through one function, [`Scenario::edited`]: the
+//! edits are applied to the file's TOML tree in one fixed order and the
+//! result is loaded and validated once, exactly like a file, so a bad value
+//! gets the same message as in a file, with the edit that set it named. An
+//! edit is applied or refused, never dropped.
+//!
+//! The order: the controller's kind first (`--controller` or `--set
+//! controller.kind`; a new kind starts from its defaults, so no key of the
+//! old kind is left behind), then every `--set` as given, then `--epsilon`,
+//! then `--dt`. Two edits of the same key are refused, and so is a
+//! controller key on a scenario that runs no controller.
 
-use super::{Scenario, ScenarioError};
+use super::{Scenario, ScenarioError, ScenarioErrorKind};
+use crate::control::{ControllerKind, ControllerSpec};
+use crate::numfmt::Short;
 
-/// One `KEY=VALUE` override of a scalar scenario key.
+/// One `KEY=VALUE` setting of a scalar scenario key (`--set`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Override {
+pub struct Setting {
     /// Dotted key, `section.key` (`vehicle.h`) or a top-level key (`name`).
     pub key: String,
     /// The value as written after `=`.
@@ -18,13 +28,13 @@ pub struct Override {
     pub value: toml::Value,
 }
 
-impl std::str::FromStr for Override {
+impl std::str::FromStr for Setting {
     type Err = String;
     /// Parses `KEY=VALUE`.
     fn from_str(s: &str) -> Result<Self, String> {
         let (key, raw) = s
             .split_once('=')
-            .ok_or_else(|| format!("`{s}`: an override is KEY=VALUE, e.g. vehicle.h=2.0"))?;
+            .ok_or_else(|| format!("`{s}`: a setting is KEY=VALUE, e.g. vehicle.h=2.0"))?;
         let key = key.trim();
         let raw = raw.trim();
         let valid_key = !key.is_empty()
@@ -58,115 +68,330 @@ impl std::str::FromStr for Override {
     }
 }
 
-impl std::fmt::Display for Override {
+impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}={}", self.key, self.raw)
     }
 }
 
+/// Every edit of a scenario from outside its file, applied by
+/// [`Scenario::edited`] in one fixed order (see the module docs).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Edits {
+    /// `--controller`: run this kind (the scenario's own parameters stay
+    /// when it already runs it; otherwise the kind's defaults).
+    pub controller: Option<ControllerKind>,
+    /// `--set KEY=VALUE`, in the order given.
+    pub set: Vec<Setting>,
+    /// `--epsilon`: the controller's boundary-layer width ε.
+    pub epsilon: Option<f64>,
+    /// `--dt`: the physics step \[s] (`sim.dt`).
+    pub dt: Option<f64>,
+}
+
+/// Where an edit came from, for messages and the provenance.
+#[derive(Clone, Debug, PartialEq)]
+enum Source {
+    Controller(ControllerKind),
+    Set(Setting),
+    Epsilon(f64),
+    Dt(f64),
+}
+
+impl Source {
+    /// The dotted key it sets.
+    fn key(&self) -> &str {
+        match self {
+            Source::Controller(_) => "controller.kind",
+            Source::Set(s) => &s.key,
+            Source::Epsilon(_) => "controller.epsilon",
+            Source::Dt(_) => "sim.dt",
+        }
+    }
+    /// `KEY=VALUE` as recorded in the provenance.
+    fn applied(&self) -> String {
+        match self {
+            Source::Controller(k) => format!("controller.kind={k}"),
+            Source::Set(s) => s.to_string(),
+            Source::Epsilon(e) => format!("controller.epsilon={e}"),
+            Source::Dt(dt) => format!("sim.dt={dt}"),
+        }
+    }
+    /// The option as the user wrote it.
+    fn option(&self) -> String {
+        match self {
+            Source::Controller(k) => format!("--controller {k}"),
+            Source::Set(s) => format!("--set {s}"),
+            Source::Epsilon(e) => format!("--epsilon {}", Short(*e)),
+            Source::Dt(dt) => format!("--dt {}", Short(*dt)),
+        }
+    }
+}
+
+impl Edits {
+    /// No edit at all.
+    pub fn is_empty(&self) -> bool {
+        self.controller.is_none()
+            && self.set.is_empty()
+            && self.epsilon.is_none()
+            && self.dt.is_none()
+    }
+
+    /// Only `--set`s.
+    pub fn settings(set: &[Setting]) -> Self {
+        Self {
+            set: set.to_vec(),
+            ..Self::default()
+        }
+    }
+
+    /// The edits in the order they are applied.
+    fn sources(&self) -> Vec<Source> {
+        let mut v = Vec::new();
+        v.extend(self.controller.map(Source::Controller));
+        v.extend(self.set.iter().cloned().map(Source::Set));
+        v.extend(self.epsilon.map(Source::Epsilon));
+        v.extend(self.dt.map(Source::Dt));
+        v
+    }
+
+    /// The edits as `KEY=VALUE`, in the order they are applied (what the
+    /// provenance records).
+    pub fn applied(&self) -> Vec<String> {
+        self.sources().iter().map(Source::applied).collect()
+    }
+}
+
 impl Scenario {
-    /// This scenario with `overrides` applied in order, each validated like
-    /// the file. An error names the key and the override that set it.
-    pub fn with_overrides(&self, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
-        let mut sc = self.clone();
-        for o in overrides {
-            let mut tree = sc.tree()?;
-            match o.key.split_once('.') {
-                Some((section, key)) => {
+    /// This scenario with `edits` applied (in the order of the module docs)
+    /// and validated once, like a file. An error names the key and the
+    /// option that set it; the scenario itself is unchanged.
+    pub fn edited(&self, edits: &Edits) -> Result<Scenario, ScenarioError> {
+        if edits.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut sources = edits.sources();
+        // `--set controller.kind=K` is the same request as `--controller K`.
+        let kind_sets: Vec<usize> = (0..sources.len())
+            .filter(|&i| {
+                sources[i].key() == "controller.kind" && matches!(sources[i], Source::Set(_))
+            })
+            .collect();
+        for &i in &kind_sets {
+            let Source::Set(s) = &sources[i] else {
+                continue;
+            };
+            let name = s.value.as_str().unwrap_or(&s.raw);
+            let kind = ControllerKind::from_name(name).ok_or_else(|| {
+                self.edit_error(
+                    &sources[i],
+                    "controller.kind",
+                    ScenarioErrorKind::Value,
+                    format!(
+                        "unknown controller `{name}`: allowed are {}",
+                        ControllerKind::names()
+                    ),
+                )
+            })?;
+            sources[i] = Source::Controller(kind);
+        }
+        // Each key is set once.
+        for (i, a) in sources.iter().enumerate() {
+            if let Some(b) = sources[..i].iter().find(|b| b.key() == a.key()) {
+                let same_kind =
+                    matches!((a, b), (Source::Controller(x), Source::Controller(y)) if x == y);
+                if !same_kind {
+                    return Err(self.edit_error(
+                        a,
+                        a.key(),
+                        ScenarioErrorKind::Conflict,
+                        format!(
+                            "set twice, by {} and {}: give it once",
+                            b.option(),
+                            a.option()
+                        ),
+                    ));
+                }
+            }
+        }
+        let mut tree = self.tree()?;
+        // 1. The controller's kind.
+        if let Some(kind) = sources.iter().find_map(|s| match s {
+            Source::Controller(k) => Some(*k),
+            _ => None,
+        }) {
+            if self.file.controller.kind() != kind {
+                let mut table = toml::Table::new();
+                table.insert("kind".into(), toml::Value::String(kind.name().into()));
+                tree.insert("controller".into(), toml::Value::Table(table));
+            }
+        }
+        let runs_controller = tree
+            .get("controller")
+            .and_then(|c| c.get("kind"))
+            .and_then(|k| k.as_str())
+            .is_some_and(|k| k != "none");
+        // 2. The settings, ε and dt.
+        for src in &sources {
+            let (key, value) = match src {
+                Source::Controller(_) => continue,
+                Source::Set(s) => (s.key.as_str(), s.value.clone()),
+                Source::Epsilon(e) => ("controller.epsilon", toml::Value::Float(*e)),
+                Source::Dt(dt) => ("sim.dt", toml::Value::Float(*dt)),
+            };
+            if key.starts_with("controller.") && !runs_controller {
+                return Err(self.edit_error(
+                    src,
+                    key,
+                    ScenarioErrorKind::NotApplicable,
+                    format!(
+                        "the scenario runs no controller, so {} would change nothing (give --controller KIND too)",
+                        src.option()
+                    ),
+                ));
+            }
+            match key.split_once('.') {
+                Some((section, k)) => {
                     let table = tree
                         .entry(section.to_string())
                         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
                     let Some(table) = table.as_table_mut() else {
-                        return Err(override_error(
-                            &sc,
-                            o,
+                        return Err(self.edit_error(
+                            src,
+                            key,
+                            ScenarioErrorKind::Value,
                             format!("`{section}` is not a section"),
                         ));
                     };
-                    table.insert(key.to_string(), o.value.clone());
+                    table.insert(k.to_string(), value);
                 }
                 None => {
-                    if tree.get(&o.key).is_some_and(|v| v.is_table()) {
-                        let message = format!("`{}` is a section: set one of its keys", o.key);
-                        return Err(override_error(&sc, o, message));
+                    if tree.get(key).is_some_and(|v| v.is_table()) {
+                        return Err(self.edit_error(
+                            src,
+                            key,
+                            ScenarioErrorKind::Value,
+                            format!("`{key}` is a section: set one of its keys"),
+                        ));
                     }
-                    tree.insert(o.key.clone(), o.value.clone());
+                    tree.insert(key.to_string(), value);
                 }
             }
-            sc = load_tree(&sc, o, tree)?;
         }
-        Ok(sc)
+        // 3. One load and validation of the result.
+        let text = toml::to_string(&tree).map_err(|e| {
+            let first = &sources[0];
+            self.edit_error(first, first.key(), ScenarioErrorKind::Value, e.to_string())
+        })?;
+        Scenario::from_str(&text, &self.path).map_err(|e| {
+            let field = e.field.clone().unwrap_or_default();
+            let culprit = sources
+                .iter()
+                .rev()
+                .find(|s| s.key() == field)
+                .map(|s| s.option())
+                .unwrap_or_else(|| {
+                    let all: Vec<String> = sources.iter().map(Source::option).collect();
+                    format!("with {}", all.join(" "))
+                });
+            let message = if field.is_empty() {
+                e.message.clone()
+            } else {
+                format!("`{field}`: {}", e.message)
+            };
+            let named_by_field = sources.iter().any(|s| s.key() == field);
+            ScenarioError {
+                file: self.path.clone(),
+                line: None,
+                column: None,
+                field: Some(if named_by_field {
+                    field.clone()
+                } else {
+                    sources[0].key().to_string()
+                }),
+                kind: e.kind,
+                message: if named_by_field {
+                    format!("{} (from {culprit})", e.message)
+                } else {
+                    format!("{message} ({culprit})")
+                },
+            }
+        })
     }
 
-    /// This scenario with its `[controller]` replaced by `kind` (the
-    /// scenario's own parameters stay when it already runs that kind) and,
-    /// if given, ε set.
+    /// This scenario with `settings` applied ([`Scenario::edited`] with only `--set`s).
+    pub fn with_settings(&self, settings: &[Setting]) -> Result<Scenario, ScenarioError> {
+        self.edited(&Edits::settings(settings))
+    }
+
+    /// This scenario running `kind` (the scenario's own parameters stay when
+    /// it already runs that kind) and, if given, with ε set
+    /// ([`Scenario::edited`] with `--controller` and `--epsilon`).
     pub fn with_controller(
         &self,
-        kind: Option<&str>,
+        kind: Option<ControllerKind>,
         epsilon: Option<f64>,
     ) -> Result<Scenario, ScenarioError> {
-        let mut sc = self.clone();
-        if let Some(kind) = kind {
-            if sc.file.controller.name() != kind {
-                let mut tree = sc.tree()?;
-                let mut table = toml::Table::new();
-                table.insert("kind".into(), toml::Value::String(kind.to_string()));
-                tree.insert("controller".into(), toml::Value::Table(table));
-                let o = Override {
-                    key: "controller.kind".into(),
-                    raw: kind.to_string(),
-                    value: toml::Value::String(kind.to_string()),
-                };
-                sc = load_tree(&sc, &o, tree)?;
-            }
-        }
-        if let Some(e) = epsilon {
-            if sc.file.controller.name() == "none" {
-                return Err(ScenarioError {
-                    file: sc.path.clone(),
-                    line: None,
-                    column: None,
-                    field: Some("controller.epsilon".into()),
-                    message: format!(
-                        "--epsilon {e}: the scenario runs no controller (give --controller too)"
-                    ),
-                });
-            }
-            let o = Override {
-                key: "controller.epsilon".into(),
-                raw: e.to_string(),
-                value: toml::Value::Float(e),
-            };
-            sc = sc.with_overrides(&[o])?;
-        }
-        Ok(sc)
+        self.edited(&Edits {
+            controller: kind,
+            epsilon,
+            ..Edits::default()
+        })
+    }
+
+    /// This scenario running exactly `spec` (a recording's or a campaign's
+    /// controller), loaded and validated like a file; `origin` names where
+    /// the spec came from in an error (`the recorded controller`).
+    pub fn with_controller_spec(
+        &self,
+        spec: &ControllerSpec,
+        origin: &str,
+    ) -> Result<Scenario, ScenarioError> {
+        let mut tree = self.tree()?;
+        let table = toml::Value::try_from(spec).map_err(|e| {
+            self.error_of(
+                ScenarioErrorKind::Value,
+                "controller",
+                "kind",
+                e.to_string(),
+            )
+        })?;
+        tree.insert("controller".into(), table);
+        let text = toml::to_string(&tree).map_err(|e| {
+            self.error_of(
+                ScenarioErrorKind::Value,
+                "controller",
+                "kind",
+                e.to_string(),
+            )
+        })?;
+        Scenario::from_str(&text, &self.path).map_err(|mut e| {
+            e.line = None;
+            e.column = None;
+            e.message = format!("{} ({origin})", e.message);
+            e
+        })
     }
 
     /// The scenario text as a TOML tree.
     fn tree(&self) -> Result<toml::Table, ScenarioError> {
         toml::from_str(&self.text).map_err(|e| self.error("", "", e.message().to_string()))
     }
-}
 
-/// Loads the overridden tree like a file; errors name the override.
-fn load_tree(sc: &Scenario, o: &Override, tree: toml::Table) -> Result<Scenario, ScenarioError> {
-    let text = toml::to_string(&tree).map_err(|e| override_error(sc, o, e.to_string()))?;
-    Scenario::from_str(&text, &sc.path).map_err(|e| {
-        let message = match &e.field {
-            Some(f) if *f != o.key => format!("`{f}`: {}", e.message),
-            _ => e.message,
-        };
-        override_error(sc, o, message)
-    })
-}
-
-fn override_error(sc: &Scenario, o: &Override, message: String) -> ScenarioError {
-    ScenarioError {
-        file: sc.path.clone(),
-        line: None,
-        column: None,
-        field: Some(o.key.clone()),
-        message: format!("{message} (from --set {o})"),
+    fn edit_error(
+        &self,
+        src: &Source,
+        key: &str,
+        kind: ScenarioErrorKind,
+        message: String,
+    ) -> ScenarioError {
+        ScenarioError {
+            file: self.path.clone(),
+            line: None,
+            column: None,
+            field: Some(key.to_string()),
+            kind,
+            message: format!("{message} (from {})", src.option()),
+        }
     }
 }

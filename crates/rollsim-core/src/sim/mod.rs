@@ -14,5 +14,5 @@ pub use events::*;
 pub use limits::SimConfigError;
 pub use simulation::*;
 pub use snapshot::*;
-pub use stats::Summary;
+pub use stats::{DivergedRun, Summary};
 pub use telemetry::*;

@@ -73,6 +73,33 @@ pub struct Summary {
     pub events: Vec<Event>,
 }
 
+/// A run whose state diverged: its figures are not real, so every command
+/// that simulates fails with this instead of reporting them.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{scenario}: {message}")]
+pub struct DivergedRun {
+    /// The scenario's name.
+    pub scenario: String,
+    /// What diverged, where and the likely cause ([`super::Divergence`]'s message).
+    pub message: String,
+}
+
+impl Summary {
+    /// `Err` when the run ended with `end_reason = "diverged"`.
+    pub fn real(&self) -> Result<(), DivergedRun> {
+        if self.end_reason != Some(EndReason::Diverged) {
+            return Ok(());
+        }
+        Err(DivergedRun {
+            scenario: self.scenario.clone(),
+            message: match &self.divergence {
+                Some(d) => d.message.clone(),
+                None => "the simulation diverged".into(),
+            },
+        })
+    }
+}
+
 /// The figures a run accumulates step by step, from which its [`Summary`] is made.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct RunStats {

@@ -99,7 +99,7 @@ pub fn load_accelerations(
 /// `R = 2 (m1 z1 a_y + m2 h_R a_y2 + M_s + M_d) / (T ((m1 + m2) g + m2 a_z2))`
 /// with the load mass `m2`, the suspension's spring moment `spring` (c_φ φ)
 /// and damper moment `damper` (d_φ φ̇) given separately, so that callers can
-/// vary them ([`crate::control::rac_predictive::robust_rollover`]); the other
+/// vary them ([`crate::control::prediction::robust_rollover`]); the other
 /// parameters are taken from `p`. `a_y2`, `a_z2` from [`load_accelerations`].
 #[inline]
 pub fn rollover_balance(

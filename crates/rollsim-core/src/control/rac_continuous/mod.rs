@@ -60,6 +60,9 @@ pub const LIE_STEP: f64 = 1e-3;
 pub const XI_STEP: f64 = 1e-5;
 /// Scenario name.
 pub const NAME: &str = "rac-continuous";
+/// Largest braking bound U a scenario may give \[1/s^r] (the designed ones
+/// are 2–6; far above, the RAC would count on braking the truck cannot do).
+pub const MAX_U_BOUND: f64 = 1e3;
 
 /// Parameters of the continuous-time RAC (`controller.kind = "rac-continuous"`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,7 +89,7 @@ impl Default for RacContinuousParams {
 }
 
 impl RacContinuousParams {
-    /// Checks the parameters: ε ∈ \[0, 1), Δt ∈ (0, 0.1] s, U > 0 and finite.
+    /// Checks the parameters: ε ∈ \[0, 1), Δt ∈ (0, 0.1] s, U ∈ (0, 1000].
     pub fn validate(&self) -> Result<(), ControlParamError> {
         let err = |field: &'static str, value: f64, allowed: &str| ControlParamError {
             field,
@@ -104,8 +107,8 @@ impl RacContinuousParams {
             ));
         }
         if let Some(u) = self.u_bound {
-            if !(u > 0.0 && u.is_finite()) {
-                return Err(err("u_bound", u, "must be a positive number"));
+            if !(u > 0.0 && u <= MAX_U_BOUND) {
+                return Err(err("u_bound", u, "must be in (0, 1000] 1/s^r"));
             }
         }
         Ok(())
