@@ -127,7 +127,7 @@ fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
         data.t.push(s.t);
         data.x.push(s.x);
         data.y.push(s.y);
-        data.r.push(s.rollover_coefficient);
+        data.rollover_coefficient.push(s.rollover_coefficient);
         data.delta_drv.push(s.delta_drv);
         data.delta_cmd.push(s.delta_cmd);
         sim.step();

@@ -76,6 +76,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     check_shards(&args.dirs)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let out = args.out.canonicalize()?;
+    for d in &args.dirs {
+        if d.canonicalize().is_ok_and(|d| d == out) {
+            bail!(
+                "--out {}: is one of the slices it joins: write the merged result elsewhere",
+                args.out.display()
+            );
+        }
+    }
+    // A merged folder holds one whole result: no slice's marker, no old heatmaps.
+    for entry in std::fs::read_dir(&out)?.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name == "shard.json" || name.starts_with("heatmap_") {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove the stale {}", entry.path().display()))?;
+        }
+    }
     if args.dirs[0].join("sweep.json").exists() {
         merge_sweep(&args)
     } else if args.dirs[0].join("campaign.json").exists() {

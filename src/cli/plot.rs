@@ -131,7 +131,7 @@ pub struct RunData {
     /// y \[m].
     pub y: Vec<f64>,
     /// Rollover coefficient.
-    pub r: Vec<f64>,
+    pub rollover_coefficient: Vec<f64>,
     /// Driver's road-wheel angle \[rad].
     pub delta_drv: Vec<f64>,
     /// Commanded road-wheel angle \[rad].
@@ -170,7 +170,7 @@ pub fn run_data(rows: &[TelemetryRow]) -> anyhow::Result<RunData> {
         t: rows.iter().map(|r| r.t).collect(),
         x: rows.iter().map(|r| r.x).collect(),
         y: rows.iter().map(|r| r.y).collect(),
-        r: rows.iter().map(|r| r.rollover_coefficient).collect(),
+        rollover_coefficient: rows.iter().map(|r| r.rollover_coefficient).collect(),
         delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
         delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
         overrides: override_intervals(rows),
@@ -456,7 +456,7 @@ mod tests {
         .unwrap();
         assert_eq!(d.t, vec![0.0, 0.001, 0.002]);
         assert_eq!(d.y, vec![1.0; 3]);
-        assert_eq!(d.r, vec![0.5; 3]);
+        assert_eq!(d.rollover_coefficient, vec![0.5; 3]);
         assert_eq!(d.delta_cmd, vec![0.0, 0.005, 0.01]);
         assert!((d.steering_ratio - 18.0).abs() < 1e-12);
         assert_eq!(d.overrides, vec![(0.001, 0.002)]);

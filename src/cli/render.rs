@@ -36,7 +36,7 @@ pub struct Args {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
     #[command(flatten)]
-    pub overrides: super::scenario_args::ScenarioOverrides,
+    pub edits: super::scenario_args::ScenarioEdits,
     /// Simulation times to render \[s] or events (override, wheel-lift,
     /// rollover: the first such event), comma separated (e.g. `--at 0,5.5,wheel-lift`).
     #[arg(long, value_delimiter = ',', num_args = 1.., value_parser = super::moments::parse_moment)]
@@ -298,7 +298,7 @@ pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario = args.overrides.apply(Scenario::load(&args.scenario)?)?;
+    let scenario = args.edits.apply(Scenario::load(&args.scenario)?)?;
     let at = resolve_at(&scenario, &args.at)?;
     let limit = scenario.file().end.t_max + TAIL;
     let mut schedule = Schedule::new(&at, args.every, args.until, limit)?;

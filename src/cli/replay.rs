@@ -324,7 +324,7 @@ fn run_data(
         t: rows.iter().map(|r| r.t).collect(),
         x: rows.iter().map(|r| r.x).collect(),
         y: rows.iter().map(|r| r.y).collect(),
-        r: rows.iter().map(|r| r.rollover_coefficient).collect(),
+        rollover_coefficient: rows.iter().map(|r| r.rollover_coefficient).collect(),
         delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
         delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
         course: Some(sim.course().clone()),

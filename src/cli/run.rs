@@ -13,7 +13,7 @@ use rollsim_core::sim::{write_csv, EndReason, Simulation, Summary};
 use rollsim_core::experiments::output::{check_writable, write_files};
 
 use super::provenance::{Provenance, SummaryFile};
-use super::scenario_args::{apply_edits, ScenarioOverrides};
+use super::scenario_args::{apply_edits, ScenarioEdits};
 
 /// Arguments of `rollsim run`.
 #[derive(clap::Args, Debug)]
@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "set", "controller", "epsilon", "dt"])]
     pub from_summary: Option<PathBuf>,
     #[command(flatten)]
-    pub overrides: ScenarioOverrides,
+    pub edits: ScenarioEdits,
     /// Output folder (default: out/<scenario-name>/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -41,12 +41,12 @@ pub struct Args {
 /// Loads a scenario and applies the command line's edits (`--controller`,
 /// `--set`, `--epsilon`, `--dt`, in that order, validated once); returns it
 /// with its provenance.
-pub fn load_with_overrides(
+pub fn load_with_edits(
     path: &Path,
-    overrides: &ScenarioOverrides,
+    edits: &ScenarioEdits,
     dt: Option<f64>,
 ) -> anyhow::Result<(Scenario, Provenance)> {
-    let edits = overrides.edits(dt);
+    let edits = edits.edits(dt);
     let sc = apply_edits(Scenario::load(path)?, &edits)?;
     let prov = Provenance::of(&sc, edits.applied())?;
     Ok((sc, prov))
@@ -64,7 +64,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let prov = Provenance::of(&sc, old.overrides)?;
             (sc, prov)
         }
-        (None, Some(path)) => load_with_overrides(path, &args.overrides, args.dt)?,
+        (None, Some(path)) => load_with_edits(path, &args.edits, args.dt)?,
         (None, None) => anyhow::bail!("give a scenario file or --from-summary FILE"),
     };
     let out = args

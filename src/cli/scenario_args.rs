@@ -9,7 +9,7 @@ use super::choices::ControllerArg;
 
 /// Scenario edits on the command line.
 #[derive(clap::Args, Clone, Debug, Default)]
-pub struct ScenarioOverrides {
+pub struct ScenarioEdits {
     /// Set a scenario key, validated like the file (repeatable):
     /// `--set vehicle.h=2.0 --set initial.speed_kmh=90`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -24,7 +24,7 @@ pub struct ScenarioOverrides {
     pub epsilon: Option<f64>,
 }
 
-impl ScenarioOverrides {
+impl ScenarioEdits {
     /// The edits, with a `--dt` where the command has one.
     pub fn edits(&self, dt: Option<f64>) -> Edits {
         Edits {

@@ -42,8 +42,8 @@ use rollsim_core::sim::Summary;
 use serde::{Deserialize, Serialize};
 
 use super::heatmap::{Heatmap, Scale};
-use super::run::{load_with_overrides, simulate};
-use super::scenario_args::ScenarioOverrides;
+use super::run::{load_with_edits, simulate};
+use super::scenario_args::ScenarioEdits;
 use super::shard::Shard;
 
 /// Most values of one swept key.
@@ -316,7 +316,7 @@ impl SweepSpec {
     }
 
     /// The `--set`s of cell `cell` and controller `controller`.
-    pub fn overrides(&self, cell: usize, controller: &str) -> anyhow::Result<ScenarioOverrides> {
+    pub fn edits(&self, cell: usize, controller: &str) -> anyhow::Result<ScenarioEdits> {
         let set = self
             .axes
             .iter()
@@ -333,7 +333,7 @@ impl SweepSpec {
                 ControllerKind::names()
             )
         })?;
-        Ok(ScenarioOverrides {
+        Ok(ScenarioEdits {
             set,
             controller: (!self.controller_from_scenario).then_some(ControllerArg(kind)),
             epsilon: self.epsilon.filter(|_| kind != ControllerKind::None),
@@ -435,6 +435,23 @@ pub fn read_rows(path: &Path, spec: &SweepSpec) -> anyhow::Result<Vec<Row>> {
                     .join(", ")
             );
         }
+        check_row(spec, cell, &fields).map_err(|why| {
+            anyhow::anyhow!(
+                "{}: the row of cell {cell} ({}) {why}: the file was edited; remove it (or the row) and rerun",
+                path.display(),
+                fields[1]
+            )
+        })?;
+        if rows
+            .iter()
+            .any(|r: &Row| r.cell == cell && r.controller == fields[1])
+        {
+            bail!(
+                "{}: cell {cell} ({}) has two rows: the file was edited; remove one and rerun",
+                path.display(),
+                fields[1]
+            );
+        }
         rows.push(Row {
             cell,
             controller: fields[1].clone(),
@@ -442,6 +459,47 @@ pub fn read_rows(path: &Path, spec: &SweepSpec) -> anyhow::Result<Vec<Row>> {
         });
     }
     Ok(rows)
+}
+
+/// Columns of `sweep.csv` that always hold a number, with the range a run gives.
+const NUMERIC_COLUMNS: [(&str, f64, f64); 8] = [
+    ("max_abs_r", 0.0, 1.0),
+    ("override_fraction", 0.0, 1.0),
+    ("min_margin", f64::NEG_INFINITY, 1.0),
+    ("rms_override_deg", 0.0, f64::INFINITY),
+    ("max_abs_a_y", 0.0, f64::INFINITY),
+    ("max_abs_phi", 0.0, f64::INFINITY),
+    ("sim_time_s", 0.0, f64::INFINITY),
+    ("steps", 0.0, f64::INFINITY),
+];
+
+/// Checks a row read back: its swept values are its cell's, no number is
+/// NaN or infinite, and the figures of [`NUMERIC_COLUMNS`] are numbers in range.
+fn check_row(spec: &SweepSpec, cell: usize, fields: &[String]) -> Result<(), String> {
+    for (i, want) in spec.cell_values(cell).iter().enumerate() {
+        if fields[2 + i] != *want {
+            return Err(format!(
+                "has {} = `{}` where the cell's value is `{want}`",
+                spec.axes[i].key,
+                fields[2 + i]
+            ));
+        }
+    }
+    for (name, v) in spec.columns.iter().zip(fields) {
+        let lower = v.to_ascii_lowercase();
+        let non_finite = v.parse::<f64>().is_ok_and(|x| !x.is_finite())
+            || ["nan", "inf", "-inf", "+inf", "infinity", "-infinity"].contains(&lower.as_str());
+        if non_finite {
+            return Err(format!("has {name} = {v}, not a real number"));
+        }
+        if let Some(&(_, lo, hi)) = NUMERIC_COLUMNS.iter().find(|c| c.0 == name) {
+            match v.parse::<f64>() {
+                Ok(x) if x >= lo && x <= hi => {}
+                _ => return Err(format!("has {name} = `{v}`, not a figure a run gives")),
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes `DIR/sweep.csv` (rows sorted by cell, then controller, through a
@@ -594,7 +652,7 @@ pub fn spec_of(args: &Args) -> anyhow::Result<SweepSpec> {
         .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
         .filter(|&n| n <= MAX_CELLS)
         .with_context(|| format!("the grid has more than {MAX_CELLS} cells"))?;
-    let (base, prov) = load_with_overrides(&args.scenario, &ScenarioOverrides::default(), args.dt)?;
+    let (base, prov) = load_with_edits(&args.scenario, &ScenarioEdits::default(), args.dt)?;
     let controllers = if args.controller.is_empty() {
         vec![base.file().controller.kind()]
     } else {
@@ -701,8 +759,8 @@ fn run_cell(
     cell: usize,
     controller: &str,
 ) -> anyhow::Result<String> {
-    let ov = spec.overrides(cell, controller)?;
-    let (sc, _) = load_with_overrides(&args.scenario, &ov, args.dt)?;
+    let ov = spec.edits(cell, controller)?;
+    let (sc, _) = load_with_edits(&args.scenario, &ov, args.dt)?;
     let (_, summary) = simulate(&sc, false, false)?;
     spec.row(cell, controller, &summary)
 }
@@ -725,8 +783,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // Every run is loaded (validated like the file) before anything is written.
     mine.par_iter()
         .map(|&(c, k)| {
-            let ov = spec.overrides(c, k)?;
-            load_with_overrides(&args.scenario, &ov, args.dt)
+            let ov = spec.edits(c, k)?;
+            load_with_edits(&args.scenario, &ov, args.dt)
                 .map(|_| ())
                 .with_context(|| format!("cell {c} ({k})"))
         })

@@ -114,6 +114,23 @@ impl PyScenario {
         } else {
             Some(Item::Value(to_toml(value)?))
         };
+        // A new controller kind is the command line's `--controller`: the
+        // kind's defaults, no key of the old kind left behind (the core's one path).
+        if let (true, Some(Item::Value(v))) = (key == "controller.kind", &item) {
+            if let Some(kind) = v.as_str() {
+                let setting: rollsim_core::scenario::Setting = format!("controller.kind={kind}")
+                    .parse()
+                    .map_err(PyKeyError::new_err)?;
+                let inner = self
+                    .inner
+                    .with_settings(&[setting])
+                    .map_err(|e| scenario_error(py, &e))?;
+                return Ok(Self {
+                    inner,
+                    drive: self.drive.clone(),
+                });
+            }
+        }
         let text = patch(&self.inner.text(), key, item).map_err(PyKeyError::new_err)?;
         let inner =
             CoreScenario::from_str(&text, &self.inner.path()).map_err(|e| scenario_error(py, &e))?;

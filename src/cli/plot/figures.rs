@@ -617,7 +617,10 @@ impl Figure for Rollover<'_> {
             }
         }
         for (r, c) in self.runs.iter().zip(&colors) {
-            let pts = r.t.iter().copied().zip(r.r.iter().copied());
+            let pts =
+                r.t.iter()
+                    .copied()
+                    .zip(r.rollover_coefficient.iter().copied());
             line(&mut top, pts, st.line(*c, DATA_PT), None)?;
         }
         let deg = |v: f64| v.to_degrees();

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// ε: a number, or `"theorem2"` to compute it from eq. (12) with the design tool's estimates.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum EpsilonSpec {
     /// A fixed boundary-layer width.
@@ -18,6 +18,37 @@ pub enum EpsilonSpec {
 pub enum EpsilonName {
     /// ε from Theorem 2, eq. (12).
     Theorem2,
+}
+
+/// Reads a number or `"theorem2"`; anything else gets the message
+/// "expected a number in (0, 1) or \"theorem2\"".
+impl<'de> Deserialize<'de> for EpsilonSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = EpsilonSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number in (0, 1) or \"theorem2\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<EpsilonSpec, E> {
+                Ok(EpsilonSpec::Value(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<EpsilonSpec, E> {
+                Ok(EpsilonSpec::Value(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<EpsilonSpec, E> {
+                Ok(EpsilonSpec::Value(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<EpsilonSpec, E> {
+                if v == "theorem2" {
+                    Ok(EpsilonSpec::Named(EpsilonName::Theorem2))
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 impl Default for EpsilonSpec {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
-use super::{ControllerSpec, DriverKind, PylonLayout, Scenario, ScenarioError};
+use super::{ControllerSpec, DriverKind, PylonLayout, Scenario, ScenarioError, ScenarioErrorKind};
 use crate::control::SteeringController;
 use crate::control::MIN_PREDICTION_STEP;
 use crate::driver::{
@@ -26,6 +26,8 @@ pub const MAX_ROAD_LENGTH: f64 = 1e6;
 pub const MAX_LANES: u32 = 1000;
 /// Widest lane \[m].
 pub const MAX_LANE_WIDTH: f64 = 100.0;
+/// Narrowest lane \[m] (the truck is 2.5 m wide; a narrower lane is no lane).
+pub const MIN_LANE_WIDTH: f64 = 2.0;
 /// Most pylons on a course (each is checked for contact every step).
 pub const MAX_PYLONS: u64 = 10_000;
 /// Largest steering-wheel angle limit `driver.max_angle_deg` \[deg] (10 turns).
@@ -75,14 +77,14 @@ impl Scenario {
             MAX_ROAD_LENGTH,
             "must be in (0, 1e6] m",
         )?;
-        within(
-            "road",
-            "lane_width",
-            f.road.lane_width,
-            0.0,
-            MAX_LANE_WIDTH,
-            "must be in (0, 100] m",
-        )?;
+        if !(f.road.lane_width >= MIN_LANE_WIDTH && f.road.lane_width <= MAX_LANE_WIDTH) {
+            return Err(bad(
+                "road",
+                "lane_width",
+                f.road.lane_width,
+                "must be in [2, 100] m (a narrower lane holds no truck)",
+            ));
+        }
         if f.road.lanes == 0 || f.road.lanes > MAX_LANES {
             return Err(bad(
                 "road",
@@ -178,6 +180,14 @@ impl Scenario {
             "must be in (0, 10] m",
         )?;
         match pl.layout {
+            PylonLayout::Alternating if f.road.lanes < 2 => {
+                return Err(self.error_of(
+                    ScenarioErrorKind::Conflict,
+                    "road",
+                    "lanes",
+                    "the alternating course blocks one lane and changes to another: it needs `lanes` ≥ 2",
+                ));
+            }
             PylonLayout::Alternating => {
                 within(
                     "pylons",
@@ -232,8 +242,39 @@ impl Scenario {
             }
             PylonLayout::None => {}
         }
+        // Every pylon on the road's length (a course past the road's end, or
+        // before its start, is not the course the file describes).
+        let key = match pl.layout {
+            PylonLayout::Points => "points",
+            PylonLayout::Alternating => "first_x",
+            _ => "start_x",
+        };
+        if let Some(p) = self
+            .course()?
+            .pylons
+            .iter()
+            .find(|p| !(p.x >= 0.0 && p.x <= f.road.length))
+        {
+            return Err(self.error(
+                "pylons",
+                key,
+                format!(
+                    "a pylon at x = {} m is off the road's length [0, {}] m (road.length)",
+                    Short(p.x),
+                    Short(f.road.length)
+                ),
+            ));
+        }
         // Driver.
         let d = &f.driver;
+        if !d.points.is_empty() && d.file.is_some() {
+            return Err(self.error_of(
+                ScenarioErrorKind::Conflict,
+                "driver",
+                "file",
+                "give the profile as `points` or as `file`, not both",
+            ));
+        }
         if DriverPreset::from_name(&d.preset).is_none() {
             let names: Vec<&str> = DriverPreset::ALL.iter().map(|p| p.0).collect();
             return Err(self.error(

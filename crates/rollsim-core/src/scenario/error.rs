@@ -99,6 +99,13 @@ pub(crate) fn locate_key(text: &str, section: &str, key: &str) -> Option<(usize,
     None
 }
 
+/// The section whose `[header]` (or body) holds byte `offset`.
+pub(crate) fn section_at(text: &str, offset: usize) -> Option<String> {
+    let (line, _) = line_col(text, offset);
+    let section = section_before(text, line);
+    (!section.is_empty()).then_some(section)
+}
+
 /// The section a line belongs to (the last `[header]` above it).
 fn section_before(text: &str, line_index: usize) -> String {
     let mut current = String::new();

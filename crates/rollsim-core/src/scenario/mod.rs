@@ -130,13 +130,30 @@ impl Scenario {
     /// anchors relative file names.
     pub fn from_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let (line, column, field) = match e.span() {
+            let (line, column, mut field) = match e.span() {
                 Some(s) => {
                     let (l, c) = line_col(text, s.start);
                     (Some(l), Some(c), key_at(text, s.start))
                 }
                 None => (None, None, None),
             };
+            // An error of a whole table (a tagged section such as `[controller]`):
+            // name the section, and the key where the message tells it.
+            if let (None, Some(s)) = (&field, e.span()) {
+                let message = e.message();
+                let key = if message.starts_with("missing field") {
+                    message.split('`').nth(1)
+                } else if message.contains("or \"theorem2\"") {
+                    Some("epsilon")
+                } else {
+                    None
+                };
+                field = match (error::section_at(text, s.start), key) {
+                    (Some(section), Some(k)) => Some(format!("{section}.{k}")),
+                    (Some(section), None) => Some(section),
+                    (None, k) => k.map(str::to_string),
+                };
+            }
             ScenarioError {
                 file: path.to_path_buf(),
                 line,
@@ -153,6 +170,7 @@ impl Scenario {
         };
         sc.check_vehicle_section()?;
         sc.check_finite()?;
+        sc.check_no_controller_keys()?;
         sc.validate()?;
         Ok(sc)
     }
@@ -222,6 +240,28 @@ impl Scenario {
                 format!("{section}.{key}")
             }),
             message: message.into(),
+        }
+    }
+
+    /// `kind = "none"` takes no other keys (they would change nothing).
+    fn check_no_controller_keys(&self) -> Result<(), ScenarioError> {
+        if self.file.controller != crate::control::ControllerSpec::None {
+            return Ok(());
+        }
+        let Ok(tree) = toml::from_str::<toml::Table>(&self.text) else {
+            return Ok(());
+        };
+        let Some(table) = tree.get("controller").and_then(|c| c.as_table()) else {
+            return Ok(());
+        };
+        match table.keys().find(|k| *k != "kind") {
+            Some(k) => Err(self.error_of(
+                ScenarioErrorKind::NotApplicable,
+                "controller",
+                k,
+                "`kind = \"none\"` runs no controller and takes no other key (remove it, or choose a controller kind)",
+            )),
+            None => Ok(()),
         }
     }
 
