@@ -21,7 +21,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::rac_continuous::design_u_bound;
@@ -33,7 +32,10 @@ use rollsim_core::experiments::adversarial::{
 };
 use rollsim_core::numfmt::Short;
 
+use rollsim_core::experiments::output::check_writable;
+
 use super::choices::ControllerArg;
+use super::progress::Progress;
 use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams};
 
@@ -394,12 +396,10 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
     let indices: Vec<usize> = (0..n)
         .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
         .collect();
-    let total = (indices.len() * choices.len()) as u64;
-    let pb = ProgressBar::new(total);
-    pb.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})")
-            .expect("valid template"),
-    );
+    if let Some(dir) = &args.out {
+        check_writable(dir)?;
+    }
+    let pb = Progress::new("campaign", "runs", indices.len() * choices.len());
     let start = Instant::now();
     let mut all: Vec<(ControllerSpec, Vec<CaseRun>)> = Vec::new();
     for choice in &choices {
@@ -411,13 +411,13 @@ fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
                 let c = generate_case(&cfg, i);
                 let mut r = run_case_timed(&c, choice, &cfg)?;
                 r.summary.events = Vec::new();
-                pb.inc(1);
+                pb.inc();
                 Ok(r)
             })
             .collect::<Result<_, rollsim_core::control::ControllerError>>()?;
         all.push((choice.clone(), runs));
     }
-    pb.finish_and_clear();
+    pb.finish();
     let drives: Vec<CampaignDrive> = indices
         .par_iter()
         .enumerate()

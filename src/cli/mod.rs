@@ -8,6 +8,7 @@ pub mod heatmap;
 pub mod merge;
 pub mod moments;
 pub mod plot;
+pub mod progress;
 pub mod provenance;
 pub mod render;
 pub mod replay;

@@ -24,14 +24,12 @@
 //! slices into the files one unsharded sweep writes, byte for byte.
 
 use std::collections::{BTreeMap, HashSet};
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rollsim_core::control::ControllerKind;
 use rollsim_core::numfmt::Short;
@@ -42,6 +40,7 @@ use rollsim_core::sim::Summary;
 use serde::{Deserialize, Serialize};
 
 use super::heatmap::{Heatmap, Scale};
+use super::progress::Progress;
 use super::run::{load_with_edits, simulate};
 use super::scenario_args::ScenarioEdits;
 use super::shard::Shard;
@@ -50,8 +49,6 @@ use super::shard::Shard;
 pub const MAX_AXIS_VALUES: usize = 10_000;
 /// Most cells of a sweep (the product of the keys' value counts).
 pub const MAX_CELLS: usize = 1_000_000;
-/// Seconds between the plain progress lines when stderr is not a terminal.
-pub const PROGRESS_EVERY_S: u64 = 10;
 
 /// Arguments of `rollsim sweep`.
 #[derive(clap::Args, Debug)]
@@ -692,66 +689,6 @@ pub fn spec_of(args: &Args) -> anyhow::Result<SweepSpec> {
     })
 }
 
-/// Progress on stderr: a bar with ETA on a terminal, else a plain line every
-/// [`PROGRESS_EVERY_S`] seconds and at the end.
-struct Progress {
-    bar: Option<ProgressBar>,
-    total: usize,
-    done: AtomicUsize,
-    start: Instant,
-    last: Mutex<Instant>,
-}
-
-impl Progress {
-    fn new(total: usize) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let pb = ProgressBar::new(total as u64);
-            pb.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} runs  {elapsed_precise} (eta {eta})",
-                )
-                .expect("valid template"),
-            );
-            pb
-        });
-        Self {
-            bar,
-            total,
-            done: AtomicUsize::new(0),
-            start: Instant::now(),
-            last: Mutex::new(Instant::now()),
-        }
-    }
-
-    fn inc(&self) {
-        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
-        if let Some(pb) = &self.bar {
-            pb.inc(1);
-            return;
-        }
-        let Ok(mut last) = self.last.lock() else {
-            return;
-        };
-        if done < self.total && last.elapsed() < Duration::from_secs(PROGRESS_EVERY_S) {
-            return;
-        }
-        *last = Instant::now();
-        let el = self.start.elapsed().as_secs_f64();
-        let eta = el / done as f64 * (self.total - done) as f64;
-        eprintln!(
-            "sweep: {done}/{} runs ({:.0} %), {el:.1} s elapsed, eta {eta:.1} s",
-            self.total,
-            100.0 * done as f64 / self.total as f64
-        );
-    }
-
-    fn finish(&self) {
-        if let Some(pb) = &self.bar {
-            pb.finish_and_clear();
-        }
-    }
-}
-
 /// Runs one cell with one controller: `rollsim run` with its `--set`s.
 fn run_cell(
     args: &Args,
@@ -781,14 +718,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .flat_map(|c| spec.controllers.iter().map(move |k| (c, k.name())))
         .collect();
     // Every run is loaded (validated like the file) before anything is written.
+    let checking = Progress::new("checking the cells", "runs", mine.len());
     mine.par_iter()
         .map(|&(c, k)| {
             let ov = spec.edits(c, k)?;
-            load_with_edits(&args.scenario, &ov, args.dt)
+            let r = load_with_edits(&args.scenario, &ov, args.dt)
                 .map(|_| ())
-                .with_context(|| format!("cell {c} ({k})"))
+                .with_context(|| format!("cell {c} ({k})"));
+            checking.inc();
+            r
         })
         .collect::<anyhow::Result<Vec<()>>>()?;
+    checking.finish();
     let dir = &args.out;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let spec_path = dir.join("sweep.json");
@@ -846,7 +787,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .open(&csv_path)
         .with_context(|| format!("cannot write {}", csv_path.display()))?;
     let out = Mutex::new(std::io::BufWriter::new(file));
-    let progress = Progress::new(jobs.len());
+    let progress = Progress::new("sweep", "runs", jobs.len());
     let start = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))

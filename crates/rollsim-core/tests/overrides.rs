@@ -111,3 +111,69 @@ fn strings_need_no_quotes_and_the_controller_can_be_replaced() {
         .unwrap();
     assert_eq!(same.file(), own.file());
 }
+
+/// Each class of refused edit has its kind (issue 20), so callers and tests
+/// need not parse messages.
+#[test]
+fn refused_edits_have_their_kind() {
+    use rollsim_core::scenario::{Edits, ScenarioErrorKind as K};
+    let base = common::scenario(BASE);
+    let settings = |s: &[&str]| -> Vec<Setting> { s.iter().map(|s| s.parse().unwrap()).collect() };
+    let kind = |e: Edits| base.edited(&e).unwrap_err().kind;
+    assert_eq!(
+        kind(Edits::settings(&settings(&["vehicle.h=2", "vehicle.h=3"]))),
+        K::Conflict
+    );
+    assert_eq!(
+        kind(Edits::settings(&settings(&["controller.epsilon=0.2"]))),
+        K::NotApplicable
+    );
+    assert_eq!(
+        kind(Edits {
+            epsilon: Some(0.2),
+            ..Edits::default()
+        }),
+        K::NotApplicable
+    );
+    assert_eq!(
+        kind(Edits::settings(&settings(&["controller.kind=pid"]))),
+        K::Value
+    );
+    assert_eq!(
+        kind(Edits::settings(&settings(&["vehicle.m2=-5"]))),
+        K::Value
+    );
+    assert_eq!(
+        kind(Edits::settings(&settings(&["vehicle.hh=2"]))),
+        K::Parse
+    );
+    assert_eq!(
+        kind(Edits {
+            controller: Some(ControllerKind::RacDiscrete),
+            set: settings(&["controller.epsilon=0.2"]),
+            epsilon: Some(0.3),
+            ..Edits::default()
+        }),
+        K::Conflict
+    );
+    // A controller chosen first takes its keys, whatever the order given.
+    let sc = base
+        .edited(&Edits {
+            controller: Some(ControllerKind::RacBackup),
+            set: settings(&["controller.horizon=1.0"]),
+            ..Edits::default()
+        })
+        .unwrap();
+    assert_eq!(
+        sc.file().controller,
+        rollsim_core::control::ControllerSpec::RacBackup(rollsim_core::control::RacBackupParams {
+            horizon: 1.0,
+            ..Default::default()
+        })
+    );
+    // Files: too large, missing a section.
+    let e = Scenario::load(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert_eq!(e.kind, K::TooLarge);
+    let e = Scenario::from_str("[road]\n", std::path::Path::new("t.toml")).unwrap_err();
+    assert_eq!(e.kind, K::Missing);
+}

@@ -11,11 +11,12 @@ pyo3::create_exception!(
     "A scenario that cannot be loaded or built. `str(err)` is the message the CLI \
      prints (`file:line:column: `field`: what is wrong and what is allowed`); the \
      attributes `file`, `line`, `column`, `field` and `message` hold its parts \
-     (`None` where unknown)."
+     (`None` where unknown), and `kind` what kind of error it is (`io`, \
+     `too-large`, `parse`, `missing`, `value`, `conflict`, `not-applicable`)."
 );
 
 /// The core's error as a Python `ScenarioError` with `file`, `line`, `column`,
-/// `field` and `message` attributes.
+/// `field`, `message` and `kind` attributes.
 pub fn scenario_error(py: Python<'_>, e: &CoreError) -> PyErr {
     let err = ScenarioError::new_err(e.to_string());
     let value = err.value(py);
@@ -25,5 +26,6 @@ pub fn scenario_error(py: Python<'_>, e: &CoreError) -> PyErr {
     let _ = value.setattr("column", e.column);
     let _ = value.setattr("field", e.field.clone());
     let _ = value.setattr("message", e.message.clone());
+    let _ = value.setattr("kind", e.kind.name());
     err
 }

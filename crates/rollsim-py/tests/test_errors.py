@@ -126,3 +126,39 @@ def test_set_is_validated_like_the_file(key, value, text, tmp_path):
     assert sc.text == before  # unchanged after a failed override
     with pytest.raises(rollsim.ScenarioError):
         rollsim.run(SCENARIOS / "pylon_course_rac_discrete.toml", **{key.replace(".", "__"): value})
+
+
+@pytest.mark.parametrize(
+    "text,field,kind",
+    [
+        (VEHICLE + '[controller]\nkind = "none"\nepsilon = 0.1\n', "controller.epsilon", "not-applicable"),
+        (VEHICLE + "[controller]\nepsilon = 0.1\n", "controller.kind", "parse"),
+        (VEHICLE + '[controller]\nkind = "rac-discrete"\nepsilon = "x"\n', "controller.epsilon", "parse"),
+        (VEHICLE + "[road]\nlane_width = 1e-9\n", "road.lane_width", "value"),
+        (VEHICLE + '[road]\nlanes = 1\n[pylons]\nlayout = "alternating"\n', "road.lanes", "conflict"),
+        (VEHICLE + '[pylons]\nlayout = "points"\npoints = [[-50.0, 0.0]]\n', "pylons.points", "value"),
+        ('name = "../../x"\n' + VEHICLE, "name", "value"),
+        ("[road]\nlength = 5.0\n", "vehicle", "missing"),
+    ],
+)
+def test_every_class_is_refused_with_its_kind(text, field, kind, cli, tmp_path):
+    """The classes of issue 20 reach Python as the CLI reports them, with the error's kind."""
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    err = _load_error(path)
+    assert str(err) == cli_error(cli, path)
+    assert (err.field, err.kind) == (field, kind), str(err)
+
+
+def test_a_new_controller_kind_starts_from_its_defaults():
+    """`set("controller.kind", …)` is the CLI's --controller: no key of the old kind stays."""
+    sc = rollsim.Scenario.load(SCENARIOS / "pylon_course_rac_discrete.toml")
+    sc.set("controller.kind", "rac-backup")
+    assert sc.controller_kind == "rac-backup"
+    with pytest.raises(rollsim.ScenarioError) as info:
+        sc.set("controller.kind", "bogus")
+    assert info.value.field == "controller.kind" and info.value.kind == "value"
+    plain = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml")
+    with pytest.raises(rollsim.ScenarioError) as info:
+        plain.set("controller.epsilon", 0.3)
+    assert info.value.kind == "not-applicable"

@@ -39,6 +39,21 @@ pub enum ScenarioErrorKind {
     NotApplicable,
 }
 
+impl ScenarioErrorKind {
+    /// The kind's name in messages and in Python (`not-applicable`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Io => "io",
+            Self::TooLarge => "too-large",
+            Self::Parse => "parse",
+            Self::Missing => "missing",
+            Self::Value => "value",
+            Self::Conflict => "conflict",
+            Self::NotApplicable => "not-applicable",
+        }
+    }
+}
+
 struct Located<'a>(&'a ScenarioError);
 
 impl fmt::Display for Located<'_> {
