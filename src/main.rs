@@ -23,8 +23,10 @@ enum Command {
     Sweep(cli::sweep::Args),
     /// Join the slices of a sharded sweep or adversarial campaign (`--shard K/N`).
     Merge(cli::merge::Args),
-    /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2; the adversarial suite.
+    /// The RAC design tool: T^d, Ṙ^max and ε of Theorem 2 (`--adversarial N`: the campaign).
     Design(cli::design::Args),
+    /// The seeded adversarial campaign: every controller on N drives built to lift the wheels.
+    Campaign(cli::campaign::Args),
     /// Run one scenario with every controller: one table, a CSV and a figure.
     CompareControllers(cli::compare_controllers::Args),
     /// Plot the paper's Fig. 5 (trajectory) and Fig. 6 (R, steering) from run folders.
@@ -54,6 +56,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Merge(a) => cli::merge::run(a),
         Command::Design(a) => cli::design::run(a),
+        Command::Campaign(a) => cli::campaign::run(a),
         Command::CompareControllers(a) => cli::compare_controllers::run(a),
         Command::Plot(a) => cli::plot::run(a),
         Command::Replay(a) => cli::replay::run(a),

@@ -379,3 +379,145 @@ fn merge_refuses_edited_campaign_slices() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `rollsim campaign N` is its own command; `design --adversarial N` stays
+/// as its alias and writes the same file.
+#[test]
+fn the_campaign_command_and_its_alias_agree() {
+    let dir = tmp("one-path", "campaign-alias");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let opts = [
+        "--epsilons",
+        "0.1",
+        "--no-predictive",
+        "--no-continuous",
+        "--duration",
+        "0.5",
+    ];
+    let mut args = vec!["campaign", "2", "--out", a.to_str().unwrap()];
+    args.extend(opts);
+    ok(&rollsim(&args));
+    let mut args = vec!["design", "--adversarial", "2", "--out", b.to_str().unwrap()];
+    args.extend(opts);
+    ok(&rollsim(&args));
+    assert_eq!(
+        std::fs::read(a.join("campaign.json")).unwrap(),
+        std::fs::read(b.join("campaign.json")).unwrap()
+    );
+    // The campaign's options are refused where nothing would use them.
+    let e = err(&rollsim(&[
+        "design",
+        "--preset",
+        "truck",
+        "--backup-epsilon",
+        "0.2",
+    ]));
+    assert!(
+        e.contains("--backup-epsilon") && e.contains("only the campaign"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn keys_that_would_change_nothing_or_be_rounded_are_refused() {
+    let out = tmp("one-path", "rounded");
+    let out = out.to_str().unwrap();
+    let e = err(&rollsim(&[
+        "run",
+        "scenarios/pylon_course_rac_discrete.toml",
+        "--set",
+        "controller.sample_period=0.0015",
+        "--out",
+        out,
+    ]));
+    assert!(e.contains("not a whole multiple of sim.dt"), "{e}");
+    let e = err(&rollsim(&[
+        "run",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "driver.file=profile.csv",
+        "--out",
+        out,
+    ]));
+    assert!(
+        e.contains("`driver.file`") && e.contains("takes no profile"),
+        "{e}"
+    );
+    let e = err(&rollsim(&[
+        "compare-controllers",
+        "scenarios/pylon_course.toml",
+        "--controllers",
+        "none,none",
+    ]));
+    assert!(e.contains("listed twice"), "{e}");
+    let e = err(&rollsim(&[
+        "sweep",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "vehicle.h=1.5,1.5",
+        "--out",
+        out,
+    ]));
+    assert!(e.contains("listed twice"), "{e}");
+}
+
+/// A resumed sweep checks the rows it keeps; merge does not write into a slice.
+#[test]
+fn edited_sweep_rows_are_refused_on_resume_and_merge_keeps_its_inputs() {
+    let dir = tmp("one-path", "sweep-rows");
+    let d = dir.to_str().unwrap();
+    let sweep = |extra: &[&str]| {
+        let mut a = vec![
+            "sweep",
+            "scenarios/pylon_course.toml",
+            "--set",
+            "end.t_max=0.2,0.3",
+            "--out",
+            d,
+        ];
+        a.extend(extra);
+        rollsim(&a)
+    };
+    ok(&sweep(&[]));
+    let csv = dir.join("sweep.csv");
+    let good = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    for (what, text) in [
+        ("twice", format!("{good}{}\n", lines[1])),
+        ("relabelled", good.replacen(",0.2,", ",0.25,", 1)),
+        (
+            "nan",
+            good.replacen(",time-limit,", ",time-limit,", 1)
+                .replacen(",1.0,", ",NaN,", 1),
+        ),
+    ] {
+        std::fs::write(&csv, &text).unwrap();
+        let e = err(&sweep(&[]));
+        assert!(
+            e.contains("sweep.csv") && e.contains("edited"),
+            "{what}: {e}"
+        );
+    }
+    std::fs::write(&csv, &good).unwrap();
+    let slices = dir.join("slices");
+    let s1 = slices.join("1");
+    ok(&rollsim(&[
+        "sweep",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "end.t_max=0.2,0.3",
+        "--shard",
+        "1/1",
+        "--out",
+        s1.to_str().unwrap(),
+    ]));
+    let e = err(&rollsim(&[
+        "merge",
+        s1.to_str().unwrap(),
+        "--out",
+        s1.to_str().unwrap(),
+    ]));
+    assert!(e.contains("is one of the slices"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -149,6 +149,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.controllers.is_empty() {
         anyhow::bail!("--controllers: give at least one controller");
     }
+    if let Some(twice) = args
+        .controllers
+        .iter()
+        .enumerate()
+        .find(|(i, c)| args.controllers[..*i].contains(c))
+    {
+        anyhow::bail!("--controllers: {} is listed twice", twice.1 .0);
+    }
     let order = base.actuator_order()?;
     let preset = base.file().vehicle.preset.unwrap_or(Preset::Truck);
     // Every controller's scenario first, so that a bad name fails before any run.

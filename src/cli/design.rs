@@ -20,23 +20,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
-use rayon::prelude::*;
 use rollsim_core::control::design::{design, DesignConfig};
 use rollsim_core::control::rac_continuous::design_u_bound;
 use rollsim_core::control::ControllerKind;
-use rollsim_core::experiments::adversarial::{
-    export_case, generate_case, run_case, run_case_timed, AuthorityCeiling, Campaign,
-    CampaignConfig, CampaignController, CampaignDrive, CaseRun, DriveMetrics, OpenLoop,
-    SuiteConfig, SuiteReport, EXPORTED_PROFILE,
-};
 use rollsim_core::numfmt::Short;
 
-use rollsim_core::experiments::output::check_writable;
-
+use super::campaign::SuiteArgs;
 use super::choices::ControllerArg;
-use super::progress::Progress;
-use rollsim_core::scenario::{ControllerSpec, Scenario};
+use rollsim_core::scenario::Scenario;
 use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams};
 
 /// Arguments of `rollsim design`.
@@ -54,43 +45,12 @@ pub struct Args {
     /// Sample period Δt in seconds (default: the scenario's controller, else 0.01).
     #[arg(long)]
     pub sample_period: Option<f64>,
-    /// Relative parameter error bound of the box ℛ (on m2, h, J_x, c_φ, d_φ, C_α,f, C_α,r, μ0).
-    #[arg(long, default_value_t = 0.1)]
-    pub error_box: f64,
     /// Random samples of the Ṙ^max search (1 to 10 000 000).
     #[arg(long, default_value_t = 20_000)]
     pub samples: usize,
     /// Run the adversarial suite with N drives instead of the design (1 to 100 000).
     #[arg(long, value_name = "N")]
     pub adversarial: Option<usize>,
-    /// Seed of the sampling and of the adversarial suite.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// ε values of rac-discrete in the suite, comma separated.
-    #[arg(long, value_delimiter = ',', default_value = "0.05,0.1,0.2,0.3,0.5")]
-    pub epsilons: Vec<f64>,
-    /// ε of rac-predictive in the suite.
-    #[arg(long, default_value_t = 0.1)]
-    pub predictive_epsilon: f64,
-    /// ε of rac-backup in the suite.
-    #[arg(long, default_value_t = 0.1)]
-    pub backup_epsilon: f64,
-    /// Also run rac-backup with these robust margins ε_lift (`lift_margin`,
-    /// each in (0, ε]), comma separated: the robust R keeps 1 − ε_lift.
-    #[arg(long, value_delimiter = ',', value_name = "M,M,...")]
-    pub backup_lift_margins: Vec<f64>,
-    /// Leave rac-predictive out of the suite (it costs ~10× the others).
-    #[arg(long)]
-    pub no_predictive: bool,
-    /// Controller decisions delayed by this many samples in the suite.
-    #[arg(long, default_value_t = 0)]
-    pub delay: u32,
-    /// Length of each suite drive in seconds.
-    #[arg(long, default_value_t = 5.0)]
-    pub duration: f64,
-    /// Print the result as JSON.
-    #[arg(long)]
-    pub json: bool,
     /// The controller to design: rac-discrete (Theorem 2's ε) or
     /// rac-continuous (the constant bound U of eq. 8).
     #[arg(long, value_enum, default_value = "rac-discrete")]
@@ -98,33 +58,13 @@ pub struct Args {
     /// Steering actuator order for rac-continuous (default: the scenario's, else 3).
     #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub actuator_order: Option<u8>,
-    /// ε of rac-continuous (its design and the suite).
-    #[arg(long, default_value_t = 0.1)]
-    pub continuous_epsilon: f64,
-    /// Leave rac-continuous out of the suite.
-    #[arg(long)]
-    pub no_continuous: bool,
-    /// Write the campaign (every drive's metrics with every controller, the
-    /// table, dt) to DIR/campaign.json.
-    #[arg(long, value_name = "DIR", requires = "adversarial")]
-    pub out: Option<PathBuf>,
-    /// Run only the K-th of N deterministic slices of the drives (needs
-    /// --out; join the slices with `rollsim merge`).
-    #[arg(long, value_name = "K/N", requires = "out")]
-    pub shard: Option<super::shard::Shard>,
-    /// Write drive K (0-based) as DIR/scenario.toml (plant errors in
-    /// `[plant]`) and DIR/profile.csv, with its campaign metrics in
-    /// DIR/campaign_drive.json, instead of running the campaign.
-    #[arg(long, num_args = 2, value_names = ["K", "DIR"], requires = "adversarial", conflicts_with_all = ["out", "shard", "json"])]
-    pub export: Option<Vec<String>>,
+    /// The suite's options (`--adversarial N` is `rollsim campaign N`).
+    #[command(flatten)]
+    pub suite: SuiteArgs,
 }
 
 /// Most random samples of the Ṙ^max search.
 pub const MAX_SAMPLES: usize = 10_000_000;
-/// Most drives of the adversarial suite (each runs once per controller).
-pub const MAX_ADVERSARIAL: usize = 100_000;
-/// Largest controller delay of the suite \[samples].
-pub const MAX_DELAY: u32 = 100;
 
 /// `--preset`: the vehicle presets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -146,40 +86,19 @@ impl PresetArg {
 
 /// Checks the arguments' ranges (before any work starts).
 pub fn validate(args: &Args) -> anyhow::Result<()> {
-    if !(args.error_box >= 0.0 && args.error_box < 0.5) {
-        anyhow::bail!("--error-box {}: must be in [0, 0.5)", Short(args.error_box));
-    }
+    args.suite.validate()?;
     if args.samples == 0 || args.samples > MAX_SAMPLES {
         anyhow::bail!(
             "--samples {}: must be in 1..={MAX_SAMPLES} (Theorem 2's Ṙ^max needs samples to estimate from)",
             args.samples
         );
     }
-    if let Some(n) = args.adversarial {
-        if n == 0 || n > MAX_ADVERSARIAL {
-            anyhow::bail!("--adversarial {n}: must be in 1..={MAX_ADVERSARIAL} drives");
-        }
-    }
-    if !(args.predictive_epsilon > 0.0 && args.predictive_epsilon < 1.0) {
+    let campaign_only = args.suite.campaign_only_given();
+    if args.adversarial.is_none() && !campaign_only.is_empty() {
         anyhow::bail!(
-            "--predictive-epsilon {}: must be in (0, 1)",
-            Short(args.predictive_epsilon)
+            "{}: only the campaign takes it: give --adversarial N (or run `rollsim campaign N`)",
+            campaign_only.join(", ")
         );
-    }
-    if let Some(e) = args.epsilons.iter().find(|e| !(**e > 0.0 && **e < 1.0)) {
-        anyhow::bail!("--epsilons: {} is not in (0, 1)", Short(*e));
-    }
-    if !(args.continuous_epsilon >= 0.0 && args.continuous_epsilon < 1.0) {
-        anyhow::bail!(
-            "--continuous-epsilon {}: must be in [0, 1)",
-            Short(args.continuous_epsilon)
-        );
-    }
-    if args.delay > MAX_DELAY {
-        anyhow::bail!("--delay {}: must be ≤ {MAX_DELAY} samples", args.delay);
-    }
-    if !(args.duration > 0.0 && args.duration <= 60.0) {
-        anyhow::bail!("--duration {}: must be in (0, 60] s", Short(args.duration));
     }
     if let Some(dt) = args.sample_period {
         if !(dt > 0.0 && dt <= 0.1) {
@@ -192,13 +111,7 @@ pub fn validate(args: &Args) -> anyhow::Result<()> {
 fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
     let sc = design_scenario(args)?;
     let p = sc.vehicle_params()?;
-    let dt = match &sc.file().controller {
-        ControllerSpec::RacDiscrete(c) => Some(c.sample_period),
-        ControllerSpec::RacPredictive(c) => Some(c.sample_period),
-        ControllerSpec::RacBackup(c) => Some(c.sample_period),
-        ControllerSpec::RacContinuous(c) => Some(c.sample_period),
-        ControllerSpec::None => None,
-    };
+    let dt = sc.file().controller.sample_period();
     Ok((sc.name(), p, dt))
 }
 
@@ -220,7 +133,13 @@ fn design_scenario(args: &Args) -> anyhow::Result<Scenario> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     validate(&args)?;
     if let Some(n) = args.adversarial {
-        return adversarial(&args, n);
+        if args.scenario.is_some() || !args.set.is_empty() || args.preset.is_some() {
+            anyhow::bail!(
+                "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
+            );
+        }
+        // `design --adversarial N` is kept as an alias of `rollsim campaign N`.
+        return super::campaign::run_campaign(&args.suite, n);
     }
     match args.controller.0 {
         ControllerKind::RacContinuous => return continuous(&args),
@@ -242,17 +161,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = DesignConfig {
         sample_period: dt,
         samples: args.samples,
-        seed: args.seed,
+        seed: args.suite.seed,
         error_box: DesignConfig::default()
             .error_box
             .into_iter()
-            .map(|(n, _)| (n, args.error_box))
+            .map(|(n, _)| (n, args.suite.error_box))
             .collect(),
         ..DesignConfig::default()
     };
     let start = Instant::now();
     let rep = design(&params, &cfg);
-    if args.json {
+    if args.suite.json {
         println!("{}", serde_json::to_string_pretty(&rep)?);
         return Ok(());
     }
@@ -261,7 +180,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!(
         "rollsim design: {name} (h = {} m), Δt = {dt} s, ℛ = ±{:.0} %",
         params.h,
-        100.0 * args.error_box
+        100.0 * args.suite.error_box
     );
     println!(
         "  T^d (Assumption 2, within {} rad): {:.3} s for a 0.1 rad step; worst {:.3} s for {:+.2} → {:+.2} rad (rate limit alone {:.3} s)",
@@ -297,331 +216,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The controllers of the suite, in the table's order (`none` first), each
-/// checked by the core's [`ControllerSpec::validate`] with the option that set it named.
-fn choices(args: &Args) -> anyhow::Result<Vec<ControllerSpec>> {
-    use rollsim_core::control::{ControllerKind as K, RacBackupParams};
-    let mut choices: Vec<(String, ControllerSpec)> = vec![("".into(), ControllerSpec::None)];
-    for &e in &args.epsilons {
-        choices.push((
-            format!("--epsilons {}", Short(e)),
-            ControllerSpec::with_epsilon(K::RacDiscrete, e),
-        ));
-    }
-    if !args.no_predictive {
-        choices.push((
-            format!("--predictive-epsilon {}", Short(args.predictive_epsilon)),
-            ControllerSpec::with_epsilon(K::RacPredictive, args.predictive_epsilon),
-        ));
-    }
-    choices.push((
-        format!("--backup-epsilon {}", Short(args.backup_epsilon)),
-        ControllerSpec::with_epsilon(K::RacBackup, args.backup_epsilon),
-    ));
-    for &m in &args.backup_lift_margins {
-        let p = RacBackupParams {
-            epsilon: args.backup_epsilon,
-            lift_margin: Some(m),
-            ..Default::default()
-        };
-        choices.push((
-            format!("--backup-lift-margins {}", Short(m)),
-            ControllerSpec::RacBackup(p),
-        ));
-    }
-    if !args.no_continuous {
-        choices.push((
-            format!("--continuous-epsilon {}", Short(args.continuous_epsilon)),
-            ControllerSpec::with_epsilon(K::RacContinuous, args.continuous_epsilon),
-        ));
-    }
-    choices
-        .into_iter()
-        .map(|(option, spec)| {
-            spec.validate().map_err(|e| {
-                anyhow::anyhow!("{option}: {} `{}`: {}", spec.name(), e.field, e.allowed)
-            })?;
-            Ok(spec)
-        })
-        .collect()
-}
-
-/// The campaign's definition from the command line.
-fn campaign_config(args: &Args, n: usize) -> anyhow::Result<CampaignConfig> {
-    let suite = SuiteConfig {
-        seed: args.seed,
-        error_box: args.error_box,
-        delay_samples: args.delay,
-        duration: args.duration,
-        ..SuiteConfig::default()
-    };
-    Ok(CampaignConfig {
-        rollsim: format!(
-            "{} {}",
-            env!("CARGO_PKG_VERSION"),
-            env!("ROLLSIM_GIT_COMMIT")
-        ),
-        seed: suite.seed,
-        drives: n,
-        error_box: suite.error_box,
-        duration: suite.duration,
-        dt: suite.dt,
-        delay_samples: suite.delay_samples,
-        speed_kmh: suite.speed_kmh,
-        controllers: choices(args)?.iter().map(CampaignController::of).collect(),
-    })
-}
-
-/// Writes `campaign.json` (pretty JSON, final line break) into `dir`.
-pub fn write_campaign(dir: &Path, campaign: &Campaign) -> anyhow::Result<PathBuf> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let path = dir.join("campaign.json");
-    std::fs::write(&path, serde_json::to_string_pretty(campaign)? + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
-}
-
-fn adversarial(args: &Args, n: usize) -> anyhow::Result<()> {
-    if args.scenario.is_some() || !args.set.is_empty() || args.preset.is_some() {
-        anyhow::bail!(
-            "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
-        );
-    }
-    let config = campaign_config(args, n)?;
-    let cfg = config.suite();
-    let choices = choices(args)?;
-    if let Some((k, dir)) = export_target(args)? {
-        return export(&config, k, &dir);
-    }
-    let indices: Vec<usize> = (0..n)
-        .filter(|&i| args.shard.is_none_or(|s| s.contains(i)))
-        .collect();
-    if let Some(dir) = &args.out {
-        check_writable(dir)?;
-    }
-    let pb = Progress::new("campaign", "runs", indices.len() * choices.len());
-    let start = Instant::now();
-    let mut all: Vec<(ControllerSpec, Vec<CaseRun>)> = Vec::new();
-    for choice in &choices {
-        // Cases are generated as they are run (each depends only on the seed
-        // and its index), not allocated up front; the events are dropped.
-        let runs: Vec<CaseRun> = indices
-            .par_iter()
-            .map(|&i| {
-                let c = generate_case(&cfg, i);
-                let mut r = run_case_timed(&c, choice, &cfg)?;
-                r.summary.events = Vec::new();
-                pb.inc();
-                Ok(r)
-            })
-            .collect::<Result<_, rollsim_core::control::ControllerError>>()?;
-        all.push((choice.clone(), runs));
-    }
-    pb.finish();
-    let drives: Vec<CampaignDrive> = indices
-        .par_iter()
-        .enumerate()
-        .map(|(j, &i)| {
-            let runs = all
-                .iter()
-                .map(|(choice, runs)| DriveMetrics::of(&choice.label(), &runs[j].summary))
-                .collect();
-            CampaignDrive::of(&generate_case(&cfg, i), runs)
-        })
-        .collect();
-    if let Some(shard) = args.shard {
-        let dir = args.out.as_deref().context("--shard needs --out DIR")?;
-        let campaign = Campaign::new(config, drives, false)?;
-        let path = write_campaign(dir, &campaign)?;
-        let text = serde_json::to_string_pretty(&super::sweep::ShardFile { shard })? + "\n";
-        std::fs::write(dir.join("shard.json"), text)?;
-        println!(
-            "adversarial campaign shard {shard}: {} of {n} drives × {} controllers at dt {} ms in {:.1} s; wrote {} (join the shards with `rollsim merge`)",
-            indices.len(),
-            choices.len(),
-            cfg.dt * 1e3,
-            start.elapsed().as_secs_f64(),
-            path.display()
-        );
-        return Ok(());
-    }
-    let campaign = Campaign::new(config, drives, true)?;
-    let written = match &args.out {
-        Some(dir) => Some(write_campaign(dir, &campaign)?),
-        None => None,
-    };
-    // What the drives do without a controller (its row is the first), for
-    // the bound 1 − ε.
-    let open_loop_for = |bound: f64| {
-        OpenLoop::of_summaries(
-            campaign
-                .drives
-                .iter()
-                .map(|d| (d.index, d.runs[0].wheel_lift, d.runs[0].max_abs_r)),
-            bound,
-        )
-    };
-    let table: Vec<Row> = all
-        .iter()
-        .zip(&campaign.table)
-        .map(|((choice, runs), row)| {
-            // "Quiet" drives stay below this controller's own bound 1 − ε.
-            let eps = choice.epsilon_value().unwrap_or(0.1);
-            let open_loop = open_loop_for(1.0 - eps);
-            Row {
-                report: SuiteReport::from_runs(choice.label(), runs, Some(&open_loop)),
-                ceiling: row.ceiling,
-            }
-        })
-        .collect();
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&table)?);
-        return Ok(());
-    }
-    let lifted = &campaign.table[0].lifted;
-    println!(
-        "adversarial suite: {n} drives (seed {}), {} s each at dt {} ms, plant errors ±{:.0} %, controller delay {} sample(s); {:.1} s",
-        cfg.seed,
-        cfg.duration,
-        cfg.dt * 1e3,
-        100.0 * cfg.error_box,
-        cfg.delay_samples,
-        start.elapsed().as_secs_f64()
-    );
-    println!(
-        "{} of the drives do not lift without a controller (\"benign\"), {} stay below |R| = 0.9 (\"quiet\", for ε = 0.1; each controller's own 1 − ε is used); authority ceiling: max |R| of a slow ramp steer (nominal truck, 80 km/h) before the first override, truck / truck-high-cg",
-        n - lifted.len(),
-        open_loop_for(0.9).quiet.len()
-    );
-    println!(
-        "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
-        "controller",
-        "runs",
-        "lifts",
-        "rollovers",
-        "override %",
-        "benign ovr %",
-        "quiet ovr %",
-        "RMS ovr °",
-        "max|R|",
-        "ceiling",
-        "µs/sample (≤)",
-        "steps/sample"
-    );
-    for row in &table {
-        let st = &row.report.stats;
-        let ceiling = row
-            .ceiling
-            .iter()
-            .map(|c| format!("{:.3}", c.max_abs_r))
-            .collect::<Vec<_>>()
-            .join(" / ");
-        println!(
-            "{:<26} {:>6} {:>6} {:>9} {:>10.1} {:>12} {:>12} {:>10.1} {:>7.3} {:>13} {:>16} {:>14}",
-            st.controller,
-            st.runs,
-            st.lifts,
-            st.rollovers,
-            100.0 * st.mean_override_fraction,
-            row.report
-                .benign_override_fraction
-                .map(|f| format!("{:.2}", 100.0 * f))
-                .unwrap_or_else(|| "-".into()),
-            row.report
-                .quiet_override_fraction
-                .map(|f| format!("{:.2}", 100.0 * f))
-                .unwrap_or_else(|| "-".into()),
-            st.mean_rms_override_deg,
-            st.max_abs_r,
-            ceiling,
-            if row.report.mean_sample_us > 0.0 {
-                format!(
-                    "{:.1} ({:.0})",
-                    row.report.mean_sample_us, row.report.worst_sample_us
-                )
-            } else {
-                "-".into()
-            },
-            if st.mean_prediction_steps > 0.0 {
-                format!(
-                    "{:.0} (≤{})",
-                    st.mean_prediction_steps, st.worst_prediction_steps
-                )
-            } else {
-                "-".into()
-            }
-        );
-    }
-    if let Some(path) = written {
-        println!("every drive's metrics: {}", path.display());
-    }
-    Ok(())
-}
-
-/// `--export K DIR`, parsed.
-fn export_target(args: &Args) -> anyhow::Result<Option<(usize, PathBuf)>> {
-    let Some(v) = &args.export else {
-        return Ok(None);
-    };
-    let k: usize = v[0]
-        .parse()
-        .map_err(|_| anyhow::anyhow!("--export {}: K is a drive index (0, 1, …)", v[0]))?;
-    Ok(Some((k, PathBuf::from(&v[1]))))
-}
-
-/// Writes drive `k` of the campaign as a scenario and its profile, and the
-/// drive's campaign metrics (it is run with every controller).
-fn export(config: &CampaignConfig, k: usize, dir: &Path) -> anyhow::Result<()> {
-    if k >= config.drives {
-        anyhow::bail!(
-            "--export {k}: the campaign has drives 0..={} (--adversarial {})",
-            config.drives - 1,
-            config.drives
-        );
-    }
-    let cfg = config.suite();
-    let case = generate_case(&cfg, k);
-    let files = export_case(&case, &cfg).map_err(anyhow::Error::msg)?;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let scenario = dir.join("scenario.toml");
-    std::fs::write(&scenario, &files.scenario_toml)
-        .with_context(|| format!("cannot write {}", scenario.display()))?;
-    std::fs::write(dir.join(EXPORTED_PROFILE), &files.profile_csv)
-        .with_context(|| format!("cannot write {}", dir.join(EXPORTED_PROFILE).display()))?;
-    let runs: Vec<DriveMetrics> = config
-        .controllers
-        .par_iter()
-        .map(|c| Ok(DriveMetrics::of(&c.label, &run_case(&case, &c.spec, &cfg)?)))
-        .collect::<Result<_, rollsim_core::control::ControllerError>>()?;
-    let drive = CampaignDrive::of(&case, runs);
-    let json = dir.join("campaign_drive.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&drive)? + "\n")
-        .with_context(|| format!("cannot write {}", json.display()))?;
-    let none = &drive.runs[0];
-    println!(
-        "drive {k} ({}, {:?}, {:.1} km/h, {} s at dt {} s) of the campaign (seed {}): {} without a controller (max |R| {:.3}); wrote {}, {} and {}. `rollsim run {}` reruns it; add `--controller KIND --epsilon E` for a controller's run.",
-        case.kind.name(),
-        case.preset,
-        case.speed_kmh,
-        case.duration,
-        cfg.dt,
-        cfg.seed,
-        if none.rolled_over {
-            "rolls over"
-        } else if none.wheel_lift {
-            "lifts"
-        } else {
-            "stays down"
-        },
-        none.max_abs_r,
-        scenario.display(),
-        dir.join(EXPORTED_PROFILE).display(),
-        json.display(),
-        scenario.display()
-    );
-    Ok(())
-}
-
 /// `rollsim design --controller rac-continuous`: design step 2 (U of eq. 8)
 /// for the scenario's or preset's vehicle and actuator order.
 fn continuous(args: &Args) -> anyhow::Result<()> {
@@ -636,10 +230,10 @@ fn continuous(args: &Args) -> anyhow::Result<()> {
         None => scenario_order.unwrap_or_default(),
     };
     let model = VehicleModel::new(params.clone())?.with_actuator_order(order);
-    let eps = args.continuous_epsilon;
+    let eps = args.suite.continuous_epsilon;
     let start = Instant::now();
     let d = design_u_bound(&model, eps);
-    if args.json {
+    if args.suite.json {
         println!("{}", serde_json::to_string_pretty(&d)?);
         return Ok(());
     }
@@ -706,12 +300,4 @@ fn continuous(args: &Args) -> anyhow::Result<()> {
         d.evaluations
     );
     Ok(())
-}
-
-/// One controller's line of the suite table.
-#[derive(serde::Serialize)]
-struct Row {
-    report: SuiteReport,
-    /// Authority ceiling on truck and truck-high-cg.
-    ceiling: [AuthorityCeiling; 2],
 }

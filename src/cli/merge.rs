@@ -191,7 +191,7 @@ fn merge_campaign(args: &Args) -> anyhow::Result<()> {
         );
     }
     let campaign = Campaign::new(config, drives, true)?;
-    let path = super::design::write_campaign(&args.out, &campaign)?;
+    let path = super::campaign::write_campaign(&args.out, &campaign)?;
     println!(
         "merged {} slice(s): {} drive(s) × {} controller(s); wrote {}",
         args.dirs.len(),

@@ -1,5 +1,6 @@
 //! Subcommands of the `rollsim` binary, one module each.
 pub mod calibrate;
+pub mod campaign;
 pub mod choices;
 pub mod compare_controllers;
 pub mod design;

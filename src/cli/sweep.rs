@@ -172,9 +172,14 @@ impl std::str::FromStr for Axis {
                 values.len()
             ));
         }
-        for v in &values {
+        for (i, v) in values.iter().enumerate() {
             if v.is_empty() {
                 return Err(format!("`{key}`: `{raw}` has an empty value"));
+            }
+            if values[..i].contains(v) {
+                return Err(format!(
+                    "`{key}`: `{v}` is listed twice (each value is one cell)"
+                ));
             }
             format!("{key}={v}").parse::<Setting>()?;
         }

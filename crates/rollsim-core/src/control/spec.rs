@@ -171,6 +171,17 @@ impl ControllerSpec {
         }
     }
 
+    /// The sample period Δt \[s] (`None` for `none`).
+    pub fn sample_period(&self) -> Option<f64> {
+        match self {
+            Self::None => None,
+            Self::RacDiscrete(p) => Some(p.sample_period),
+            Self::RacPredictive(p) => Some(p.sample_period),
+            Self::RacBackup(p) => Some(p.sample_period),
+            Self::RacContinuous(p) => Some(p.sample_period),
+        }
+    }
+
     /// ε as a number where it is one (`None` for `none` and `"theorem2"`).
     pub fn epsilon_value(&self) -> Option<f64> {
         match self.epsilon()? {

@@ -267,6 +267,18 @@ impl Scenario {
         }
         // Driver.
         let d = &f.driver;
+        if d.kind != DriverKind::Profile && (d.file.is_some() || !d.points.is_empty()) {
+            let key = if d.file.is_some() { "file" } else { "points" };
+            return Err(self.error_of(
+                ScenarioErrorKind::NotApplicable,
+                "driver",
+                key,
+                format!(
+                    "a `{}` driver takes no profile: `{key}` belongs to `kind = \"profile\"`",
+                    d.kind.name()
+                ),
+            ));
+        }
         if !d.points.is_empty() && d.file.is_some() {
             return Err(self.error_of(
                 ScenarioErrorKind::Conflict,
@@ -406,6 +418,23 @@ impl Scenario {
         f.controller
             .validate()
             .map_err(|e| bad("controller", e.field, e.value, &e.allowed))?;
+        // The controller samples every k physics steps: Δt must be k·dt.
+        if let Some(sp) = f.controller.sample_period() {
+            let k = (sp / f.sim.dt).round();
+            if k < 1.0 || (k * f.sim.dt - sp).abs() > 1e-9 * sp {
+                return Err(self.error_of(
+                    ScenarioErrorKind::Conflict,
+                    "controller",
+                    "sample_period",
+                    format!(
+                        "{} s is not a whole multiple of sim.dt = {} s: the controller samples every k physics steps (e.g. {} s)",
+                        Short(sp),
+                        Short(f.sim.dt),
+                        crate::numfmt::Sig(k.max(1.0) * f.sim.dt)
+                    ),
+                ));
+            }
+        }
         // RK4 stability of the plant at dt and of the predictive RAC's model at its step.
         check_step_stability(&params, f.sim.dt, MIN_DT).map_err(|e| {
             let (section, key) = self.blame("vehicle", e.involves, "sim", "dt");
