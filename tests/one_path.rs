@@ -521,3 +521,37 @@ fn edited_sweep_rows_are_refused_on_resume_and_merge_keeps_its_inputs() {
     assert!(e.contains("is one of the slices"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn messages_say_what_is_wrong() {
+    let out = tmp("one-path", "messages");
+    let e = err(&rollsim(&[
+        "run",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "vehicle.h=1e400",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert!(e.contains("`vehicle.h`: 1e400 overflows"), "{e}");
+    // A PDF title its fonts cannot draw is refused, not written as "???".
+    ok(&rollsim(&[
+        "run",
+        "scenarios/pylon_course.toml",
+        "--set",
+        SHORT,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    let e = err(&rollsim(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--title",
+        "横転 test",
+        "--out",
+        out.join("fig").to_str().unwrap(),
+    ]));
+    assert!(e.contains("cannot be written in the PDF"), "{e}");
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -280,7 +280,7 @@ pub fn write_campaign(dir: &Path, campaign: &Campaign) -> anyhow::Result<PathBuf
 /// with `--out`, or one drive with `--export`.
 pub fn run_campaign(args: &SuiteArgs, n: usize) -> anyhow::Result<()> {
     if n == 0 || n > MAX_ADVERSARIAL {
-        anyhow::bail!("{n} drives: must be in 1..={MAX_ADVERSARIAL}");
+        anyhow::bail!("campaign {n}: the number of drives must be in 1..={MAX_ADVERSARIAL}");
     }
     let config = campaign_config(args, n)?;
     let cfg = config.suite();

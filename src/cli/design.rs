@@ -138,6 +138,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
             );
         }
+        if n == 0 || n > super::campaign::MAX_ADVERSARIAL {
+            anyhow::bail!(
+                "--adversarial {n}: must be in 1..={} drives",
+                super::campaign::MAX_ADVERSARIAL
+            );
+        }
         // `design --adversarial N` is kept as an alias of `rollsim campaign N`.
         return super::campaign::run_campaign(&args.suite, n);
     }

@@ -417,6 +417,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let mut formats = args.format.clone();
     formats.dedup();
+    if formats.contains(&Format::Pdf) {
+        let shown = args.title.clone().unwrap_or_else(|| title(&runs));
+        let texts = std::iter::once(("the title (--title)", shown.as_str())).chain(
+            runs.iter()
+                .map(|r| ("the label (--label)", r.label.as_str())),
+        );
+        for (option, text) in texts {
+            if let Some(c) = pdf::undrawable(text) {
+                anyhow::bail!(
+                    "{option} `{text}`: `{c}` cannot be written in the PDF (its fonts, Helvetica and Symbol, hold Latin-1, Greek and math signs): use other characters or --format png,svg"
+                );
+            }
+        }
+    }
     let out = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
     let opts = Options {
         formats,

@@ -159,6 +159,13 @@ fn num(v: f64) -> String {
     }
 }
 
+/// The first character of `text` the PDF's standard fonts (Helvetica and
+/// Symbol) cannot draw (it would come out as `?`), if any.
+pub fn undrawable(text: &str) -> Option<char> {
+    text.chars()
+        .find(|&c| c != '?' && glyph(c) == (Font::Helvetica, b'?'))
+}
+
 /// Which standard font draws a character and its code there.
 fn glyph(c: char) -> (Font, u8) {
     let symbol = |b: u8| (Font::Symbol, b);

@@ -53,6 +53,13 @@ impl std::str::FromStr for Setting {
         if raw.is_empty() {
             return Err(format!("`{key}`: no value after `=`"));
         }
+        if raw.parse::<f64>().is_ok_and(|v| v.is_infinite())
+            && !raw.to_ascii_lowercase().contains("inf")
+        {
+            return Err(format!(
+                "`{key}`: {raw} overflows: a number must be finite (at most about 1.8e308)"
+            ));
+        }
         let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
             .ok()
             .and_then(|mut t| t.remove("v"))
@@ -250,30 +257,22 @@ impl Scenario {
                     ),
                 ));
             }
+            let refuse =
+                |message: String| self.edit_error(src, key, ScenarioErrorKind::Value, message);
             match key.split_once('.') {
                 Some((section, k)) => {
                     let table = tree
                         .entry(section.to_string())
                         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
                     let Some(table) = table.as_table_mut() else {
-                        return Err(self.edit_error(
-                            src,
-                            key,
-                            ScenarioErrorKind::Value,
-                            format!("`{section}` is not a section"),
-                        ));
+                        return Err(refuse(format!("`{section}` is not a section")));
                     };
                     table.insert(k.to_string(), value);
                 }
+                None if tree.get(key).is_some_and(|v| v.is_table()) => {
+                    return Err(refuse(format!("`{key}` is a section: set one of its keys")));
+                }
                 None => {
-                    if tree.get(key).is_some_and(|v| v.is_table()) {
-                        return Err(self.edit_error(
-                            src,
-                            key,
-                            ScenarioErrorKind::Value,
-                            format!("`{key}` is a section: set one of its keys"),
-                        ));
-                    }
                     tree.insert(key.to_string(), value);
                 }
             }
