@@ -486,11 +486,7 @@ fn edited_sweep_rows_are_refused_on_resume_and_merge_keeps_its_inputs() {
     for (what, text) in [
         ("twice", format!("{good}{}\n", lines[1])),
         ("relabelled", good.replacen(",0.2,", ",0.25,", 1)),
-        (
-            "nan",
-            good.replacen(",time-limit,", ",time-limit,", 1)
-                .replacen(",1.0,", ",NaN,", 1),
-        ),
+        ("nan", good.replacen(",1.0,", ",NaN,", 1)),
     ] {
         std::fs::write(&csv, &text).unwrap();
         let e = err(&sweep(&[]));
