@@ -22,6 +22,7 @@ use rollsim_core::experiments::adversarial::{
     SuiteConfig, SuiteReport, EXPORTED_PROFILE,
 };
 use rollsim_core::experiments::output::check_writable;
+use rollsim_core::experiments::run_folder;
 use rollsim_core::numfmt::Short;
 
 use super::progress::Progress;
@@ -251,11 +252,7 @@ fn campaign_config(args: &SuiteArgs, n: usize) -> anyhow::Result<CampaignConfig>
         ..SuiteConfig::default()
     };
     Ok(CampaignConfig {
-        rollsim: format!(
-            "{} {}",
-            env!("CARGO_PKG_VERSION"),
-            env!("ROLLSIM_GIT_COMMIT")
-        ),
+        rollsim: format!("{} {}", run_folder::ROLLSIM_VERSION, run_folder::GIT_COMMIT),
         seed: suite.seed,
         drives: n,
         error_box: suite.error_box,

@@ -10,7 +10,6 @@ pub mod merge;
 pub mod moments;
 pub mod plot;
 pub mod progress;
-pub mod provenance;
 pub mod render;
 pub mod replay;
 pub mod run;

@@ -39,7 +39,7 @@ use rollsim_core::sim::{read_csv, SteeringMode, Summary, TelemetryRow};
 use rollsim_core::world::Course;
 
 pub use self::figures::{err, range, write_figure, Rollover, Trajectory};
-use super::provenance::Provenance;
+use rollsim_core::experiments::run_folder::Provenance;
 
 /// A figure file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

@@ -99,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     });
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    super::run::write_outputs(&sim, &summary, &out)?;
+    rollsim_core::experiments::run_folder::write(&out, sim.telemetry(), sim.course(), &summary)?;
     println!("{}", super::run::describe(&summary, &out));
     super::run::fail_if_diverged(&summary)
 }
@@ -241,7 +241,12 @@ fn headless(
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let [on_sim, off_sim] = sims;
     for (sim, summary, dir) in [(on_sim, &h.on, "rac-on"), (off_sim, &h.off, "rac-off")] {
-        super::run::write_outputs(sim, summary, &out.join(dir))?;
+        rollsim_core::experiments::run_folder::write(
+            &out.join(dir),
+            sim.telemetry(),
+            sim.course(),
+            summary,
+        )?;
     }
     let mut report = serde_json::to_value(h.report())?;
     let figures = figures(h, on_sim, off_sim, out)?;

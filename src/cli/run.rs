@@ -5,14 +5,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use rollsim_core::experiments::output::check_writable;
+use rollsim_core::experiments::run_folder::{self, Provenance, SummaryFile};
 use rollsim_core::scenario::Scenario;
-use rollsim_core::sim::{write_csv, EndReason, Simulation, Summary};
+use rollsim_core::sim::{EndReason, Simulation, Summary};
 
-use rollsim_core::experiments::output::{check_writable, write_files};
-
-use super::provenance::{Provenance, SummaryFile};
 use super::scenario_args::{apply_edits, ScenarioEdits};
 
 /// Arguments of `rollsim run`.
@@ -153,7 +151,7 @@ pub fn run_scenario(
     Ok((summary, file))
 }
 
-/// Writes a finished run into `out` ([`write_outputs`]), except that a
+/// Writes a finished run into `out` ([`run_folder::write`]), except that a
 /// diverged run does not replace an earlier result there: its numbers are
 /// not real, and the earlier ones stay.
 pub fn write_run(
@@ -169,30 +167,7 @@ pub fn write_run(
         );
         return Ok(());
     }
-    write_outputs(sim, file, out)
-}
-
-/// Writes a finished simulation's `telemetry.csv`, `scene.json` and
-/// `summary.json` into `out`, all or nothing (a failure leaves the folder's
-/// earlier files as they were).
-pub fn write_outputs(
-    sim: &Simulation,
-    summary: &impl serde::Serialize,
-    out: &Path,
-) -> anyhow::Result<()> {
-    let mut csv = Vec::new();
-    write_csv(&mut csv, sim.telemetry()).context("cannot write the telemetry")?;
-    let scene = serde_json::to_string_pretty(sim.course())?.into_bytes();
-    let json = serde_json::to_string_pretty(summary)?.into_bytes();
-    write_files(
-        out,
-        &[
-            ("telemetry.csv", csv),
-            ("scene.json", scene),
-            ("summary.json", json),
-        ],
-    )?;
-    Ok(())
+    Ok(run_folder::write(out, sim.telemetry(), sim.course(), file)?)
 }
 
 /// One-paragraph human summary.

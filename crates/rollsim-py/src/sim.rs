@@ -15,6 +15,7 @@ use rollsim_core::driver::{DriverCommand, ProfileDriver};
 use rollsim_core::experiments::adversarial::{
     generate_suite, open_road, run_case, SuiteConfig,
 };
+use rollsim_core::experiments::run_folder::{self, Provenance, SummaryFile};
 use rollsim_core::sim::{write_csv, Simulation, TelemetryRow, TELEMETRY_HEADER};
 use rollsim_core::vehicle::{VehicleParams, VehicleState};
 
@@ -185,20 +186,38 @@ fn advance(
 #[pyclass(name = "Run", module = "rollsim", frozen)]
 pub struct PyRun {
     rows: Vec<TelemetryRow>,
-    summary_json: String,
-    course_json: String,
+    summary: rollsim_core::sim::Summary,
+    course: rollsim_core::world::Course,
+    /// Where the numbers came from, where a scenario describes the run
+    /// (not with a Python controller or a plant given in Python).
+    provenance: Option<Provenance>,
 }
 
 impl PyRun {
     fn from_sim(sim: &Simulation, wall: f64) -> PyResult<Self> {
         let mut summary = sim.summary();
         summary.wall_time_s = wall;
-        let err = |e: serde_json::Error| PyRuntimeError::new_err(e.to_string());
         Ok(Self {
             rows: sim.telemetry().to_vec(),
-            summary_json: serde_json::to_string_pretty(&summary).map_err(err)?,
-            course_json: serde_json::to_string(sim.course()).map_err(err)?,
+            summary,
+            course: sim.course().clone(),
+            provenance: None,
         })
+    }
+
+    /// This run with the provenance of running `sc` as it is.
+    fn described_by(mut self, sc: &PyScenario) -> PyResult<Self> {
+        if sc.drive.is_none() {
+            self.provenance = Some(
+                Provenance::of(&sc.inner, Vec::new())
+                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+            );
+        }
+        Ok(self)
+    }
+
+    fn summary_json(&self) -> PyResult<String> {
+        serde_json::to_string_pretty(&self.summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 }
 
@@ -244,33 +263,38 @@ impl PyRun {
     /// the wall time of the simulation here).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_loads(py, &self.summary_json)
+        json_loads(py, &self.summary_json()?)
     }
     /// `summary.json` as the CLI writes it.
-    fn summary_json(&self) -> String {
-        self.summary_json.clone()
+    #[pyo3(name = "summary_json")]
+    fn py_summary_json(&self) -> PyResult<String> {
+        self.summary_json()
     }
     /// The course (road, pylons, reference path) as a dict, as `scene.json`.
     #[getter]
     fn course<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_loads(py, &self.course_json)
+        let text = serde_json::to_string(&self.course).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        json_loads(py, &text)
     }
     /// `telemetry.csv` as the CLI writes it (bytes, byte for byte).
     fn telemetry_csv<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         Ok(PyBytes::new(py, &csv_bytes(&self.rows)?))
     }
-    /// Writes `telemetry.csv`, `summary.json` and `scene.json` into `out` (created if missing).
+    /// Writes `telemetry.csv`, `summary.json` and `scene.json` into `out`
+    /// (created if missing) as `rollsim run` does, all or nothing. The
+    /// summary has its `provenance` (the resolved scenario, plant, version,
+    /// commit, dt) where a scenario describes the run: `rollsim run
+    /// --from-summary` reruns it. With a Python controller or plant it is the
+    /// bare summary (no scenario reproduces a Python callable).
     fn write(&self, out: PathBuf) -> PyResult<()> {
-        let io = |e: std::io::Error| PyRuntimeError::new_err(format!("{}: {e}", out.display()));
-        std::fs::create_dir_all(&out).map_err(io)?;
-        std::fs::write(out.join("telemetry.csv"), csv_bytes(&self.rows)?).map_err(io)?;
-        std::fs::write(out.join("summary.json"), &self.summary_json).map_err(io)?;
-        let course: serde_json::Value = serde_json::from_str(&self.course_json)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let pretty = serde_json::to_string_pretty(&course)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        std::fs::write(out.join("scene.json"), pretty).map_err(io)?;
-        Ok(())
+        let err = |e: rollsim_core::experiments::run_folder::RunFolderError| PyRuntimeError::new_err(e.to_string());
+        match &self.provenance {
+            Some(p) => {
+                let file = SummaryFile::new(&self.summary, p.clone()).map_err(err)?;
+                run_folder::write(&out, &self.rows, &self.course, &file).map_err(err)
+            }
+            None => run_folder::write(&out, &self.rows, &self.course, &self.summary).map_err(err),
+        }
     }
     /// The telemetry as a `pandas.DataFrame` (needs pandas).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -568,9 +592,15 @@ pub fn run(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let sc = scenario_arg(py, scenario)?.with_overrides(py, overrides)?;
+    let described = controller.is_none() && plant.is_none() && sample_period.is_none();
     let Built { mut sim, errors } = build(py, &sc, controller, plant, sample_period)?;
     let wall = advance(py, &mut sim, &errors, None, None)?;
-    PyRun::from_sim(&sim, wall)
+    let run = PyRun::from_sim(&sim, wall)?;
+    if described {
+        run.described_by(&sc)
+    } else {
+        Ok(run)
+    }
 }
 
 /// Runs many scenarios in parallel in Rust (`workers` threads, default: the
@@ -586,9 +616,11 @@ pub fn run_many(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Vec<PyRun>> {
     let mut sims = Vec::new();
+    let mut scenarios_run = Vec::new();
     for obj in scenarios.try_iter()? {
         let sc = scenario_arg(py, &obj?)?.with_overrides(py, overrides)?;
         sims.push(Mutex::new((build(py, &sc, None, plant, None)?.sim, 0.0)));
+        scenarios_run.push(sc);
     }
     let n = sims.len();
     let workers = workers
@@ -612,9 +644,15 @@ pub fn run_many(
         })
     });
     sims.into_iter()
-        .map(|m| {
+        .zip(&scenarios_run)
+        .map(|(m, sc)| {
             let (sim, wall) = m.into_inner().unwrap_or_else(|p| p.into_inner());
-            PyRun::from_sim(&sim, wall)
+            let run = PyRun::from_sim(&sim, wall)?;
+            if plant.is_none() {
+                run.described_by(sc)
+            } else {
+                Ok(run)
+            }
         })
         .collect()
 }

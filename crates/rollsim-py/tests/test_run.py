@@ -168,3 +168,30 @@ def test_plant_differs_from_the_nominal_model():
         rollsim.Simulation(sc, plant={"hh": 1.0})
     with pytest.raises(ValueError):
         rollsim.Simulation(sc, plant={"m2": -1.0})
+
+
+def test_a_written_run_has_its_provenance_and_reruns_from_it(cli, tmp_path):
+    """`Run.write` writes the run folder `rollsim run` writes, provenance included:
+    `rollsim run --from-summary` on it gives the same telemetry byte for byte."""
+    import json
+    import subprocess
+
+    sc = rollsim.Scenario.load(SCENARIOS / "pylon_course_rac_discrete.toml").replace(end__t_max=3.0)
+    run = rollsim.run(sc)
+    out = tmp_path / "py"
+    run.write(out)
+    summary = json.loads((out / "summary.json").read_text())
+    prov = summary["provenance"]
+    assert prov["dt"] == 0.001 and prov["rollsim_version"] and prov["git_commit"]
+    assert "t_max = 3.0" in prov["scenario_toml"]
+    again = tmp_path / "cli"
+    subprocess.run(
+        [str(cli), "run", "--from-summary", str(out / "summary.json"), "--out", str(again), "--quiet"],
+        check=True,
+        capture_output=True,
+    )
+    assert (again / "telemetry.csv").read_bytes() == (out / "telemetry.csv").read_bytes()
+    # A run with a Python controller is not described by a scenario: no provenance.
+    bare = rollsim.run(sc, controller=lambda state, delta: None, sample_period=0.01)
+    bare.write(tmp_path / "bare")
+    assert "provenance" not in json.loads((tmp_path / "bare" / "summary.json").read_text())

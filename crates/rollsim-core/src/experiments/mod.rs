@@ -4,3 +4,4 @@
 //! below uses it.
 pub mod adversarial;
 pub mod output;
+pub mod run_folder;
