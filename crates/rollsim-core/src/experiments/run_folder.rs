@@ -27,7 +27,7 @@ pub const GIT_COMMIT: &str = env!("ROLLSIM_GIT_COMMIT");
 pub enum RunFolderError {
     /// The scenario (or its plant) does not build.
     #[error(transparent)]
-    Scenario(#[from] ScenarioError),
+    Scenario(Box<ScenarioError>),
     /// The scenario cannot be written as TOML.
     #[error("cannot serialise the scenario: {0}")]
     Serialise(String),
@@ -53,7 +53,7 @@ pub enum RunFolderError {
         /// The summary file.
         path: PathBuf,
         /// Why.
-        source: ScenarioError,
+        source: Box<ScenarioError>,
     },
     /// The folder cannot be written.
     #[error(transparent)]
@@ -91,7 +91,9 @@ impl Provenance {
             scenario_path: sc.path().to_path_buf(),
             overrides: edits,
             scenario_toml,
-            vehicle: sc.plant_params()?,
+            vehicle: sc
+                .plant_params()
+                .map_err(|e| RunFolderError::Scenario(Box::new(e)))?,
             dt: sc.file().sim.dt,
         })
     }
@@ -102,7 +104,7 @@ impl Provenance {
         Scenario::from_str(&self.scenario_toml, &self.scenario_path).map_err(|source| {
             RunFolderError::StoredScenario {
                 path: summary_file.to_path_buf(),
-                source,
+                source: Box::new(source),
             }
         })
     }
