@@ -551,3 +551,50 @@ fn messages_say_what_is_wrong() {
     assert!(e.contains("cannot be written in the PDF"), "{e}");
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// A rerun from a summary refuses a profile that changed since the run.
+#[test]
+fn a_rerun_refuses_an_edited_input_file() {
+    let dir = tmp("one-path", "inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("profile.csv"), "t_s,steer_deg\n0,0\n1,30\n2,0\n").unwrap();
+    let sc = dir.join("s.toml");
+    std::fs::write(
+        &sc,
+        "[vehicle]\n[driver]\nkind = \"profile\"\nfile = \"profile.csv\"\n[end]\nt_max = 1.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    ok(&rollsim(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    let s = summary(&out);
+    assert_eq!(
+        s["provenance"]["inputs"].as_array().map(|a| a.len()),
+        Some(1),
+        "{s}"
+    );
+    let again = dir.join("again");
+    let rerun = |to: &std::path::Path| {
+        rollsim(&[
+            "run",
+            "--from-summary",
+            out.join("summary.json").to_str().unwrap(),
+            "--out",
+            to.to_str().unwrap(),
+            "--quiet",
+        ])
+    };
+    ok(&rerun(&again));
+    std::fs::write(dir.join("profile.csv"), "t_s,steer_deg\n0,0\n1,90\n2,0\n").unwrap();
+    let e = err(&rerun(&dir.join("again2")));
+    assert!(
+        e.contains("profile.csv") && e.contains("changed since the run"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

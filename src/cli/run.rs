@@ -58,6 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             // The rerun's provenance is its own (this build, the plant it
             // runs), with the same edits as the recorded run.
             let old = SummaryFile::read(file)?.provenance;
+            old.check_inputs()?;
             let sc = old.scenario(file)?;
             let prov = Provenance::of(&sc, old.overrides)?;
             (sc, prov)

@@ -55,6 +55,12 @@ pub enum RunFolderError {
         /// Why.
         source: Box<ScenarioError>,
     },
+    /// An input file is not the one the recorded run read.
+    #[error("{}: changed since the run was recorded (size or content hash differ): the rerun would be another drive; restore the file or run the scenario anew", path.display())]
+    InputChanged {
+        /// The file.
+        path: PathBuf,
+    },
     /// The folder cannot be written.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -78,6 +84,43 @@ pub struct Provenance {
     pub vehicle: VehicleParams,
     /// Physics step \[s].
     pub dt: f64,
+    /// The files the run read besides the scenario (a steering profile),
+    /// with their size and content hash: a rerun refuses a file that changed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file a run read, as recorded in its provenance.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// Where it was read.
+    pub path: PathBuf,
+    /// Its size \[bytes].
+    pub bytes: u64,
+    /// FNV-1a (64 bit) of its contents, in hex: a change detector, not a signature.
+    pub fnv1a64: String,
+}
+
+impl InputFile {
+    /// Reads `path` and records its size and hash.
+    pub fn of(path: &Path) -> Result<Self, RunFolderError> {
+        let data = std::fs::read(path).map_err(|source| RunFolderError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            bytes: data.len() as u64,
+            fnv1a64: format!("{:016x}", fnv1a64(&data)),
+        })
+    }
+}
+
+/// FNV-1a, 64 bit.
+fn fnv1a64(data: &[u8]) -> u64 {
+    data.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 impl Provenance {
@@ -95,7 +138,26 @@ impl Provenance {
                 .plant_params()
                 .map_err(|e| RunFolderError::Scenario(Box::new(e)))?,
             dt: sc.file().sim.dt,
+            inputs: sc
+                .input_files()
+                .iter()
+                .map(|p| InputFile::of(p))
+                .collect::<Result<_, _>>()?,
         })
+    }
+
+    /// Checks that every input file is as recorded (a rerun of a run whose
+    /// profile was edited would be another drive).
+    pub fn check_inputs(&self) -> Result<(), RunFolderError> {
+        for recorded in &self.inputs {
+            let now = InputFile::of(&recorded.path)?;
+            if now != *recorded {
+                return Err(RunFolderError::InputChanged {
+                    path: recorded.path.clone(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The scenario this provenance describes, validated like a file

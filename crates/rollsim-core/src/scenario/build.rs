@@ -26,6 +26,8 @@ pub const MAX_ROAD_LENGTH: f64 = 1e6;
 pub const MAX_LANES: u32 = 1000;
 /// Widest lane \[m].
 pub const MAX_LANE_WIDTH: f64 = 100.0;
+/// Largest steering-profile file \[bytes] (64 MiB).
+pub const MAX_PROFILE_BYTES: u64 = 64 << 20;
 /// Narrowest lane \[m] (the truck is 2.5 m wide; a narrower lane is no lane).
 pub const MIN_LANE_WIDTH: f64 = 2.0;
 /// Most pylons on a course (each is checked for contact every step).
@@ -629,12 +631,28 @@ impl Scenario {
         Ok(Course { road, pylons, path })
     }
 
+    /// The files the run reads besides the scenario (the profile of a
+    /// `profile` driver), resolved against the scenario's folder.
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let d = &self.file.driver;
+        match (&d.kind, &d.file) {
+            (DriverKind::Profile, Some(file)) => vec![self.relative(file)],
+            _ => Vec::new(),
+        }
+    }
+
     fn profile(&self) -> Result<SteeringProfile, ScenarioError> {
         let d = &self.file.driver;
         let max_angle = d.steering_wheel_limit_deg().to_radians();
         if let Some(file) = &d.file {
             let path = self.relative(file);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
+            let text = super::read_bounded(&path, MAX_PROFILE_BYTES).map_err(|e| {
+                let e = match e {
+                    super::BoundedReadError::Io(e) => e.to_string(),
+                    super::BoundedReadError::TooLarge => {
+                        format!("larger than {} MiB", MAX_PROFILE_BYTES >> 20)
+                    }
+                };
                 self.error(
                     "driver",
                     "file",
