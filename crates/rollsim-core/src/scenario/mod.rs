@@ -5,15 +5,15 @@
 
 mod build;
 mod courses;
+mod edits;
 mod error;
 mod format;
-mod overrides;
 
 pub use build::*;
 pub use courses::*;
+pub use edits::{Edits, Setting};
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use format::*;
-pub use overrides::{Edits, Setting};
 
 use std::path::{Path, PathBuf};
 
