@@ -6,7 +6,7 @@
 
 use rollsim_core::control::ControllerKind;
 use rollsim_core::scenario::ControllerSpec;
-use rollsim_core::sim::{Event, SceneInfo, Simulation, Snapshot, SteeringMode, Summary};
+use rollsim_core::sim::{SceneInfo, Simulation, Snapshot, SteeringMode, Summary};
 use rollsim_render::hud::{CompareHud, Timeline};
 use serde::Serialize;
 
@@ -189,52 +189,12 @@ impl CompareHistory {
 /// The override intervals of the RAC-on run, the ghost's first wheel lift and
 /// its rollover; `end` is the end of the strip \[s].
 pub fn timeline(on: &Summary, off: &Summary, end: f64) -> Timeline {
-    let mut overrides = Vec::new();
-    let mut start = None;
-    for e in &on.events {
-        match *e {
-            Event::OverrideStart { t } => start = Some(t),
-            Event::OverrideEnd { t } => {
-                if let Some(s) = start.take() {
-                    overrides.push((s, t));
-                }
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        overrides.push((s, on.sim_time_s));
-    }
     Timeline {
         end,
-        overrides,
-        ghost_lift: first_lift(off),
-        ghost_rollover: rollover_time(off),
+        overrides: on.override_intervals(),
+        ghost_lift: off.first_wheel_lift(),
+        ghost_rollover: off.rollover_time(),
     }
-}
-
-/// Time of the first wheel lift \[s].
-pub fn first_lift(s: &Summary) -> Option<f64> {
-    s.events.iter().find_map(|e| match *e {
-        Event::WheelLift { t, .. } => Some(t),
-        _ => None,
-    })
-}
-
-/// Time of the rollover \[s].
-pub fn rollover_time(s: &Summary) -> Option<f64> {
-    s.events.iter().find_map(|e| match *e {
-        Event::Rollover { t, .. } => Some(t),
-        _ => None,
-    })
-}
-
-/// Time of the first RAC override \[s].
-pub fn first_override(s: &Summary) -> Option<f64> {
-    s.events.iter().find_map(|e| match *e {
-        Event::OverrideStart { t } => Some(t),
-        _ => None,
-    })
 }
 
 /// `compare.json`.
@@ -302,8 +262,8 @@ impl RunFigures {
             rms_override_deg: s.rms_override_deg,
             sim_time_s: s.sim_time_s,
             steps: s.steps,
-            wheel_lift_t: first_lift(s),
-            rollover_t: rollover_time(s),
+            wheel_lift_t: s.first_wheel_lift(),
+            rollover_t: s.rollover_time(),
         }
     }
 }

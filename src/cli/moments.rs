@@ -26,11 +26,10 @@ impl EventName {
 
     /// When the first such event happened in a run \[s].
     pub fn time_in(self, s: &Summary) -> Option<f64> {
-        use rollsim::app::compare::{first_lift, first_override, rollover_time};
         match self {
-            EventName::Override => first_override(s),
-            EventName::WheelLift => first_lift(s),
-            EventName::Rollover => rollover_time(s),
+            EventName::Override => s.first_override(),
+            EventName::WheelLift => s.first_wheel_lift(),
+            EventName::Rollover => s.rollover_time(),
         }
     }
 }

@@ -85,6 +85,52 @@ pub struct DivergedRun {
 }
 
 impl Summary {
+    /// Time of the first wheel lift \[s] (`None`: the wheels stayed down).
+    pub fn first_wheel_lift(&self) -> Option<f64> {
+        self.events.iter().find_map(|e| match *e {
+            Event::WheelLift { t, .. } => Some(t),
+            _ => None,
+        })
+    }
+
+    /// Time of the rollover \[s] (`None`: the truck stayed upright).
+    pub fn rollover_time(&self) -> Option<f64> {
+        self.events.iter().find_map(|e| match *e {
+            Event::Rollover { t, .. } => Some(t),
+            _ => None,
+        })
+    }
+
+    /// Time of the first RAC override \[s] (`None`: the driver always steered).
+    pub fn first_override(&self) -> Option<f64> {
+        self.events.iter().find_map(|e| match *e {
+            Event::OverrideStart { t } => Some(t),
+            _ => None,
+        })
+    }
+
+    /// The RAC's override intervals \[s], from its override events; one
+    /// still open at the end closes at `sim_time_s`.
+    pub fn override_intervals(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        let mut start = None;
+        for e in &self.events {
+            match *e {
+                Event::OverrideStart { t } => start = Some(t),
+                Event::OverrideEnd { t } => {
+                    if let Some(s) = start.take() {
+                        out.push((s, t));
+                    }
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            out.push((s, self.sim_time_s));
+        }
+        out
+    }
+
     /// `Err` when the run ended with `end_reason = "diverged"`.
     pub fn real(&self) -> Result<(), DivergedRun> {
         if self.end_reason != Some(EndReason::Diverged) {
