@@ -179,19 +179,17 @@ impl Scenario {
         }
         let mut sources = edits.sources();
         // `--set controller.kind=K` is the same request as `--controller K`.
-        let kind_sets: Vec<usize> = (0..sources.len())
-            .filter(|&i| {
-                sources[i].key() == "controller.kind" && matches!(sources[i], Source::Set(_))
-            })
-            .collect();
-        for &i in &kind_sets {
-            let Source::Set(s) = &sources[i] else {
+        for src in &mut sources {
+            let Source::Set(set) = &*src else {
                 continue;
             };
-            let name = s.value.as_str().unwrap_or(&s.raw);
+            if set.key != "controller.kind" {
+                continue;
+            }
+            let name = set.value.as_str().unwrap_or(&set.raw);
             let kind = ControllerKind::from_name(name).ok_or_else(|| {
                 self.edit_error(
-                    &sources[i],
+                    src,
                     "controller.kind",
                     ScenarioErrorKind::Value,
                     format!(
@@ -200,7 +198,7 @@ impl Scenario {
                     ),
                 )
             })?;
-            sources[i] = Source::Controller(kind);
+            *src = Source::Controller(kind);
         }
         // Each key is set once.
         for (i, a) in sources.iter().enumerate() {
@@ -284,36 +282,30 @@ impl Scenario {
         })?;
         Scenario::from_str(&text, &self.path).map_err(|e| {
             let field = e.field.clone().unwrap_or_default();
-            let culprit = sources
-                .iter()
-                .rev()
-                .find(|s| s.key() == field)
-                .map(|s| s.option())
-                .unwrap_or_else(|| {
+            // The edit that set the refused key, else all of them (a
+            // combination of edits made another key invalid).
+            let (field, message) = match sources.iter().rev().find(|s| s.key() == field) {
+                Some(setter) => (field, format!("{} (from {})", e.message, setter.option())),
+                None => {
                     let all: Vec<String> = sources.iter().map(Source::option).collect();
-                    format!("with {}", all.join(" "))
-                });
-            let message = if field.is_empty() {
-                e.message.clone()
-            } else {
-                format!("`{field}`: {}", e.message)
+                    let what = if field.is_empty() {
+                        e.message.clone()
+                    } else {
+                        format!("`{field}`: {}", e.message)
+                    };
+                    (
+                        sources[0].key().to_string(),
+                        format!("{what} (with {})", all.join(" ")),
+                    )
+                }
             };
-            let named_by_field = sources.iter().any(|s| s.key() == field);
             ScenarioError {
                 file: self.path.clone(),
                 line: None,
                 column: None,
-                field: Some(if named_by_field {
-                    field.clone()
-                } else {
-                    sources[0].key().to_string()
-                }),
+                field: Some(field),
                 kind: e.kind,
-                message: if named_by_field {
-                    format!("{} (from {culprit})", e.message)
-                } else {
-                    format!("{message} ({culprit})")
-                },
+                message,
             }
         })
     }
@@ -346,25 +338,7 @@ impl Scenario {
         spec: &ControllerSpec,
         origin: &str,
     ) -> Result<Scenario, ScenarioError> {
-        let mut tree = self.tree()?;
-        let table = toml::Value::try_from(spec).map_err(|e| {
-            self.error_of(
-                ScenarioErrorKind::Value,
-                "controller",
-                "kind",
-                e.to_string(),
-            )
-        })?;
-        tree.insert("controller".into(), table);
-        let text = toml::to_string(&tree).map_err(|e| {
-            self.error_of(
-                ScenarioErrorKind::Value,
-                "controller",
-                "kind",
-                e.to_string(),
-            )
-        })?;
-        Scenario::from_str(&text, &self.path).map_err(|mut e| {
+        self.edit(|f| f.controller = spec.clone()).map_err(|mut e| {
             e.line = None;
             e.column = None;
             e.message = format!("{} ({origin})", e.message);

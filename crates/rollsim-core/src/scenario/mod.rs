@@ -168,9 +168,13 @@ impl Scenario {
             text: text.to_string(),
             file,
         };
-        sc.check_vehicle_section()?;
-        sc.check_finite()?;
-        sc.check_no_controller_keys()?;
+        // The checks that need the file's keys as written read one tree
+        // (the text parsed as TOML above, so this parse cannot fail).
+        if let Ok(tree) = toml::from_str::<toml::Table>(text) {
+            sc.check_vehicle_section(&tree)?;
+            sc.check_finite(&tree)?;
+            sc.check_no_controller_keys(&tree)?;
+        }
         sc.validate()?;
         Ok(sc)
     }
@@ -187,12 +191,8 @@ impl Scenario {
     }
 
     /// `[vehicle]` is required (an empty file is not a scenario).
-    fn check_vehicle_section(&self) -> Result<(), ScenarioError> {
-        let has = match toml::from_str::<toml::Table>(&self.text) {
-            Ok(t) => t.contains_key("vehicle"),
-            Err(_) => true,
-        };
-        if has {
+    fn check_vehicle_section(&self, tree: &toml::Table) -> Result<(), ScenarioError> {
+        if tree.contains_key("vehicle") {
             return Ok(());
         }
         Err(ScenarioError {
@@ -244,13 +244,10 @@ impl Scenario {
     }
 
     /// `kind = "none"` takes no other keys (they would change nothing).
-    fn check_no_controller_keys(&self) -> Result<(), ScenarioError> {
+    fn check_no_controller_keys(&self, tree: &toml::Table) -> Result<(), ScenarioError> {
         if self.file.controller != crate::control::ControllerSpec::None {
             return Ok(());
         }
-        let Ok(tree) = toml::from_str::<toml::Table>(&self.text) else {
-            return Ok(());
-        };
         let Some(table) = tree.get("controller").and_then(|c| c.as_table()) else {
             return Ok(());
         };
@@ -266,7 +263,7 @@ impl Scenario {
     }
 
     /// Rejects NaN and infinite numbers anywhere in the file (TOML allows `nan` and `inf`).
-    fn check_finite(&self) -> Result<(), ScenarioError> {
+    fn check_finite(&self, tree: &toml::Table) -> Result<(), ScenarioError> {
         fn walk(v: &toml::Value, section: &str, key: &str) -> Option<(String, String)> {
             match v {
                 toml::Value::Float(f) if !f.is_finite() => {
@@ -291,11 +288,7 @@ impl Scenario {
                 _ => None,
             }
         }
-        let value: toml::Value = match toml::from_str(&self.text) {
-            Ok(v) => v,
-            Err(_) => return Ok(()),
-        };
-        if let Some((section, key)) = walk(&value, "", "") {
+        if let Some((section, key)) = tree.iter().find_map(|(k, v)| walk(v, "", k)) {
             return Err(self.error(
                 &section,
                 &key,
