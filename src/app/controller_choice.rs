@@ -33,11 +33,8 @@ pub fn choose_controller(
     set: &[Setting],
 ) -> anyhow::Result<(Scenario, ControllerChoice)> {
     let before = &sc.file().controller;
-    let kind = match choice {
-        None if before.kind() == ControllerKind::None => Some(ControllerKind::RacBackup),
-        None => None,
-        Some(k) => Some(k),
-    };
+    let kind =
+        choice.or((before.kind() == ControllerKind::None).then_some(ControllerKind::RacBackup));
     let edited = sc.edited(&Edits {
         controller: kind,
         set: set.to_vec(),

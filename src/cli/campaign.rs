@@ -100,8 +100,6 @@ pub struct SuiteArgs {
 
 /// Most drives of the adversarial suite (each runs once per controller).
 pub const MAX_ADVERSARIAL: usize = 100_000;
-/// Largest controller delay of the suite \[samples].
-pub const MAX_DELAY: u32 = 100;
 
 impl SuiteArgs {
     /// `--epsilons` or its default.
@@ -125,6 +123,17 @@ impl SuiteArgs {
     /// `--duration` or its default \[s].
     pub fn duration(&self) -> f64 {
         self.duration.unwrap_or(5.0)
+    }
+
+    /// The suite these options describe.
+    pub fn suite_config(&self) -> SuiteConfig {
+        SuiteConfig {
+            seed: self.seed,
+            error_box: self.error_box,
+            delay_samples: self.delay(),
+            duration: self.duration(),
+            ..SuiteConfig::default()
+        }
     }
 
     /// The options that only the campaign uses, where given (`rollsim design`
@@ -151,8 +160,13 @@ impl SuiteArgs {
 
     /// Checks the options' ranges (before any work starts).
     pub fn validate(&self) -> anyhow::Result<()> {
-        if !(self.error_box >= 0.0 && self.error_box < 0.5) {
-            anyhow::bail!("--error-box {}: must be in [0, 0.5)", Short(self.error_box));
+        if let Err(e) = self.suite_config().validate() {
+            let option = match e.field {
+                "error_box" => "--error-box",
+                "delay_samples" => "--delay",
+                _ => "--duration",
+            };
+            anyhow::bail!("{option} {}: {}", Short(e.value), e.allowed);
         }
         for (option, e) in [
             ("--predictive-epsilon", self.predictive_epsilon()),
@@ -169,15 +183,6 @@ impl SuiteArgs {
             anyhow::bail!(
                 "--continuous-epsilon {}: must be in [0, 1)",
                 Short(self.continuous_epsilon)
-            );
-        }
-        if self.delay() > MAX_DELAY {
-            anyhow::bail!("--delay {}: must be ≤ {MAX_DELAY} samples", self.delay());
-        }
-        if !(self.duration() > 0.0 && self.duration() <= 60.0) {
-            anyhow::bail!(
-                "--duration {}: must be in (0, 60] s",
-                Short(self.duration())
             );
         }
         if self.shard.is_some() && self.out.is_none() {
@@ -244,13 +249,7 @@ fn choices(args: &SuiteArgs) -> anyhow::Result<Vec<ControllerSpec>> {
 
 /// The campaign's definition from the command line.
 fn campaign_config(args: &SuiteArgs, n: usize) -> anyhow::Result<CampaignConfig> {
-    let suite = SuiteConfig {
-        seed: args.seed,
-        error_box: args.error_box,
-        delay_samples: args.delay(),
-        duration: args.duration(),
-        ..SuiteConfig::default()
-    };
+    let suite = args.suite_config();
     Ok(CampaignConfig {
         rollsim: format!("{} {}", run_folder::ROLLSIM_VERSION, run_folder::GIT_COMMIT),
         seed: suite.seed,

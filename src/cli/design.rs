@@ -28,7 +28,7 @@ use rollsim_core::numfmt::Short;
 use super::campaign::SuiteArgs;
 use super::choices::ControllerArg;
 use rollsim_core::scenario::Scenario;
-use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel, VehicleParams};
+use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel};
 
 /// Arguments of `rollsim design`.
 #[derive(clap::Args, Debug)]
@@ -108,13 +108,6 @@ pub fn validate(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn vehicle(args: &Args) -> anyhow::Result<(String, VehicleParams, Option<f64>)> {
-    let sc = design_scenario(args)?;
-    let p = sc.vehicle_params()?;
-    let dt = sc.file().controller.sample_period();
-    Ok((sc.name(), p, dt))
-}
-
 /// The scenario the design is for: the file, or the preset's vehicle (a
 /// scenario of `[vehicle] preset = …`), with the `--set`s applied either way.
 fn design_scenario(args: &Args) -> anyhow::Result<Scenario> {
@@ -159,8 +152,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "--actuator-order: only the rac-continuous design (--controller rac-continuous) takes it"
         );
     }
-    let (name, params, scenario_dt) = vehicle(&args)?;
-    let dt = args.sample_period.or(scenario_dt).unwrap_or(0.01);
+    let sc = design_scenario(&args)?;
+    let (name, params) = (sc.name(), sc.vehicle_params()?);
+    let dt = args
+        .sample_period
+        .or(sc.file().controller.sample_period())
+        .unwrap_or(0.01);
     if !(dt > 0.0 && dt <= 0.1) {
         anyhow::bail!("sample period {dt}: must be in (0, 0.1] s");
     }
@@ -225,15 +222,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// `rollsim design --controller rac-continuous`: design step 2 (U of eq. 8)
 /// for the scenario's or preset's vehicle and actuator order.
 fn continuous(args: &Args) -> anyhow::Result<()> {
-    let (name, params, _) = vehicle(args)?;
-    let scenario_order = match &args.scenario {
-        Some(_) => Some(design_scenario(args)?.actuator_order()?),
-        None => None,
-    };
+    let sc = design_scenario(args)?;
+    let (name, params) = (sc.name(), sc.vehicle_params()?);
     let order = match args.actuator_order {
         Some(n) => ActuatorOrder::from_number(n)
             .ok_or_else(|| anyhow::anyhow!("--actuator-order {n}: must be 2 or 3"))?,
-        None => scenario_order.unwrap_or_default(),
+        None => sc.actuator_order()?,
     };
     let model = VehicleModel::new(params.clone())?.with_actuator_order(order);
     let eps = args.suite.continuous_epsilon;

@@ -37,16 +37,24 @@ pub struct Args {
 }
 
 /// Loads a scenario and applies the command line's edits (`--controller`,
-/// `--set`, `--epsilon`, `--dt`, in that order, validated once); returns it
-/// with its provenance.
+/// `--set`, `--epsilon`, `--dt`, in that order, validated once).
+pub fn load_edited(
+    path: &Path,
+    edits: &ScenarioEdits,
+    dt: Option<f64>,
+) -> anyhow::Result<Scenario> {
+    Ok(apply_edits(Scenario::load(path)?, &edits.edits(dt))?)
+}
+
+/// [`load_edited`], with the provenance of running the result (its input
+/// files read and hashed: only for a run that records it).
 pub fn load_with_edits(
     path: &Path,
     edits: &ScenarioEdits,
     dt: Option<f64>,
 ) -> anyhow::Result<(Scenario, Provenance)> {
-    let edits = edits.edits(dt);
-    let sc = apply_edits(Scenario::load(path)?, &edits)?;
-    let prov = Provenance::of(&sc, edits.applied())?;
+    let sc = load_edited(path, edits, dt)?;
+    let prov = Provenance::of(&sc, edits.edits(dt).applied())?;
     Ok((sc, prov))
 }
 

@@ -32,16 +32,17 @@ use std::time::Instant;
 use anyhow::{bail, Context};
 use rayon::prelude::*;
 use rollsim_core::control::ControllerKind;
+use rollsim_core::experiments::output::write_files;
 use rollsim_core::numfmt::Short;
 use rollsim_core::scenario::Setting;
 
 use super::choices::ControllerArg;
-use rollsim_core::sim::Summary;
+use rollsim_core::sim::{check_figure, Summary, FIGURE_RANGES};
 use serde::{Deserialize, Serialize};
 
 use super::heatmap::{Heatmap, Scale};
 use super::progress::Progress;
-use super::run::{load_with_edits, simulate};
+use super::run::{load_edited, load_with_edits, simulate};
 use super::scenario_args::ScenarioEdits;
 use super::shard::Shard;
 
@@ -463,20 +464,8 @@ pub fn read_rows(path: &Path, spec: &SweepSpec) -> anyhow::Result<Vec<Row>> {
     Ok(rows)
 }
 
-/// Columns of `sweep.csv` that always hold a number, with the range a run gives.
-const NUMERIC_COLUMNS: [(&str, f64, f64); 8] = [
-    ("max_abs_r", 0.0, 1.0),
-    ("override_fraction", 0.0, 1.0),
-    ("min_margin", f64::NEG_INFINITY, 1.0),
-    ("rms_override_deg", 0.0, f64::INFINITY),
-    ("max_abs_a_y", 0.0, f64::INFINITY),
-    ("max_abs_phi", 0.0, f64::INFINITY),
-    ("sim_time_s", 0.0, f64::INFINITY),
-    ("steps", 0.0, f64::INFINITY),
-];
-
 /// Checks a row read back: its swept values are its cell's, no number is
-/// NaN or infinite, and the figures of [`NUMERIC_COLUMNS`] are numbers in range.
+/// NaN or infinite, and the figures of the core's [`FIGURE_RANGES`] are numbers in range.
 fn check_row(spec: &SweepSpec, cell: usize, fields: &[String]) -> Result<(), String> {
     for (i, want) in spec.cell_values(cell).iter().enumerate() {
         if fields[2 + i] != *want {
@@ -494,11 +483,11 @@ fn check_row(spec: &SweepSpec, cell: usize, fields: &[String]) -> Result<(), Str
         if non_finite {
             return Err(format!("has {name} = {v}, not a real number"));
         }
-        if let Some(&(_, lo, hi)) = NUMERIC_COLUMNS.iter().find(|c| c.0 == name) {
-            match v.parse::<f64>() {
-                Ok(x) if x >= lo && x <= hi => {}
-                _ => return Err(format!("has {name} = `{v}`, not a figure a run gives")),
-            }
+        if FIGURE_RANGES.iter().any(|c| c.0 == name) {
+            let x = v
+                .parse::<f64>()
+                .map_err(|_| format!("has {name} = `{v}`, not a figure a run gives"))?;
+            check_figure(name, x).map_err(|e| format!("has {e}"))?;
         }
     }
     Ok(())
@@ -519,9 +508,7 @@ pub fn write_results(
         text.push('\n');
     }
     let path = dir.join("sweep.csv");
-    let tmp = dir.join("sweep.csv.tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, &path).with_context(|| format!("cannot write {}", path.display()))?;
+    write_files(dir, &[("sweep.csv", text.into_bytes())])?;
     let mut written = vec![path];
     if complete {
         written.extend(write_heatmaps(dir, spec, rows)?);
@@ -702,7 +689,7 @@ fn run_cell(
     controller: &str,
 ) -> anyhow::Result<String> {
     let ov = spec.edits(cell, controller)?;
-    let (sc, _) = load_with_edits(&args.scenario, &ov, args.dt)?;
+    let sc = load_edited(&args.scenario, &ov, args.dt)?;
     let (_, summary) = simulate(&sc, false, false)?;
     spec.row(cell, controller, &summary)
 }
@@ -727,7 +714,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     mine.par_iter()
         .map(|&(c, k)| {
             let ov = spec.edits(c, k)?;
-            let r = load_with_edits(&args.scenario, &ov, args.dt)
+            let r = load_edited(&args.scenario, &ov, args.dt)
                 .map(|_| ())
                 .with_context(|| format!("cell {c} ({k})"));
             checking.inc();

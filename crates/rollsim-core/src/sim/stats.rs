@@ -73,6 +73,38 @@ pub struct Summary {
     pub events: Vec<Event>,
 }
 
+/// The figures of a [`Summary`] that always hold a number, each with the
+/// range a run gives it: what a file read back (a campaign, a sweep) may hold.
+pub const FIGURE_RANGES: [(&str, f64, f64); 8] = [
+    ("max_abs_r", 0.0, 1.0),
+    ("override_fraction", 0.0, 1.0),
+    ("min_margin", f64::NEG_INFINITY, 1.0),
+    ("rms_override_deg", 0.0, f64::INFINITY),
+    ("max_abs_a_y", 0.0, f64::INFINITY),
+    ("max_abs_phi", 0.0, f64::INFINITY),
+    ("sim_time_s", 0.0, f64::INFINITY),
+    ("steps", 0.0, f64::INFINITY),
+];
+
+/// Checks figure `name` = `v` read back from a file: finite and in its
+/// [`FIGURE_RANGES`] range (any finite number for a name not listed there).
+pub fn check_figure(name: &str, v: f64) -> Result<(), String> {
+    let (lo, hi) = FIGURE_RANGES
+        .iter()
+        .find(|r| r.0 == name)
+        .map_or((f64::NEG_INFINITY, f64::INFINITY), |r| (r.1, r.2));
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(format!(
+            "`{name}` = {}: not a figure a run gives (a finite number in [{}, {}])",
+            crate::numfmt::Short(v),
+            crate::numfmt::Short(lo),
+            crate::numfmt::Short(hi)
+        ))
+    }
+}
+
 /// A run whose state diverged: its figures are not real, so every command
 /// that simulates fails with this instead of reporting them.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -149,7 +149,7 @@ impl DriveMetrics {
 
 impl DriveMetrics {
     /// Checks figures read back from a file: the label `label`, every
-    /// number finite, |R| and the override fraction in \[0, 1], the end
+    /// figure as a run gives it ([`crate::sim::check_figure`]), the end
     /// reason one rollsim writes.
     pub fn validate(&self, label: &str) -> Result<(), String> {
         if self.controller != label {
@@ -158,36 +158,16 @@ impl DriveMetrics {
                 self.controller
             ));
         }
-        let unit = [
+        let figures = [
             ("max_abs_r", self.max_abs_r),
             ("override_fraction", self.override_fraction),
-        ];
-        for (field, v) in unit {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(format!(
-                    "`{field}` = {}: must be in [0, 1]",
-                    crate::numfmt::Short(v)
-                ));
-            }
-        }
-        let nonneg = [
+            ("min_margin", self.min_margin),
             ("max_abs_phi", self.max_abs_phi),
             ("max_abs_a_y", self.max_abs_a_y),
             ("rms_override_deg", self.rms_override_deg),
         ];
-        for (field, v) in nonneg {
-            if !(v >= 0.0 && v.is_finite()) {
-                return Err(format!(
-                    "`{field}` = {}: must be a finite number ≥ 0",
-                    crate::numfmt::Short(v)
-                ));
-            }
-        }
-        if !(self.min_margin.is_finite() && self.min_margin <= 1.0) {
-            return Err(format!(
-                "`min_margin` = {}: must be finite and ≤ 1",
-                crate::numfmt::Short(self.min_margin)
-            ));
+        for (name, v) in figures {
+            crate::sim::check_figure(name, v)?;
         }
         if self.wheel_lift != (self.wheel_lift_count > 0) || (self.rolled_over && !self.wheel_lift)
         {
@@ -327,32 +307,9 @@ impl Campaign {
             ctl.validate()
                 .map_err(|e| format!("config.controllers[{k}]: {e}"))?;
         }
-        let checks = [
-            ("config.dt", c.dt, c.dt > 0.0 && c.dt <= 0.01),
-            (
-                "config.duration",
-                c.duration,
-                c.duration > 0.0 && c.duration <= 600.0,
-            ),
-            (
-                "config.error_box",
-                c.error_box,
-                (0.0..0.5).contains(&c.error_box),
-            ),
-            (
-                "config.speed_kmh",
-                c.speed_kmh.0,
-                c.speed_kmh.0 > 0.0 && c.speed_kmh.0 <= c.speed_kmh.1 && c.speed_kmh.1 <= 200.0,
-            ),
-        ];
-        for (field, v, ok) in checks {
-            if !(ok && v.is_finite()) {
-                return Err(format!(
-                    "{field} = {}: not a value rollsim writes",
-                    crate::numfmt::Short(v)
-                ));
-            }
-        }
+        c.suite()
+            .validate()
+            .map_err(|e| format!("config: {e}: not a value rollsim writes"))?;
         let suite = c.suite();
         for d in &self.drives {
             let at = |field: &str| format!("drive {}: `{field}`", d.index);

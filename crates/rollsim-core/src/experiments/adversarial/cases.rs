@@ -76,6 +76,73 @@ impl Default for SuiteConfig {
     }
 }
 
+/// Longest suite drive \[s].
+pub const MAX_DURATION: f64 = 60.0;
+/// Largest controller delay of the suite \[samples].
+pub const MAX_DELAY: u32 = 100;
+
+/// A suite setting outside its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("`{field}` = {}: {allowed}", crate::numfmt::Short(*.value))]
+pub struct SuiteConfigError {
+    /// The [`SuiteConfig`] field.
+    pub field: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// What is allowed.
+    pub allowed: &'static str,
+}
+
+impl SuiteConfig {
+    /// Checks every setting: the same ranges for the command line and for a
+    /// campaign read back from a file.
+    pub fn validate(&self) -> Result<(), SuiteConfigError> {
+        let (lo, hi) = self.speed_kmh;
+        let checks = [
+            (
+                "error_box",
+                self.error_box,
+                (0.0..0.5).contains(&self.error_box),
+                "must be in [0, 0.5)",
+            ),
+            (
+                "delay_samples",
+                f64::from(self.delay_samples),
+                self.delay_samples <= MAX_DELAY,
+                "must be ≤ 100 samples",
+            ),
+            (
+                "duration",
+                self.duration,
+                self.duration > 0.0 && self.duration <= MAX_DURATION,
+                "must be in (0, 60] s",
+            ),
+            (
+                "dt",
+                self.dt,
+                self.dt > 0.0 && self.dt <= 0.01,
+                "must be in (0, 0.01] s",
+            ),
+            (
+                "speed_kmh",
+                lo,
+                lo > 0.0 && lo <= hi && hi <= 200.0,
+                "must be 0 < lowest ≤ highest ≤ 200 km/h",
+            ),
+        ];
+        for (field, value, ok, allowed) in checks {
+            if !(ok && value.is_finite()) {
+                return Err(SuiteConfigError {
+                    field,
+                    value,
+                    allowed,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One adversarial drive.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AdversarialCase {
