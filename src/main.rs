@@ -55,7 +55,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => cli::run::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Merge(a) => cli::merge::run(a),
-        Command::Design(a) => cli::design::run(a),
+        Command::Design(a) => match cli::design::adversarial_alias(&a)? {
+            Some(n) => cli::campaign::run_campaign(&a.suite, n),
+            None => cli::design::run(a),
+        },
         Command::Campaign(a) => cli::campaign::run(a),
         Command::CompareControllers(a) => cli::compare_controllers::run(a),
         Command::Plot(a) => cli::plot::run(a),

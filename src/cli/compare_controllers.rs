@@ -27,7 +27,7 @@ use rollsim_core::scenario::{ControllerSpec, Scenario};
 use rollsim_core::sim::Summary;
 use rollsim_core::vehicle::Preset;
 
-use super::plot::{draw_rollover, RunData};
+use super::charts::{draw_rollover, RunData};
 
 /// Arguments of `rollsim compare-controllers`.
 #[derive(clap::Args, Debug)]
@@ -136,6 +136,7 @@ fn run_one(sc: &Scenario) -> anyhow::Result<(Summary, RunData, SampleTiming)> {
     summary
         .real()
         .with_context(|| format!("compare-controllers: the run with {kind}"))?;
+    data.overrides = summary.override_intervals();
     if let Some(e) = data.epsilon {
         data.label = format!("{kind} ε = {e}");
     }

@@ -25,8 +25,9 @@ use rollsim_core::control::rac_continuous::design_u_bound;
 use rollsim_core::control::ControllerKind;
 use rollsim_core::numfmt::Short;
 
-use super::campaign::SuiteArgs;
 use super::choices::ControllerArg;
+use super::suite_args::SuiteArgs;
+use rollsim_core::experiments::adversarial::MAX_ADVERSARIAL;
 use rollsim_core::scenario::Scenario;
 use rollsim_core::vehicle::{ActuatorOrder, Preset, VehicleModel};
 
@@ -122,23 +123,29 @@ fn design_scenario(args: &Args) -> anyhow::Result<Scenario> {
     Ok(sc.with_settings(&args.set)?)
 }
 
-/// Runs the subcommand.
+/// `--adversarial N`, checked: `rollsim design --adversarial N` is kept as
+/// an alias of `rollsim campaign N` (the binary dispatches it there).
+pub fn adversarial_alias(args: &Args) -> anyhow::Result<Option<usize>> {
+    let Some(n) = args.adversarial else {
+        return Ok(None);
+    };
+    validate(args)?;
+    if args.scenario.is_some() || !args.set.is_empty() || args.preset.is_some() {
+        anyhow::bail!(
+            "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
+        );
+    }
+    if n == 0 || n > MAX_ADVERSARIAL {
+        anyhow::bail!("--adversarial {n}: must be in 1..={MAX_ADVERSARIAL} drives");
+    }
+    Ok(Some(n))
+}
+
+/// Runs the subcommand (the design; see [`adversarial_alias`] for `--adversarial N`).
 pub fn run(args: Args) -> anyhow::Result<()> {
     validate(&args)?;
-    if let Some(n) = args.adversarial {
-        if args.scenario.is_some() || !args.set.is_empty() || args.preset.is_some() {
-            anyhow::bail!(
-                "--adversarial N runs the suite's own drives on both presets: a scenario, --preset and --set do not apply to it"
-            );
-        }
-        if n == 0 || n > super::campaign::MAX_ADVERSARIAL {
-            anyhow::bail!(
-                "--adversarial {n}: must be in 1..={} drives",
-                super::campaign::MAX_ADVERSARIAL
-            );
-        }
-        // `design --adversarial N` is kept as an alias of `rollsim campaign N`.
-        return super::campaign::run_campaign(&args.suite, n);
+    if args.adversarial.is_some() {
+        anyhow::bail!("--adversarial N is `rollsim campaign N`");
     }
     match args.controller.0 {
         ControllerKind::RacContinuous => return continuous(&args),

@@ -1,7 +1,10 @@
 //! Heatmaps of a sweep over two keys (PNG and SVG, plotters): one coloured
 //! cell per grid point with its value written in it.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use anyhow::bail;
+use rollsim_core::experiments::sweep::{Outcome, Row, SweepSpec, FIGURE_COLUMNS};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -18,8 +21,10 @@ pub enum Scale {
     Outcome,
 }
 
-/// Names of the [`Scale::Outcome`] values.
-pub const OUTCOMES: [&str; 4] = ["upright", "lift", "rollover", "diverged"];
+/// Name of the [`Scale::Outcome`] value `v` ([`Outcome`]'s order).
+fn outcome_name(v: f64) -> &'static str {
+    Outcome::ALL.get(v as usize).map_or("?", |o| o.name())
+}
 
 /// One heatmap: values on an nx × ny grid (`None`: no run there).
 #[derive(Clone, Debug)]
@@ -98,7 +103,7 @@ impl Heatmap {
     fn label(&self, v: f64) -> String {
         match self.scale {
             Scale::Continuous { .. } => format!("{v:.3}"),
-            Scale::Outcome => OUTCOMES.get(v as usize).copied().unwrap_or("?").to_string(),
+            Scale::Outcome => outcome_name(v).to_string(),
         }
     }
 
@@ -174,4 +179,97 @@ impl Heatmap {
         root.present().map_err(err)?;
         Ok(())
     }
+}
+
+/// The heatmaps of a complete sweep with at least two swept keys (the first
+/// two with more than one value; the worst over the other keys):
+/// `heatmap_<metric>_<controller>.png` and `.svg` of `max_abs_r`,
+/// `outcome` and, with a controller, `override_fraction`.
+pub fn write_heatmaps(dir: &Path, spec: &SweepSpec, rows: &[Row]) -> anyhow::Result<Vec<PathBuf>> {
+    let swept: Vec<usize> = (0..spec.axes.len())
+        .filter(|&i| spec.axes[i].values.len() > 1)
+        .collect();
+    let [ax, ay] = match swept[..] {
+        [a, b, ..] => [a, b],
+        _ => return Ok(Vec::new()),
+    };
+    if FIGURE_COLUMNS.iter().any(|c| spec.column(c).is_none()) {
+        bail!("sweep.csv lacks a summary column the heatmaps need");
+    }
+    let others: Vec<&str> = swept[2..]
+        .iter()
+        .map(|&i| spec.axes[i].key.as_str())
+        .collect();
+    let (nx, ny) = (spec.axes[ax].values.len(), spec.axes[ay].values.len());
+    let mut written = Vec::new();
+    for &controller in &spec.controllers {
+        let mut grids = vec![vec![vec![None::<f64>; ny]; nx]; 3];
+        for r in rows.iter().filter(|r| r.controller == controller) {
+            let o = &r.outcome;
+            let (i, j) = (spec.axis_index(r.cell, ax), spec.axis_index(r.cell, ay));
+            let outcome = Outcome::ALL
+                .iter()
+                .position(|&x| x == o.outcome)
+                .map(|k| k as f64);
+            for (g, v) in grids
+                .iter_mut()
+                .zip([o.max_abs_r, outcome, o.override_fraction])
+            {
+                if let Some(v) = v {
+                    let slot = &mut g[i][j];
+                    *slot = Some(slot.map_or(v, |o: f64| o.max(v)));
+                }
+            }
+        }
+        let worst = if others.is_empty() {
+            String::new()
+        } else {
+            format!(", worst over {}", others.join(", "))
+        };
+        let name = spec
+            .scenario
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let metrics = [
+            ("max_abs_r", "max |R|", Scale::Continuous { max: 1.0 }),
+            ("outcome", "outcome", Scale::Outcome),
+            (
+                "override_fraction",
+                "override fraction",
+                Scale::Continuous { max: 1.0 },
+            ),
+        ];
+        let controller = controller.name();
+        for ((metric, label, scale), values) in metrics.into_iter().zip(grids) {
+            if metric == "override_fraction" && controller == "none" {
+                continue;
+            }
+            let scale = match scale {
+                Scale::Continuous { .. } if metric == "override_fraction" => Scale::Continuous {
+                    max: values
+                        .iter()
+                        .flatten()
+                        .flatten()
+                        .fold(0.0f64, |a, &b| a.max(b))
+                        .max(1e-3),
+                },
+                s => s,
+            };
+            let hm = Heatmap {
+                title: format!("{name}: {label}, controller {controller}{worst}"),
+                x_label: spec.axes[ax].key.clone(),
+                y_label: spec.axes[ay].key.clone(),
+                xs: spec.axes[ax].values.clone(),
+                ys: spec.axes[ay].values.clone(),
+                values,
+                scale,
+            };
+            let stem = dir.join(format!("heatmap_{metric}_{controller}"));
+            hm.write(&stem)?;
+            written.push(stem.with_extension("png"));
+            written.push(stem.with_extension("svg"));
+        }
+    }
+    Ok(written)
 }

@@ -77,3 +77,32 @@ impl Progress {
         }
     }
 }
+
+/// The core's [`rollsim_core::experiments::progress::Progress`] observer,
+/// drawn as [`Progress`] (one bar or line series per phase).
+#[derive(Default)]
+pub struct Reporter {
+    phase: Mutex<Option<Progress>>,
+}
+
+impl rollsim_core::experiments::progress::Progress for Reporter {
+    fn begin(&self, what: &'static str, unit: &'static str, total: usize) {
+        if let Ok(mut p) = self.phase.lock() {
+            *p = Some(Progress::new(what, unit, total));
+        }
+    }
+    fn tick(&self) {
+        if let Ok(p) = self.phase.lock() {
+            if let Some(p) = p.as_ref() {
+                p.inc();
+            }
+        }
+    }
+    fn end(&self) {
+        if let Ok(mut p) = self.phase.lock() {
+            if let Some(p) = p.take() {
+                p.finish();
+            }
+        }
+    }
+}

@@ -10,7 +10,7 @@
 //! millisecond precision, so a lexical sort is a time sort. PNG encoding runs
 //! on a second thread, overlapped with rendering.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::mpsc;
 use std::thread;
 use std::time::Instant;
@@ -23,6 +23,7 @@ use rollsim_core::sim::Simulation;
 use rollsim_render::{Camera, CameraKind, Frame, OffscreenRenderer};
 
 use super::choices::Camera as CameraArg;
+use super::png::write_png;
 pub use super::size::parse_size;
 
 /// Seconds a `--every` sequence keeps going after the run has ended.
@@ -274,26 +275,6 @@ impl PngWriter {
             None => Ok(()),
         }
     }
-}
-
-/// Writes `img` as PNG with fast compression.
-pub fn write_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
-    use image::ImageEncoder;
-    let file =
-        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let encoder = image::codecs::png::PngEncoder::new_with_quality(
-        std::io::BufWriter::new(file),
-        image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Adaptive,
-    );
-    encoder
-        .write_image(
-            img.as_raw(),
-            img.width(),
-            img.height(),
-            image::ExtendedColorType::Rgba8,
-        )
-        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Runs the subcommand.

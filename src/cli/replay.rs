@@ -15,10 +15,10 @@ use rollsim::app::compare_window::StartAt;
 use rollsim::app::{CompareReplay, PresentPath, RacReplay, Recording};
 use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
 
+use super::charts::{self, RunData};
 use super::choices::Camera as CameraArg;
 use super::choices::DriveControllerArg;
 use super::moments::{parse_moment, EventName, Moment};
-use super::plot::{self, RunData};
 use super::size::parse_size;
 
 /// Arguments of `rollsim replay`.
@@ -100,8 +100,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
     rollsim_core::experiments::run_folder::write(&out, sim.telemetry(), sim.course(), &summary)?;
-    println!("{}", super::run::describe(&summary, &out));
-    super::run::fail_if_diverged(&summary)
+    println!("{}", super::report::describe(&summary, &out));
+    Ok(summary.real()?)
 }
 
 fn compare(args: Args) -> anyhow::Result<()> {
@@ -262,7 +262,7 @@ fn headless(
         let img = render_compare(&mut renderer, h, k, camera)?;
         let name = compare_frame_name(camera, shot.t, shot.why.map(EventName::name));
         let path = out.join(&name);
-        super::render::write_png(&path, &img)?;
+        super::png::write_png(&path, &img)?;
         println!("{}", path.display());
         frames.push(serde_json::json!({
             "file": name,
@@ -312,33 +312,6 @@ fn describe(h: &CompareHistory, json: &Path) -> String {
     )
 }
 
-/// Telemetry of a simulation as the figures' run data.
-fn run_data(
-    sim: &rollsim::core::sim::Simulation,
-    label: &str,
-    controller: &str,
-    epsilon: Option<f64>,
-) -> RunData {
-    let rows = sim.telemetry();
-    let ratio = sim.model().params().steering_ratio;
-    RunData {
-        label: label.to_owned(),
-        controller: controller.to_owned(),
-        epsilon,
-        steering_ratio: ratio,
-        t: rows.iter().map(|r| r.t).collect(),
-        x: rows.iter().map(|r| r.x).collect(),
-        y: rows.iter().map(|r| r.y).collect(),
-        rollover_coefficient: rows.iter().map(|r| r.rollover_coefficient).collect(),
-        delta_drv: rows.iter().map(|r| r.delta_drv).collect(),
-        delta_cmd: rows.iter().map(|r| r.delta_cmd).collect(),
-        course: Some(sim.course().clone()),
-        vehicle_width: Some(sim.model().params().width),
-        overrides: plot::override_intervals(rows),
-        ..RunData::default()
-    }
-}
-
 /// The comparison figures: both trajectories on the road with the pylons,
 /// both R curves with ±(1 − ε) and the steering (as Fig. 6), and δ_drv
 /// against δ_cmd with the override intervals shaded. Returns the file names.
@@ -348,13 +321,13 @@ fn figures(
     off_sim: &rollsim::core::sim::Simulation,
     out: &Path,
 ) -> anyhow::Result<Vec<String>> {
-    let on = run_data(
+    let on = RunData::of_simulation(
         on_sim,
         &format!("RAC on ({})", h.on.controller),
         &h.on.controller,
         h.on.epsilon,
     );
-    let off = run_data(off_sim, "RAC off (same inputs)", "none", None);
+    let off = RunData::of_simulation(off_sim, "RAC off (same inputs)", "none", None);
     let runs = [on, off];
     let size = (1400, 700);
     let names = [
@@ -362,8 +335,8 @@ fn figures(
         "compare_rollover.png",
         "compare_steering.png",
     ];
-    plot::draw_trajectory(&runs, &out.join(names[0]), size)?;
-    plot::draw_rollover(&runs, &out.join(names[1]), size)?;
+    charts::draw_trajectory(&runs, &out.join(names[0]), size)?;
+    charts::draw_rollover(&runs, &out.join(names[1]), size)?;
     draw_steering(&runs[0], &h.timeline.overrides, &out.join(names[2]), size)?;
     Ok(names.iter().map(|n| n.to_string()).collect())
 }
@@ -377,8 +350,8 @@ fn draw_steering(
     size: (u32, u32),
 ) -> anyhow::Result<()> {
     let deg = |v: f64| (v * run.steering_ratio).to_degrees();
-    let (t0, t1) = plot::range(run.t.iter().copied(), 0.0);
-    let (a0, a1) = plot::range(
+    let (t0, t1) = charts::range(run.t.iter().copied(), 0.0);
+    let (a0, a1) = charts::range(
         run.delta_drv
             .iter()
             .chain(run.delta_cmd.iter())
@@ -386,7 +359,7 @@ fn draw_steering(
         0.08,
     );
     let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(plot::err)?;
+    root.fill(&WHITE).map_err(charts::err)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "Driver's steering against the RAC's command",
@@ -396,8 +369,8 @@ fn draw_steering(
         .x_label_area_size(50)
         .y_label_area_size(60)
         .build_cartesian_2d(t0..t1, a0..a1)
-        .map_err(plot::err)?;
-    plot::draw_axes(&mut chart, "time t [s]", "steering-wheel angle [deg]")?;
+        .map_err(charts::err)?;
+    charts::draw_axes(&mut chart, "time t [s]", "steering-wheel angle [deg]")?;
     let shade = RGBColor(255, 140, 0).mix(0.25).filled();
     chart
         .draw_series(
@@ -405,10 +378,10 @@ fn draw_steering(
                 .iter()
                 .map(|&(a, b)| Rectangle::new([(a, a0), (b, a1)], shade)),
         )
-        .map_err(plot::err)?
+        .map_err(charts::err)?
         .label("RAC override")
         .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], shade));
-    plot::draw_run_line(
+    charts::draw_run_line(
         &mut chart,
         run.t
             .iter()
@@ -417,7 +390,7 @@ fn draw_steering(
         RGBColor(230, 110, 0),
         "δ_cmd (to the actuator)".to_owned(),
     )?;
-    plot::draw_run_line(
+    charts::draw_run_line(
         &mut chart,
         run.t
             .iter()
@@ -426,8 +399,8 @@ fn draw_steering(
         RGBColor(30, 90, 200),
         "δ_drv (driver)".to_owned(),
     )?;
-    plot::draw_legend(&mut chart, 15)?;
-    root.present().map_err(plot::err)?;
+    charts::draw_legend(&mut chart, 15)?;
+    root.present().map_err(charts::err)?;
     Ok(())
 }
 

@@ -15,12 +15,14 @@
 //! Speeds 50–90 km/h, presets `truck` and `truck-high-cg`, relative errors
 //! uniform in ±`error_box` on m2, h, J_x, c_φ, d_φ, C_α,f, C_α,r and μ0.
 
+mod batch;
 mod campaign;
 mod cases;
 mod export;
 mod report;
 mod runner;
 
+pub use batch::*;
 pub use campaign::*;
 pub use cases::*;
 pub use export::*;
