@@ -150,6 +150,7 @@ fn recording() -> Recording {
         rac_toggles: vec![],
         stream,
         controller: Some(ControllerSpec::RacPredictive(Default::default())),
+        inputs: Vec::new(),
     }
 }
 

@@ -114,6 +114,7 @@ fn physics_is_independent_of_the_renderer() {
         rac_toggles: result.rac_toggles.clone(),
         stream: result.stream,
         controller: None,
+        inputs: Vec::new(),
     };
     let dir = std::env::temp_dir().join(format!("rollsim-rec-{}", std::process::id()));
     rec.save(&dir).unwrap();

@@ -56,6 +56,7 @@ fn base_recording() -> Recording {
         rac_toggles: vec![(500, false), (900, true)],
         stream,
         controller: Some(ControllerSpec::RacPredictive(Default::default())),
+        inputs: Vec::new(),
     }
 }
 

@@ -22,9 +22,9 @@ use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::WindowId;
 
 use super::compare::{CompareHistory, CompareReplay};
+use super::gpu::{check_display, lower_render_priority, open_gpu, Gpu};
 use super::present::{FrameLimit, PresentPath};
 use super::stats::LatencyStats;
-use super::window::{check_display, lower_render_priority, open_gpu, Gpu};
 
 /// Playback speeds the `[` `]` (or `−` `+`) keys step through.
 pub const SPEEDS: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use rollsim_core::driver::{CommandStream, ReplayDriver};
+use rollsim_core::experiments::run_folder::{check_input_files, input_files, InputFile};
 use rollsim_core::numfmt::{Short, Sig};
 use rollsim_core::scenario::{
     ControllerSpec, Scenario, ScenarioError, ScenarioErrorKind, MAX_STEERING_WHEEL_DEG,
@@ -35,6 +36,10 @@ pub struct Recording {
     /// (`rollsim drive --rac`); `None`: the scenario's own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controller: Option<ControllerSpec>,
+    /// The files the scenario reads (a profile CSV) with their size and
+    /// hash: a replay refuses one that changed since the recording.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputFile>,
 }
 
 /// How a replay treats the controller.
@@ -49,13 +54,13 @@ pub enum RacReplay {
 }
 
 impl Recording {
-    /// Writes `DIR/recording.json`.
+    /// Writes `DIR/recording.json` (all or nothing).
     pub fn save(&self, dir: &Path) -> anyhow::Result<PathBuf> {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let path = dir.join(RECORDING_FILE);
-        std::fs::write(&path, serde_json::to_vec(self)?)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        Ok(path)
+        rollsim_core::experiments::output::write_files(
+            dir,
+            &[(RECORDING_FILE, serde_json::to_vec(self)?)],
+        )?;
+        Ok(dir.join(RECORDING_FILE))
     }
 
     /// Reads `DIR/recording.json` (or the file itself if `path` is a file)
@@ -71,6 +76,8 @@ impl Recording {
         let rec: Self = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a rollsim recording", file.display()))?;
         rec.validate(&file)?;
+        check_input_files(&rec.inputs)
+            .with_context(|| format!("{}: cannot replay it", file.display()))?;
         Ok(rec)
     }
 
@@ -236,6 +243,7 @@ impl Recording {
             rac_toggles: Vec::new(),
             stream,
             controller,
+            inputs: input_files(scenario)?,
         })
     }
 }
@@ -294,6 +302,7 @@ mod tests {
             rac_toggles: vec![],
             stream,
             controller,
+            inputs: Vec::new(),
         }
     }
 
@@ -323,5 +332,30 @@ mod tests {
         );
         let sim = rec.replay(RacReplay::AsRecorded).unwrap();
         assert!(!sim.snapshot().controller_active);
+    }
+
+    #[test]
+    fn a_replay_refuses_a_profile_that_changed_since_the_recording() {
+        let dir = std::env::temp_dir().join(format!("rollsim-rec-inputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("profile.csv"), "t_s,steer_deg\n0,0\n0.2,30\n").unwrap();
+        let path = dir.join("profile_drive.toml");
+        std::fs::write(
+            &path,
+            "[vehicle]\n[driver]\nkind = \"profile\"\nfile = \"profile.csv\"\n[end]\nt_max = 0.3\n",
+        )
+        .unwrap();
+        let sc = Scenario::load(&path).unwrap();
+        let rec = Recording::from_scripted(&sc, None).unwrap();
+        assert_eq!(rec.inputs.len(), 1, "the profile is recorded with its hash");
+        let saved = rec.save(&dir).unwrap();
+        assert_eq!(Recording::load(&saved).unwrap(), rec);
+        std::fs::write(dir.join("profile.csv"), "t_s,steer_deg\n0,0\n0.2,90\n").unwrap();
+        let e = format!("{:#}", Recording::load(&saved).unwrap_err());
+        assert!(
+            e.contains("cannot replay it") && e.contains("changed since the run was recorded"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

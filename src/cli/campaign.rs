@@ -6,7 +6,7 @@
 //! and worst) and its authority ceiling (the highest |R| a slow ramp steer on
 //! the nominal truck reaches before the first override, both presets).
 //! Reproducible: every case depends only on the seed and its index, and the
-//! results (all but the timing) do not depend on how rayon spreads the runs
+//! results (all but the timing) do not depend on how the core spreads the runs
 //! over threads. This module parses the options into a
 //! [`CampaignConfig`], calls the core's [`run_in_core`] (or
 //! [`export_drive`]) and prints the table. `rollsim design --adversarial N` is the same command (kept

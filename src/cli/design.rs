@@ -14,7 +14,7 @@
 //! worst) and its authority ceiling (the highest |R| a slow ramp steer on the
 //! nominal truck reaches before the first override, both presets).
 //! Reproducible: every case depends only on the seed and its index, and the
-//! results (all but the timing) do not depend on how rayon spreads the runs
+//! results (all but the timing) do not depend on how the core spreads the runs
 //! over threads.
 
 use std::path::{Path, PathBuf};

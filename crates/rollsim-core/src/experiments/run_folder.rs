@@ -116,6 +116,24 @@ impl InputFile {
     }
 }
 
+/// Every file running `sc` reads (a profile CSV), with its size and hash.
+pub fn input_files(sc: &Scenario) -> Result<Vec<InputFile>, RunFolderError> {
+    sc.input_files().iter().map(|p| InputFile::of(p)).collect()
+}
+
+/// Checks that every file in `recorded` is as recorded (a rerun or replay
+/// of a run whose profile was edited would be another drive).
+pub fn check_input_files(recorded: &[InputFile]) -> Result<(), RunFolderError> {
+    for r in recorded {
+        if InputFile::of(&r.path)? != *r {
+            return Err(RunFolderError::InputChanged {
+                path: r.path.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// FNV-1a, 64 bit.
 fn fnv1a64(data: &[u8]) -> u64 {
     data.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
@@ -138,26 +156,14 @@ impl Provenance {
                 .plant_params()
                 .map_err(|e| RunFolderError::Scenario(Box::new(e)))?,
             dt: sc.file().sim.dt,
-            inputs: sc
-                .input_files()
-                .iter()
-                .map(|p| InputFile::of(p))
-                .collect::<Result<_, _>>()?,
+            inputs: input_files(sc)?,
         })
     }
 
     /// Checks that every input file is as recorded (a rerun of a run whose
     /// profile was edited would be another drive).
     pub fn check_inputs(&self) -> Result<(), RunFolderError> {
-        for recorded in &self.inputs {
-            let now = InputFile::of(&recorded.path)?;
-            if now != *recorded {
-                return Err(RunFolderError::InputChanged {
-                    path: recorded.path.clone(),
-                });
-            }
-        }
-        Ok(())
+        check_input_files(&self.inputs)
     }
 
     /// The scenario this provenance describes, validated like a file

@@ -14,8 +14,10 @@ use super::output::{write_files, OutputError};
 /// Most slices of one job.
 pub const MAX_SHARDS: usize = 100_000;
 
-/// The K-th (1-based) of N slices.
+/// The K-th (1-based) of N slices (1 ≤ K ≤ N ≤ [`MAX_SHARDS`], also when
+/// read from a file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "ShardParts")]
 pub struct Shard {
     /// Which slice, 1..=n.
     pub k: usize,
@@ -27,6 +29,25 @@ impl Shard {
     /// Whether item `i` (0-based) is in this slice.
     pub fn contains(&self, i: usize) -> bool {
         i % self.n == self.k - 1
+    }
+}
+
+/// A shard as written in a file, before its check.
+#[derive(Deserialize)]
+struct ShardParts {
+    k: usize,
+    n: usize,
+}
+
+impl TryFrom<ShardParts> for Shard {
+    type Error = ShardSyntax;
+    fn try_from(p: ShardParts) -> Result<Self, ShardSyntax> {
+        if p.k == 0 || p.k > p.n || p.n > MAX_SHARDS {
+            return Err(ShardSyntax {
+                text: format!("{}/{}", p.k, p.n),
+            });
+        }
+        Ok(Self { k: p.k, n: p.n })
     }
 }
 
@@ -54,10 +75,7 @@ impl std::str::FromStr for Shard {
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let k: usize = k.trim().parse().map_err(|_| bad())?;
         let n: usize = n.trim().parse().map_err(|_| bad())?;
-        if k == 0 || k > n || n > MAX_SHARDS {
-            return Err(bad());
-        }
-        Ok(Self { k, n })
+        Self::try_from(ShardParts { k, n }).map_err(|_| bad())
     }
 }
 

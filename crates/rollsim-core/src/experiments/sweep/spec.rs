@@ -291,10 +291,64 @@ impl SweepSpec {
             path: path.clone(),
             source,
         })?;
-        serde_json::from_str(&text).map_err(|e| SweepError::FileBack {
-            path,
+        let spec: Self = serde_json::from_str(&text).map_err(|e| SweepError::FileBack {
+            path: path.clone(),
             why: format!("not a sweep.json: {e}"),
-        })
+        })?;
+        spec.check()
+            .map_err(|why| SweepError::FileBack { path, why })?;
+        Ok(spec)
+    }
+
+    /// Checks a definition read back: the counts are those of its keys and
+    /// controllers, the columns start with `cell`, `controller` and the keys,
+    /// every value is a setting of its key, no key or controller twice, dt a
+    /// step rollsim takes.
+    fn check(&self) -> Result<(), String> {
+        let cells = self
+            .axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
+        if self.axes.is_empty() || cells != Some(self.cells) || self.cells > MAX_CELLS {
+            return Err(format!(
+                "`cells` = {} is not the product of the keys' value counts",
+                self.cells
+            ));
+        }
+        let kinds: HashSet<_> = self.controllers.iter().collect();
+        if self.controllers.is_empty() || kinds.len() != self.controllers.len() {
+            return Err("`controllers`: one or more, each once".into());
+        }
+        if Some(self.runs) != self.cells.checked_mul(self.controllers.len()) {
+            return Err(format!("`runs` = {} is not cells × controllers", self.runs));
+        }
+        let keys: HashSet<_> = self.axes.iter().map(|a| a.key.as_str()).collect();
+        let head: Vec<&str> = ["cell", "controller"]
+            .into_iter()
+            .chain(self.axes.iter().map(|a| a.key.as_str()))
+            .collect();
+        if keys.len() != self.axes.len()
+            || self.columns.len() < head.len()
+            || self.columns[..head.len()] != head[..]
+        {
+            return Err(
+                "`columns` do not start with cell, controller and the swept keys (each once)"
+                    .into(),
+            );
+        }
+        for a in &self.axes {
+            let values: HashSet<_> = a.values.iter().collect();
+            if a.values.is_empty() || values.len() != a.values.len() {
+                return Err(format!("`{}`: its values, each once", a.key));
+            }
+            for v in &a.values {
+                format!("{}={v}", a.key).parse::<Setting>()?;
+            }
+        }
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
+            return Err(format!("`dt` = {}: not a step", Short(self.dt)));
+        }
+        Ok(())
     }
 
     /// `sweep.json` as written (pretty JSON with a final line break).
