@@ -71,9 +71,12 @@ fn a_bad_override_names_the_key_and_what_is_allowed() {
         "{e}"
     );
     let e = "vehicle".parse::<Setting>().unwrap_err();
-    assert!(e.contains("KEY=VALUE"), "{e}");
+    assert!(e.why.contains("KEY=VALUE") && e.key == "vehicle", "{e}");
     let e = "vehicle.h.x=1".parse::<Setting>().unwrap_err();
-    assert!(e.contains("section.key"), "{e}");
+    assert!(
+        e.why.contains("section.key") && e.key == "vehicle.h.x",
+        "{e}"
+    );
     let e = set(&base, &["vehicle=1"]).unwrap_err();
     assert!(e.contains("is a section"), "{e}");
 }

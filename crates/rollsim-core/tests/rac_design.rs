@@ -89,7 +89,7 @@ fn eq_12_gives_epsilon_above_one_for_both_presets() {
 #[test]
 fn theorem2_epsilon_explains_why_it_certifies_nothing() {
     let model = VehicleModel::new(Preset::TruckHighCg.params()).unwrap();
-    let err = theorem2_epsilon(&model, 0.01).unwrap_err();
+    let err = theorem2_epsilon(&model, 0.01).unwrap_err().to_string();
     println!("{err}");
     assert!(err.contains("certifies nothing"));
     assert!(err.contains("T^d"));

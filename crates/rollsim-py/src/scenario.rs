@@ -120,7 +120,9 @@ impl PyScenario {
             if let Some(kind) = v.as_str() {
                 let setting: rollsim_core::scenario::Setting = format!("controller.kind={kind}")
                     .parse()
-                    .map_err(PyKeyError::new_err)?;
+                    .map_err(|e: rollsim_core::scenario::SettingError| {
+                        PyKeyError::new_err(e.to_string())
+                    })?;
                 let inner = self
                     .inner
                     .with_settings(&[setting])

@@ -118,14 +118,21 @@ pub fn off_four_wheel_decision(
 pub fn theorem2_epsilon(
     model: &crate::vehicle::VehicleModel,
     sample_period: f64,
-) -> Result<f64, String> {
+) -> Result<f64, Theorem2Error> {
     let report = design::design(model.params(), &design::theorem2_config(sample_period));
     if report.certifies {
         Ok(report.epsilon)
     } else {
-        Err(format!(
-            "\"theorem2\" gives ε ≥ 1, give a number in (0, 1) instead: {}",
-            report.explanation()
-        ))
+        Err(Theorem2Error {
+            explanation: report.explanation(),
+        })
     }
+}
+
+/// Theorem 2 certifies nothing for this truck and sample period (ε ≥ 1).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("\"theorem2\" gives ε ≥ 1, give a number in (0, 1) instead: {explanation}")]
+pub struct Theorem2Error {
+    /// The design report's explanation.
+    pub explanation: String,
 }

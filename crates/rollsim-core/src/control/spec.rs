@@ -280,7 +280,7 @@ impl ControllerSpec {
                 let eps = match p.epsilon {
                     EpsilonSpec::Value(e) => e,
                     EpsilonSpec::Named(_) => super::theorem2_epsilon(model, p.sample_period)
-                        .map_err(ControllerError::Theorem2)?,
+                        .map_err(|e| ControllerError::Theorem2(e.to_string()))?,
                 };
                 Some(Box::new(RacDiscrete::new(p.clone(), model.clone(), eps)))
             }

@@ -28,13 +28,27 @@ pub struct Setting {
     pub value: toml::Value,
 }
 
+/// A `KEY=VALUE` that is not a setting.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{key}`: {why}")]
+pub struct SettingError {
+    /// The key (the whole text when it has no `=`).
+    pub key: String,
+    /// What is wrong.
+    pub why: String,
+}
+
 impl std::str::FromStr for Setting {
-    type Err = String;
+    type Err = SettingError;
     /// Parses `KEY=VALUE`.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, SettingError> {
+        let bad = |key: &str, why: String| SettingError {
+            key: key.to_string(),
+            why,
+        };
         let (key, raw) = s
             .split_once('=')
-            .ok_or_else(|| format!("`{s}`: a setting is KEY=VALUE, e.g. vehicle.h=2.0"))?;
+            .ok_or_else(|| bad(s, "a setting is KEY=VALUE, e.g. vehicle.h=2.0".into()))?;
         let key = key.trim();
         let raw = raw.trim();
         let valid_key = !key.is_empty()
@@ -46,18 +60,21 @@ impl std::str::FromStr for Setting {
                         .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
             });
         if !valid_key {
-            return Err(format!(
-                "`{key}`: a key is `section.key` (e.g. vehicle.h, initial.speed_kmh) or a top-level key"
+            return Err(bad(
+                key,
+                "a key is `section.key` (e.g. vehicle.h, initial.speed_kmh) or a top-level key"
+                    .into(),
             ));
         }
         if raw.is_empty() {
-            return Err(format!("`{key}`: no value after `=`"));
+            return Err(bad(key, "no value after `=`".into()));
         }
         if raw.parse::<f64>().is_ok_and(|v| v.is_infinite())
             && !raw.to_ascii_lowercase().contains("inf")
         {
-            return Err(format!(
-                "`{key}`: {raw} overflows: a number must be finite (at most about 1.8e308)"
+            return Err(bad(
+                key,
+                format!("{raw} overflows: a number must be finite (at most about 1.8e308)"),
             ));
         }
         let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
@@ -65,7 +82,7 @@ impl std::str::FromStr for Setting {
             .and_then(|mut t| t.remove("v"))
             .unwrap_or_else(|| toml::Value::String(raw.to_string()));
         if value.is_table() {
-            return Err(format!("`{key}`: only scalar values and arrays can be set"));
+            return Err(bad(key, "only scalar values and arrays can be set".into()));
         }
         Ok(Self {
             key: key.to_string(),

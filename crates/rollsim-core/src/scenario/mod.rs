@@ -11,7 +11,7 @@ mod format;
 
 pub use build::*;
 pub use courses::*;
-pub use edits::{Edits, Setting};
+pub use edits::{Edits, Setting, SettingError};
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use format::*;
 

@@ -14,5 +14,5 @@ pub use events::*;
 pub use limits::SimConfigError;
 pub use simulation::*;
 pub use snapshot::*;
-pub use stats::{check_figure, DivergedRun, Summary, FIGURE_RANGES};
+pub use stats::{check_figure, DivergedRun, FigureError, Summary, FIGURE_RANGES};
 pub use telemetry::*;

@@ -88,7 +88,7 @@ pub const FIGURE_RANGES: [(&str, f64, f64); 8] = [
 
 /// Checks figure `name` = `v` read back from a file: finite and in its
 /// [`FIGURE_RANGES`] range (any finite number for a name not listed there).
-pub fn check_figure(name: &str, v: f64) -> Result<(), String> {
+pub fn check_figure(name: &str, v: f64) -> Result<(), FigureError> {
     let (lo, hi) = FIGURE_RANGES
         .iter()
         .find(|r| r.0 == name)
@@ -96,13 +96,27 @@ pub fn check_figure(name: &str, v: f64) -> Result<(), String> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(format!(
-            "`{name}` = {}: not a figure a run gives (a finite number in [{}, {}])",
-            crate::numfmt::Short(v),
-            crate::numfmt::Short(lo),
-            crate::numfmt::Short(hi)
-        ))
+        Err(FigureError {
+            name: name.to_string(),
+            value: v,
+            lo,
+            hi,
+        })
     }
+}
+
+/// A figure read back that no run gives ([`check_figure`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("`{name}` = {}: not a figure a run gives (a finite number in [{}, {}])", crate::numfmt::Short(*value), crate::numfmt::Short(*lo), crate::numfmt::Short(*hi))]
+pub struct FigureError {
+    /// The figure's name.
+    pub name: String,
+    /// What was read.
+    pub value: f64,
+    /// Its lowest possible value.
+    pub lo: f64,
+    /// Its highest possible value.
+    pub hi: f64,
 }
 
 /// A run whose state diverged: its figures are not real, so every command

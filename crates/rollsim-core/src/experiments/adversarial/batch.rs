@@ -335,7 +335,10 @@ pub fn export_drive(
     }
     let cfg = config.suite();
     let case = generate_case(&cfg, index);
-    let files = export_case(&case, &cfg).map_err(|why| CampaignError::Export { index, why })?;
+    let files = export_case(&case, &cfg).map_err(|e| CampaignError::Export {
+        index,
+        why: e.to_string(),
+    })?;
     let runs: Vec<DriveMetrics> = try_map(&config.controllers, workers(None), |c| {
         Ok::<_, ControllerError>(DriveMetrics::of(&c.label, &run_case(&case, &c.spec, &cfg)?))
     })?;

@@ -167,7 +167,7 @@ impl DriveMetrics {
             ("rms_override_deg", self.rms_override_deg),
         ];
         for (name, v) in figures {
-            crate::sim::check_figure(name, v)?;
+            crate::sim::check_figure(name, v).map_err(|e| e.to_string())?;
         }
         if self.wheel_lift != (self.wheel_lift_count > 0) || (self.rolled_over && !self.wheel_lift)
         {

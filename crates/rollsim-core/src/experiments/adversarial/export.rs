@@ -43,7 +43,10 @@ fn exact_degrees(rad: f64) -> f64 {
 /// 100 m: the same ±2 km edges), speed, dt, delay and duration. Running it
 /// gives the campaign's `none` run of the drive exactly; with `--controller
 /// KIND --epsilon E`, that controller's run.
-pub fn export_case(case: &AdversarialCase, cfg: &SuiteConfig) -> Result<ExportedDrive, String> {
+pub fn export_case(
+    case: &AdversarialCase,
+    cfg: &SuiteConfig,
+) -> Result<ExportedDrive, toml::ser::Error> {
     use crate::scenario::{
         DriverKind, DriverSection, EndSection, InitialSection, PlantSection, RoadSection,
         ScenarioFile, SimSection, VehicleSection, MAX_STEERING_WHEEL_DEG,
@@ -96,7 +99,7 @@ pub fn export_case(case: &AdversarialCase, cfg: &SuiteConfig) -> Result<Exported
         plant: PlantSection::from_errors(ERROR_PARAMS.iter().copied().zip(case.errors)),
         ..ScenarioFile::default()
     };
-    let scenario_toml = toml::to_string(&file).map_err(|e| e.to_string())?;
+    let scenario_toml = toml::to_string(&file)?;
     let mut profile_csv = String::from("t_s,steer_deg\n");
     for &(t, a) in case.profile.points() {
         profile_csv.push_str(&format!("{t},{}\n", exact_degrees(a)));

@@ -116,7 +116,7 @@ impl std::str::FromStr for Axis {
             }
             format!("{key}={v}")
                 .parse::<Setting>()
-                .map_err(|why| SweepError::Setting { why })?;
+                .map_err(|e| SweepError::Setting { why: e.to_string() })?;
         }
         Ok(Self {
             key: key.to_string(),

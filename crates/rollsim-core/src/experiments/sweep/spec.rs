@@ -212,7 +212,7 @@ impl SweepSpec {
             .map(|(a, v)| {
                 format!("{}={v}", a.key)
                     .parse::<Setting>()
-                    .map_err(|why| SweepError::Setting { why })
+                    .map_err(|e| SweepError::Setting { why: e.to_string() })
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Edits {
@@ -342,7 +342,9 @@ impl SweepSpec {
                 return Err(format!("`{}`: its values, each once", a.key));
             }
             for v in &a.values {
-                format!("{}={v}", a.key).parse::<Setting>()?;
+                format!("{}={v}", a.key)
+                    .parse::<Setting>()
+                    .map_err(|e| e.to_string())?;
             }
         }
         if !(self.dt > 0.0 && self.dt.is_finite()) {
