@@ -1,487 +1,30 @@
-//! Validation of a parsed scenario and construction of its [`Simulation`].
+//! Construction of a validated scenario's parts and of its [`Simulation`]
+//! (the checks are in `checks.rs`).
 
 use std::path::PathBuf;
 
 use super::courses::{alternating_course, iso3888_1, iso3888_2};
 use super::error::{locate_array_element, locate_key};
-use super::{ControllerSpec, DriverKind, PylonLayout, Scenario, ScenarioError, ScenarioErrorKind};
+use super::{ControllerSpec, DriverKind, PylonLayout, Scenario, ScenarioError};
 use crate::control::SteeringController;
-use crate::control::MIN_PREDICTION_STEP;
 use crate::driver::{
-    Driver, DriverPreset, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer,
-    SineWithDwell, SteeringProfile, StraightDriver, TwoPointDriver,
+    Driver, Fishhook, JTurn, OpenLoopManoeuvre, ProfileDriver, RampSteer, SineWithDwell,
+    SteeringProfile, StraightDriver, TwoPointDriver,
 };
 use crate::numfmt::Short;
-use crate::sim::divergence::check_step_stability;
-use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::sim::{SimConfig, Simulation};
 use crate::vehicle::{
     ActuatorOrder, Longitudinal, Preset, VehicleModel, VehicleParams, VehicleState, G,
 };
 use crate::world::{lane_change_length_for, Course, PathPoint, Road};
 
-/// Longest road \[m].
-pub const MAX_ROAD_LENGTH: f64 = 1e6;
-/// Most lanes.
-pub const MAX_LANES: u32 = 1000;
-/// Widest lane \[m].
-pub const MAX_LANE_WIDTH: f64 = 100.0;
 /// Largest steering-profile file \[bytes] (64 MiB).
 pub const MAX_PROFILE_BYTES: u64 = 64 << 20;
-/// Narrowest lane \[m] (the truck is 2.5 m wide; a narrower lane is no lane).
-pub const MIN_LANE_WIDTH: f64 = 2.0;
-/// Most pylons on a course (each is checked for contact every step).
-pub const MAX_PYLONS: u64 = 10_000;
-/// Largest steering-wheel angle limit `driver.max_angle_deg` \[deg] (10 turns).
-pub const MAX_STEERING_WHEEL_DEG: f64 = 3600.0;
-/// Largest steering-wheel rate \[deg/s].
-pub const MAX_STEERING_RATE_DEG_S: f64 = 1e5;
-/// Largest manoeuvre `scalar` (× the 0.3 g steering-wheel angle).
-pub const MAX_SCALAR: f64 = 100.0;
-/// Largest relative plant error of `[plant]` (exclusive).
-pub const MAX_PLANT_ERROR: f64 = 0.9;
 
 impl Scenario {
-    /// Checks every range that serde cannot: the same checks as
-    /// [`VehicleParams::validate`], [`ControllerSpec::validate`] and
-    /// [`SimConfig::validate`] (located in the file), the course, the
-    /// driver, and RK4 stability of the step (see [`crate::sim::divergence`]).
-    pub(crate) fn validate(&self) -> Result<(), ScenarioError> {
-        let f = &self.file;
-        let params = self.vehicle_params()?;
-        self.actuator_order()?;
-        let bad = |section: &str, key: &str, v: f64, allowed: &str| -> ScenarioError {
-            self.error(
-                section,
-                key,
-                format!("{} is not allowed: {allowed}", Short(v)),
-            )
-        };
-        let within = |section: &str, key: &str, v: f64, lo: f64, hi: f64, allowed: &str| {
-            if v > lo && v <= hi {
-                Ok(())
-            } else {
-                Err(bad(section, key, v, allowed))
-            }
-        };
-        // The name names the output folder (`out/<name>/`): one safe path component.
-        if let Some(name) = &f.name {
-            if let Err(why) = check_name(name) {
-                return Err(self.error("", "name", why));
-            }
-        }
-        // Road.
-        within(
-            "road",
-            "length",
-            f.road.length,
-            0.0,
-            MAX_ROAD_LENGTH,
-            "must be in (0, 1e6] m",
-        )?;
-        if !(f.road.lane_width >= MIN_LANE_WIDTH && f.road.lane_width <= MAX_LANE_WIDTH) {
-            return Err(bad(
-                "road",
-                "lane_width",
-                f.road.lane_width,
-                "must be in [2, 100] m (a narrower lane holds no truck)",
-            ));
-        }
-        if f.road.lanes == 0 || f.road.lanes > MAX_LANES {
-            return Err(bad(
-                "road",
-                "lanes",
-                f.road.lanes as f64,
-                "must be in [1, 1000]",
-            ));
-        }
-        // Initial state.
-        if f.initial.lane >= f.road.lanes {
-            return Err(self.error(
-                "initial",
-                "lane",
-                format!(
-                    "lane {} does not exist: lanes are 0..{} (0 = right)",
-                    f.initial.lane,
-                    f.road.lanes - 1
-                ),
-            ));
-        }
-        if !(0.0..=200.0).contains(&f.initial.speed_kmh) {
-            return Err(bad(
-                "initial",
-                "speed_kmh",
-                f.initial.speed_kmh,
-                "must be in [0, 200] km/h",
-            ));
-        }
-        let road = self.road();
-        if !(f.initial.x >= 0.0 && f.initial.x < f.road.length) {
-            return Err(bad(
-                "initial",
-                "x",
-                f.initial.x,
-                &format!("must be in [0, road.length = {}) m", Short(f.road.length)),
-            ));
-        }
-        if let Some(y) = f.initial.y {
-            if !(y > road.right_edge() && y < road.left_edge()) {
-                return Err(bad(
-                    "initial",
-                    "y",
-                    y,
-                    &format!(
-                        "must be on the road, in ({}, {}) m",
-                        Short(road.right_edge()),
-                        Short(road.left_edge())
-                    ),
-                ));
-            }
-        }
-        // Integration and end.
-        let cfg = self.sim_config();
-        cfg.validate().map_err(|e| {
-            let (section, key) = match e.field {
-                "t_max" => ("end", "t_max"),
-                "telemetry_every" => ("sim", "telemetry_every"),
-                "controller_delay_samples" => ("sim", "controller_delay_samples"),
-                _ => ("sim", "dt"),
-            };
-            bad(section, key, e.value, &e.allowed)
-        })?;
-        if let Some(x_end) = f.end.x_end {
-            if !(x_end > f.initial.x && x_end <= f.road.length) {
-                return Err(bad(
-                    "end",
-                    "x_end",
-                    x_end,
-                    &format!(
-                        "must be beyond initial.x = {} m and within the road (≤ road.length = {} m)",
-                        Short(f.initial.x),
-                        Short(f.road.length)
-                    ),
-                ));
-            }
-        }
-        // Pylons.
-        let pl = &f.pylons;
-        within(
-            "pylons",
-            "radius",
-            pl.radius,
-            0.0,
-            10.0,
-            "must be in (0, 10] m",
-        )?;
-        within(
-            "pylons",
-            "height",
-            pl.height,
-            0.0,
-            10.0,
-            "must be in (0, 10] m",
-        )?;
-        match pl.layout {
-            PylonLayout::Alternating if f.road.lanes < 2 => {
-                return Err(self.error_of(
-                    ScenarioErrorKind::Conflict,
-                    "road",
-                    "lanes",
-                    "the alternating course blocks one lane and changes to another: it needs `lanes` ≥ 2",
-                ));
-            }
-            PylonLayout::Alternating => {
-                within(
-                    "pylons",
-                    "spacing",
-                    pl.spacing,
-                    0.0,
-                    MAX_ROAD_LENGTH,
-                    "must be in (0, 1e6] m",
-                )?;
-                if pl.first_blocked_lane >= f.road.lanes {
-                    return Err(self.error(
-                        "pylons",
-                        "first_blocked_lane",
-                        format!("must be < lanes ({})", f.road.lanes),
-                    ));
-                }
-                let n = pl.groups as u64 * pl.cones_per_group as u64;
-                if n > MAX_PYLONS {
-                    return Err(self.error(
-                        "pylons",
-                        "groups",
-                        format!(
-                            "{} groups × {} cones = {n} pylons; at most {MAX_PYLONS} on a course",
-                            pl.groups, pl.cones_per_group
-                        ),
-                    ));
-                }
-            }
-            PylonLayout::Points => {
-                if pl.points.len() as u64 > MAX_PYLONS {
-                    return Err(self.error(
-                        "pylons",
-                        "points",
-                        format!(
-                            "{} pylons; at most {MAX_PYLONS} on a course",
-                            pl.points.len()
-                        ),
-                    ));
-                }
-            }
-            PylonLayout::Iso3888_1 | PylonLayout::Iso3888_2 => {
-                if let Some(b) = pl.vehicle_width {
-                    within(
-                        "pylons",
-                        "vehicle_width",
-                        b,
-                        0.0,
-                        20.0,
-                        "must be in (0, 20] m",
-                    )?;
-                }
-            }
-            PylonLayout::None => {}
-        }
-        // Every pylon on the road's length (a course past the road's end, or
-        // before its start, is not the course the file describes).
-        let key = match pl.layout {
-            PylonLayout::Points => "points",
-            PylonLayout::Alternating => "first_x",
-            _ => "start_x",
-        };
-        if let Some(p) = self
-            .course()?
-            .pylons
-            .iter()
-            .find(|p| !(p.x >= 0.0 && p.x <= f.road.length))
-        {
-            return Err(self.error(
-                "pylons",
-                key,
-                format!(
-                    "a pylon at x = {} m is off the road's length [0, {}] m (road.length)",
-                    Short(p.x),
-                    Short(f.road.length)
-                ),
-            ));
-        }
-        // Driver.
-        let d = &f.driver;
-        if d.kind != DriverKind::Profile && (d.file.is_some() || !d.points.is_empty()) {
-            let key = if d.file.is_some() { "file" } else { "points" };
-            return Err(self.error_of(
-                ScenarioErrorKind::NotApplicable,
-                "driver",
-                key,
-                format!(
-                    "a `{}` driver takes no profile: `{key}` belongs to `kind = \"profile\"`",
-                    d.kind.name()
-                ),
-            ));
-        }
-        if !d.points.is_empty() && d.file.is_some() {
-            return Err(self.error_of(
-                ScenarioErrorKind::Conflict,
-                "driver",
-                "file",
-                "give the profile as `points` or as `file`, not both",
-            ));
-        }
-        if DriverPreset::from_name(&d.preset).is_none() {
-            let names: Vec<&str> = DriverPreset::ALL.iter().map(|p| p.0).collect();
-            return Err(self.error(
-                "driver",
-                "preset",
-                format!(
-                    "unknown driver preset `{}`: allowed are {}",
-                    d.preset,
-                    names.join(", ")
-                ),
-            ));
-        }
-        for (key, value, _) in d.two_point_keys() {
-            let Some(v) = value else { continue };
-            let (lo_ok, hi, allowed) = match key {
-                "k_far" | "k_near" | "k_integral" => (v >= 0.0, 100.0, "must be in [0, 100]"),
-                "near_distance" | "min_preview" => (v > 0.0, 1000.0, "must be in (0, 1000] m"),
-                "preview_time" | "lag" => (v > 0.0, 10.0, "must be in (0, 10] s"),
-                "max_rate_deg_s" => (v > 0.0, MAX_STEERING_RATE_DEG_S, "must be in (0, 1e5] °/s"),
-                _ => (v > 0.0, MAX_STEERING_WHEEL_DEG, "must be in (0, 3600] °"),
-            };
-            if !(lo_ok && v <= hi) {
-                return Err(bad("driver", key, v, allowed));
-            }
-        }
-        if let Some(l) = d.lane_change_length {
-            within(
-                "driver",
-                "lane_change_length",
-                l,
-                0.0,
-                1000.0,
-                "must be in (0, 1000] m",
-            )?;
-        }
-        within(
-            "driver",
-            "lane_change_max_g",
-            d.lane_change_max_g,
-            0.0,
-            1.0,
-            "must be in (0, 1] g",
-        )?;
-        if !(0.0..=1000.0).contains(&d.lane_change_lead) {
-            return Err(bad(
-                "driver",
-                "lane_change_lead",
-                d.lane_change_lead,
-                "must be in [0, 1000] m",
-            ));
-        }
-        let max_angle_deg = d.steering_wheel_limit_deg();
-        within(
-            "driver",
-            "frequency",
-            d.frequency,
-            0.0,
-            100.0,
-            "must be in (0, 100] Hz",
-        )?;
-        if let Some(r) = d.rate_deg_s {
-            within(
-                "driver",
-                "rate_deg_s",
-                r,
-                0.0,
-                MAX_STEERING_RATE_DEG_S,
-                "must be in (0, 1e5] °/s",
-            )?;
-        }
-        if !(0.0..=MAX_T).contains(&d.start) {
-            return Err(bad("driver", "start", d.start, "must be in [0, 3600] s"));
-        }
-        if let Some(w) = d.dwell {
-            if !(0.0..=MAX_T).contains(&w) {
-                return Err(bad("driver", "dwell", w, "must be in [0, 3600] s"));
-            }
-        }
-        if let Some(a) = d.reversal_after {
-            if !(0.0..=MAX_T).contains(&a) {
-                return Err(bad("driver", "reversal_after", a, "must be in [0, 3600] s"));
-            }
-        }
-        within(
-            "driver",
-            "reversal_roll_rate_deg_s",
-            d.reversal_roll_rate_deg_s,
-            0.0,
-            1e4,
-            "must be in (0, 1e4] °/s",
-        )?;
-        if let Some(s) = d.scalar {
-            if s.abs() > MAX_SCALAR {
-                return Err(bad("driver", "scalar", s, "must be within ±100"));
-            }
-        }
-        let manoeuvre = matches!(
-            d.kind,
-            DriverKind::RampSteer
-                | DriverKind::JTurn
-                | DriverKind::Fishhook
-                | DriverKind::SineWithDwell
-        );
-        if let (true, Some(a)) = (manoeuvre, d.amplitude_deg) {
-            if a.abs() > max_angle_deg {
-                return Err(bad(
-                    "driver",
-                    "amplitude_deg",
-                    a,
-                    &format!(
-                        "must be within the steering-wheel limit ±max_angle_deg = ±{}°",
-                        Short(max_angle_deg)
-                    ),
-                ));
-            }
-        }
-        if d.kind == DriverKind::RampSteer && !(d.max_deg > 0.0 && d.max_deg <= max_angle_deg) {
-            return Err(bad(
-                "driver",
-                "max_deg",
-                d.max_deg,
-                &format!("must be in (0, max_angle_deg = {}]°", Short(max_angle_deg)),
-            ));
-        }
-        if d.kind == DriverKind::Profile && d.points.is_empty() && d.file.is_none() {
-            return Err(self.error("driver", "kind", "a `profile` driver needs `points = [[t_s, steer_deg], ...]` or `file = \"profile.csv\"`"));
-        }
-        // Controller.
-        f.controller
-            .validate()
-            .map_err(|e| bad("controller", e.field, e.value, &e.allowed))?;
-        // The controller samples every k physics steps: Δt must be k·dt.
-        if let Some(sp) = f.controller.sample_period() {
-            let k = (sp / f.sim.dt).round();
-            if k < 1.0 || (k * f.sim.dt - sp).abs() > 1e-9 * sp {
-                return Err(self.error_of(
-                    ScenarioErrorKind::Conflict,
-                    "controller",
-                    "sample_period",
-                    format!(
-                        "{} s is not a whole multiple of sim.dt = {} s: the controller samples every k physics steps (e.g. {} s)",
-                        Short(sp),
-                        Short(f.sim.dt),
-                        crate::numfmt::Sig(k.max(1.0) * f.sim.dt)
-                    ),
-                ));
-            }
-        }
-        // RK4 stability of the plant at dt and of the predictive RAC's model at its step.
-        check_step_stability(&params, f.sim.dt, MIN_DT).map_err(|e| {
-            let (section, key) = self.blame("vehicle", e.involves, "sim", "dt");
-            self.error(section, key, e.to_string())
-        })?;
-        if let ControllerSpec::RacPredictive(p) = &f.controller {
-            check_step_stability(&params, p.prediction_step, MIN_PREDICTION_STEP).map_err(|e| {
-                self.error(
-                    "controller",
-                    "prediction_step",
-                    format!("the predictive RAC's model: {e}"),
-                )
-            })?;
-        }
-        // The plant's errors and the plant they make.
-        for (key, e) in f.plant.errors() {
-            if !(e > -MAX_PLANT_ERROR && e < MAX_PLANT_ERROR) {
-                return Err(bad(
-                    "plant",
-                    key,
-                    e,
-                    "must be in (-0.9, 0.9) (a relative error)",
-                ));
-            }
-        }
-        if !f.plant.is_empty() {
-            let plant = self.plant_params()?;
-            check_step_stability(&plant, f.sim.dt, MIN_DT).map_err(|e| {
-                self.error(
-                    "sim",
-                    "dt",
-                    format!("the plant with its [plant] errors: {e}"),
-                )
-            })?;
-        }
-        // The profile must load too.
-        if d.kind == DriverKind::Profile {
-            self.profile()?;
-        }
-        Ok(())
-    }
-
     /// Of the `involves` fields of a violated condition, the one the file
     /// sets last (by line), else `(default_section, default_key)`.
-    fn blame<'a>(
+    pub(super) fn blame<'a>(
         &self,
         section: &'a str,
         involves: &[&'a str],
@@ -565,10 +108,19 @@ impl Scenario {
         }
     }
 
-    /// Start position (x, y).
+    /// The start lane (0 = right): `initial.lane`, else the lane that
+    /// holds `initial.y`, else 0 ([`super::InitialSection::start_lane`]).
+    pub fn start_lane(&self) -> u32 {
+        self.file.initial.start_lane(&self.road())
+    }
+
+    /// Start position (x, y) \[m]: `initial.y`, else the centre of the start lane.
     pub fn start_position(&self) -> (f64, f64) {
         let i = &self.file.initial;
-        (i.x, i.y.unwrap_or_else(|| self.road().lane_center(i.lane)))
+        (
+            i.x,
+            i.y.unwrap_or_else(|| self.road().lane_center(self.start_lane())),
+        )
     }
 
     /// Length of a lane change on the reference path \[m]: `lane_change_length`,
@@ -598,7 +150,7 @@ impl Scenario {
         let (pylons, mut path) = match pl.layout {
             PylonLayout::Alternating => alternating_course(
                 &road,
-                f.initial.lane,
+                self.start_lane(),
                 pl.first_x,
                 pl.spacing,
                 pl.groups,
@@ -641,7 +193,9 @@ impl Scenario {
         }
     }
 
-    fn profile(&self) -> Result<SteeringProfile, ScenarioError> {
+    /// The profile driver's steering profile: `driver.file` read (at most
+    /// [`MAX_PROFILE_BYTES`]) or `driver.points`, within the steering-wheel limit.
+    pub(super) fn profile(&self) -> Result<SteeringProfile, ScenarioError> {
         let d = &self.file.driver;
         let max_angle = d.steering_wheel_limit_deg().to_radians();
         if let Some(file) = &d.file {
@@ -833,30 +387,6 @@ impl Scenario {
             driver,
             controller,
             self.sim_config(),
-        ))
-    }
-}
-
-/// Longest scenario name \[characters].
-pub const MAX_NAME_CHARS: usize = 100;
-
-/// A scenario name is one safe path component (it names `out/<name>/`):
-/// 1 to 100 characters of letters, digits, `-`, `_`, `.`, `+`, not starting
-/// with `.` or `-`. `Err` says why not.
-pub fn check_name(name: &str) -> Result<(), String> {
-    let allowed = "a name is one folder name: 1 to 100 letters, digits, `-`, `_`, `.` or `+`, not starting with `.` or `-`";
-    let ok = !name.is_empty()
-        && name.chars().count() <= MAX_NAME_CHARS
-        && !name.starts_with(['.', '-'])
-        && name
-            .chars()
-            .all(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | '+'));
-    if ok {
-        Ok(())
-    } else {
-        Err(format!(
-            "`{}` is not allowed: {allowed}",
-            name.escape_debug()
         ))
     }
 }

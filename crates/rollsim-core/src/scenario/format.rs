@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::params::vehicle_param_list;
 use crate::vehicle::{Longitudinal, Preset, VehicleParams};
+use crate::world::Road;
 
 /// Generates [`VehicleSection`] from [`crate::vehicle::params::vehicle_param_list`].
 macro_rules! vehicle_section {
@@ -273,17 +274,20 @@ impl Default for PylonSection {
     }
 }
 
-/// `[initial]`.
+/// `[initial]`: the start, given as a `lane` or as a lateral position `y`
+/// (not both: a file that writes both is refused).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSection {
     /// Speed \[km/h] (default 60).
     pub speed_kmh: f64,
-    /// Start lane (0 = right), ignored when `y` is given.
-    pub lane: u32,
-    /// Start x \[m].
+    /// Start lane (0 = right; default: the lane that holds `y`, else 0),
+    /// see [`Self::start_lane`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lane: Option<u32>,
+    /// Start x \[m] (default 0).
     pub x: f64,
-    /// Start y \[m] (default: centre of `lane`).
+    /// Start y \[m] (default: the centre of the start lane).
     pub y: Option<f64>,
 }
 
@@ -291,9 +295,23 @@ impl Default for InitialSection {
     fn default() -> Self {
         Self {
             speed_kmh: 60.0,
-            lane: 0,
+            lane: None,
             x: 0.0,
             y: None,
+        }
+    }
+}
+
+impl InitialSection {
+    /// The start lane on `road` (0 = right): `lane` as written; else, when
+    /// `y` is given, the lane that holds `y` ([`Road::lane_at`]); else 0.
+    /// The truck starts at its centre unless `y` is given, and the
+    /// alternating pylon course starts from it.
+    pub fn start_lane(&self, road: &Road) -> u32 {
+        match (self.lane, self.y) {
+            (Some(lane), _) => lane,
+            (None, Some(y)) => road.lane_at(y),
+            (None, None) => 0,
         }
     }
 }

@@ -4,12 +4,14 @@
 //! range, and reports file:line:column, the field and what is allowed.
 
 mod build;
+mod checks;
 mod courses;
 mod edits;
 mod error;
 mod format;
 
 pub use build::*;
+pub use checks::*;
 pub use courses::*;
 pub use edits::{Edits, Setting};
 pub use error::{ScenarioError, ScenarioErrorKind};

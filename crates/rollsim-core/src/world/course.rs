@@ -28,6 +28,14 @@ impl Road {
     pub fn lane_center(&self, i: u32) -> f64 {
         self.right_edge() + (i as f64 + 0.5) * self.lane_width
     }
+    /// The lane (0 = rightmost) that holds lateral position `y` \[m]: lane
+    /// k spans \[right edge + k·lane_width, right edge + (k+1)·lane_width)
+    /// (a `y` on the line between two lanes is in the left one); a `y`
+    /// beyond an edge gives the lane at that edge.
+    pub fn lane_at(&self, y: f64) -> u32 {
+        let k = ((y - self.right_edge()) / self.lane_width).floor();
+        k.clamp(0.0, self.lanes.saturating_sub(1) as f64) as u32
+    }
 }
 
 /// A traffic cone standing on the road.
@@ -150,6 +158,25 @@ pub const MIN_LANE_CHANGE: f64 = 10.0;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lane_at_is_the_lane_whose_span_holds_y() {
+        let road = Road {
+            length: 100.0,
+            lanes: 3,
+            lane_width: 4.0,
+        };
+        // Edges at ±6 m: lane 0 is [-6, -2), lane 1 [-2, 2), lane 2 [2, 6).
+        for i in 0..3 {
+            assert_eq!(road.lane_at(road.lane_center(i)), i);
+        }
+        assert_eq!(road.lane_at(-6.0), 0);
+        assert_eq!(road.lane_at(-2.0), 1);
+        assert_eq!(road.lane_at(1.999), 1);
+        assert_eq!(road.lane_at(5.999), 2);
+        assert_eq!(road.lane_at(-100.0), 0);
+        assert_eq!(road.lane_at(100.0), 2);
+    }
 
     #[test]
     fn cycloid_lane_change_shape_and_limits() {

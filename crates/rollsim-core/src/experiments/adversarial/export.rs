@@ -73,7 +73,7 @@ pub fn export_case(case: &AdversarialCase, cfg: &SuiteConfig) -> Result<Exported
         },
         initial: InitialSection {
             speed_kmh: case.speed_kmh,
-            lane: 0,
+            lane: None,
             x: 0.0,
             y: Some(0.0),
         },
