@@ -180,3 +180,32 @@ fn refused_edits_have_their_kind() {
     let e = Scenario::from_str("[road]\n", std::path::Path::new("t.toml")).unwrap_err();
     assert_eq!(e.kind, K::Missing);
 }
+
+/// The start is `lane` or `y`: an edit of one replaces the file's other, both
+/// edited at once are a conflict, and the course starts in `y`'s lane.
+#[test]
+fn a_start_edit_replaces_the_other_form_of_the_start() {
+    use rollsim_core::scenario::ScenarioErrorKind as K;
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pylon_course.toml");
+    let base = Scenario::load(&path).unwrap();
+    assert!(
+        base.text().contains("lane = 0"),
+        "the shipped file writes its lane"
+    );
+    let by_y = set(&base, &["initial.y=1.875"]).unwrap();
+    assert_eq!(by_y.file().initial.y, Some(1.875));
+    assert_eq!(
+        by_y.file().initial.lane,
+        None,
+        "the file's lane gave way to y"
+    );
+    let by_lane = set(&base, &["initial.lane=1"]).unwrap();
+    assert_eq!(by_lane.start_position(), by_y.start_position());
+    assert_eq!(by_y.course().unwrap(), by_lane.course().unwrap());
+    let o: Vec<Setting> = ["initial.lane=1", "initial.y=1.875"]
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(base.with_settings(&o).unwrap_err().kind, K::Conflict);
+}

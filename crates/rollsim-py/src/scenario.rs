@@ -231,6 +231,16 @@ fn patch(text: &str, key: &str, item: Option<Item>) -> Result<String, String> {
     match item {
         Some(i) => {
             table.insert(last, i);
+            // The start is `lane` or `y`: setting one replaces the other
+            // (as the command line's `--set` does).
+            let other = match (parents, *last) {
+                (["initial"], "y") => Some("lane"),
+                (["initial"], "lane") => Some("y"),
+                _ => None,
+            };
+            if let Some(other) = other {
+                table.remove(other);
+            }
         }
         None => {
             table.remove(last);

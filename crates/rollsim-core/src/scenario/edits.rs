@@ -283,6 +283,19 @@ impl Scenario {
                         return Err(refuse(format!("`{section}` is not a section")));
                     };
                     table.insert(k.to_string(), value);
+                    // The start is `lane` or `y`: an edit of one replaces
+                    // the file's other (both edited are refused as a conflict).
+                    let other = match (section, k) {
+                        ("initial", "y") => Some("lane"),
+                        ("initial", "lane") => Some("y"),
+                        _ => None,
+                    };
+                    if let Some(other) = other {
+                        let full = format!("initial.{other}");
+                        if !sources.iter().any(|s| s.key() == full) {
+                            table.remove(other);
+                        }
+                    }
                 }
                 None if tree.get(key).is_some_and(|v| v.is_table()) => {
                     return Err(refuse(format!("`{key}` is a section: set one of its keys")));
