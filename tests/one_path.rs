@@ -221,6 +221,42 @@ fn scenario_names_are_one_safe_folder_name() {
 }
 
 #[test]
+fn the_start_is_a_lane_or_a_y_never_both() {
+    let d = tmp("one-path", "lane-y");
+    std::fs::create_dir_all(&d).unwrap();
+    let f = d.join("both.toml");
+    std::fs::write(&f, "[vehicle]\n[initial]\nlane = 0\ny = 1.0\n").unwrap();
+    let e = err(&rollsim(&["run", f.to_str().unwrap()]));
+    assert!(e.contains("`initial.y`") && e.contains("not both"), "{e}");
+    // An edit of one replaces the file's other: the shipped course from lane 1.
+    let out = d.join("out");
+    ok(&rollsim(&[
+        "run",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "initial.y=1.875",
+        "--set",
+        "end.t_max=0.2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    let toml = scenario_toml(&summary(&out));
+    let initial = toml["initial"].as_table().unwrap();
+    assert!(initial.get("lane").is_none() && initial["y"].as_float() == Some(1.875));
+    let e = err(&rollsim(&[
+        "run",
+        "scenarios/pylon_course.toml",
+        "--set",
+        "initial.lane=1",
+        "--set",
+        "initial.y=1.875",
+    ]));
+    assert!(e.contains("not both"), "{e}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
 fn oversized_and_endless_scenario_files_are_refused() {
     let e = err(&rollsim(&["run", "/dev/zero"]));
     assert!(e.contains("larger than 16 MiB"), "{e}");

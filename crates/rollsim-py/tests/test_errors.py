@@ -150,6 +150,22 @@ def test_every_class_is_refused_with_its_kind(text, field, kind, cli, tmp_path):
     assert (err.field, err.kind) == (field, kind), str(err)
 
 
+def test_the_start_is_a_lane_or_a_y(tmp_path):
+    """Setting `initial.y` replaces the file's `lane` (as the CLI's --set); both in a file are a conflict."""
+    by_y = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml")
+    by_y.set("initial.y", 1.875)
+    by_y.set("end.t_max", 1.0)
+    by_lane = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml")
+    by_lane.set("initial.lane", 1)
+    by_lane.set("end.t_max", 1.0)
+    assert rollsim.run(by_y).telemetry_csv() == rollsim.run(by_lane).telemetry_csv()
+    path = tmp_path / "both.toml"
+    path.write_text(VEHICLE + "[initial]\nlane = 0\ny = 1.0\n")
+    with pytest.raises(rollsim.ScenarioError) as info:
+        rollsim.Scenario.load(path)
+    assert (info.value.field, info.value.kind) == ("initial.y", "conflict")
+
+
 def test_a_new_controller_kind_starts_from_its_defaults():
     """`set("controller.kind", …)` is the CLI's --controller: no key of the old kind stays."""
     sc = rollsim.Scenario.load(SCENARIOS / "pylon_course_rac_discrete.toml")
