@@ -562,8 +562,8 @@ impl PySimulation {
             let _ = (py, width, height, camera);
             Err(pyo3::exceptions::PyNotImplementedError::new_err(
                 "this build of rollsim has no off-screen renderer (rollsim.HAS_RENDER is False): \
-                 build the package with the `render` feature (wgpu), \
-                 `maturin develop --release --features render` in crates/rollsim-py",
+                 it was built with --no-default-features; the default build renders \
+                 (`maturin develop --release` in crates/rollsim-py)",
             ))
         }
     }

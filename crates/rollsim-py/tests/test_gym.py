@@ -12,14 +12,36 @@ from rollsim.gym import OBSERVATION_NAMES, RolloverAvoidance  # noqa: E402
 from conftest import SCENARIOS  # noqa: E402
 
 
-def test_check_env_passes():
+def test_check_env_passes_with_rendering():
     from gymnasium.utils.env_checker import check_env
 
-    check_env(RolloverAvoidance(suite_size=8), skip_render_check=True)
-    check_env(RolloverAvoidance(suite_size=8, action_type="override"), skip_render_check=True)
-    env = gymnasium.make(rollsim.ENV_ID, suite_size=4)
+    check_env(RolloverAvoidance(suite_size=8, render_mode="rgb_array"))
+    check_env(RolloverAvoidance(suite_size=8, action_type="override", render_mode="rgb_array"))
+    env = gymnasium.make(rollsim.ENV_ID, suite_size=4, render_mode="rgb_array")
     assert isinstance(env.unwrapped, RolloverAvoidance)
-    check_env(env.unwrapped, skip_render_check=True)
+    check_env(env.unwrapped)
+
+
+def test_record_video_writes_an_episode(tmp_path):
+    """`gymnasium.wrappers.RecordVideo` over the default install (moviepy writes the MP4)."""
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(
+        RolloverAvoidance(render_mode="rgb_array", suite_size=2, duration=1.0),
+        str(tmp_path),
+        episode_trigger=lambda e: True,
+        disable_logger=True,
+    )
+    env.reset(seed=0)
+    steps, done = 0, False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample() * 0.0)
+        steps += 1
+        done = terminated or truncated
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000, videos
+    assert steps > 10
 
 
 def test_driver_passthrough_keeps_authority_and_lifts():
@@ -53,11 +75,8 @@ def test_holding_straight_costs_authority():
     assert min(rewards) < 1.0 and info["delta_cmd"] == 0.0
 
 
-def test_rgb_array_is_refused_without_the_renderer():
-    if rollsim.HAS_RENDER:
-        pytest.skip("built with the renderer")
-    with pytest.raises(NotImplementedError, match="off-screen renderer"):
-        RolloverAvoidance(render_mode="rgb_array")
+def test_the_default_install_renders_and_refuses_human():
+    assert rollsim.HAS_RENDER, "the default package is built with the renderer"
     with pytest.raises(ValueError):
         RolloverAvoidance(render_mode="human")
 

@@ -67,8 +67,8 @@ class RolloverAvoidance(gymnasium.Env):
     """Rollover avoidance as a Gymnasium environment (see the module docstring).
 
     Args:
-        render_mode: ``None`` or ``"rgb_array"`` (needs a rollsim built with
-            the off-screen renderer; ``rollsim.HAS_RENDER``).
+        render_mode: ``None`` or ``"rgb_array"`` (the default package renders
+            off screen: a Vulkan/GL adapter or Mesa lavapipe; ``rollsim.HAS_RENDER``).
         scenario: a scenario (path or :class:`rollsim.Scenario`) whose scripted
             driver steers; ``None`` uses the adversarial suite.
         suite_size: number of adversarial drives to pick from.
@@ -108,9 +108,9 @@ class RolloverAvoidance(gymnasium.Env):
             if not rollsim.HAS_RENDER:
                 raise NotImplementedError(
                     "render_mode='rgb_array' needs rollsim's off-screen renderer (wgpu), "
-                    "and this build of rollsim has none (rollsim.HAS_RENDER is False): "
-                    "the default package is the core only. Build it with the renderer: "
-                    "`maturin develop --release --features render` in crates/rollsim-py "
+                    "and this build of rollsim has none (rollsim.HAS_RENDER is False): it "
+                    "was built with --no-default-features. The default build renders: "
+                    "`maturin develop --release` in crates/rollsim-py "
                     "(needs a Vulkan/GL adapter or Mesa lavapipe)."
                 )
         if action_type not in ("angle", "override"):
