@@ -156,3 +156,44 @@ fn compare_json_agrees_with_separate_replays() {
     assert!(frames.iter().any(|f| f["event"] == "rollover"));
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+/// The compare view's default camera keeps both trucks in the frame at every
+/// event of the demo: the first override, the ghost's wheel lift, its
+/// rollover and a second after it (1280×720 and 640×360).
+#[test]
+fn the_two_truck_camera_frames_both_trucks_at_every_event() {
+    use rollsim::render::camera::pair_points;
+    use rollsim::render::CompareCamera;
+    let rec = Recording::load(&demo_dir()).unwrap();
+    let (history, _, _) = CompareReplay::new(&rec, None).unwrap().run_to_end();
+    let tl = &history.timeline;
+    let rollover = tl.ghost_rollover.unwrap();
+    let events = [
+        ("first override", tl.overrides[0].0),
+        ("ghost's wheel lift", tl.ghost_lift.unwrap()),
+        ("ghost's rollover", rollover),
+        ("a second after", rollover + 1.0),
+    ];
+    for (what, t) in events {
+        let hud = history.hud(history.index_at(t), true);
+        let (a, b) = (hud.controlled, hud.uncontrolled);
+        for aspect in [16.0 / 9.0, 2.0] {
+            let cam = CompareCamera::Both.camera(&history.scene, &a, &b, aspect);
+            let vp = cam.view_proj(aspect);
+            for p in pair_points(&history.scene, &a, &b) {
+                let c = vp * p.extend(1.0);
+                let (x, y) = (c.x / c.w, c.y / c.w);
+                assert!(
+                    c.w > 0.0 && x.abs() <= 1.0 && y.abs() <= 1.0,
+                    "{what} (t = {t:.2} s): a corner at {p} is off the frame ({x:.2}, {y:.2})"
+                );
+            }
+        }
+    }
+    // A second after the rollover the trucks are far apart: the view has
+    // moved back from the chase distance to keep both.
+    let hud = history.hud(history.index_at(rollover + 1.0), true);
+    let apart =
+        (hud.controlled.y - hud.uncontrolled.y).hypot(hud.controlled.x - hud.uncontrolled.x);
+    assert!(apart > 5.0, "the ghost is {apart:.1} m away");
+}

@@ -96,7 +96,7 @@ fn windowed_compare_view_under_xvfb() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let reference = image::open(tmp.join(format!("compare_chase_00{AT}00.png")))
+    let reference = image::open(tmp.join(format!("compare_both_00{AT}00.png")))
         .expect("headless reference frame")
         .into_rgb8();
     let mut child = std::process::Command::new(bin)

@@ -14,7 +14,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use rollsim_render::{CameraKind, HudOptions};
+use rollsim_render::{CompareCamera, HudOptions};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -37,8 +37,8 @@ pub struct CompareOptions {
     pub replay: CompareReplay,
     /// Window size \[px].
     pub size: [u32; 2],
-    /// Initial camera.
-    pub camera: CameraKind,
+    /// Initial camera (both trucks by default).
+    pub camera: CompareCamera,
     /// How frames reach the window.
     pub present: PresentPath,
     /// Frame-rate limit.
@@ -218,7 +218,7 @@ struct App {
     tx: Sender<PlaybackMsg>,
     gpu: Option<Gpu>,
     error: Option<anyhow::Error>,
-    camera: CameraKind,
+    camera: CompareCamera,
     solid_is_controlled: bool,
     started: Instant,
     last_frame: Option<Instant>,
@@ -235,7 +235,7 @@ pub enum CompareKey {
     Playback(PlaybackMsg),
     /// Swap which truck is solid.
     Swap,
-    /// Driver / chase camera.
+    /// The next camera: both trucks, driver, chase.
     Camera,
     /// Close the window.
     Quit,
@@ -268,10 +268,10 @@ impl App {
         let h = &self.history;
         let k = self.state.step.load(Ordering::Relaxed);
         let hud = h.hud(k, self.solid_is_controlled);
-        let solid = if self.solid_is_controlled {
-            hud.controlled
+        let (solid, ghost) = if self.solid_is_controlled {
+            (hud.controlled, hud.uncontrolled)
         } else {
-            hud.uncontrolled
+            (hud.uncontrolled, hud.controlled)
         };
         let mut messages = vec![format!(
             "REPLAY {}\u{d7}  {} solid",
@@ -295,7 +295,8 @@ impl App {
             compare: Some(&hud),
             ..HudOptions::default()
         };
-        match gpu.draw(&h.scene, &solid, self.camera, options) {
+        let camera = self.camera.camera(&h.scene, &solid, &ghost, gpu.aspect());
+        match gpu.draw(&h.scene, &solid, camera, options) {
             Ok(true) => {}
             Ok(false) => return,
             Err(e) => {
@@ -357,12 +358,7 @@ impl App {
                 let _ = self.tx.send(m);
             }
             Some(CompareKey::Swap) => self.solid_is_controlled = !self.solid_is_controlled,
-            Some(CompareKey::Camera) => {
-                self.camera = match self.camera {
-                    CameraKind::Driver => CameraKind::Chase,
-                    CameraKind::Chase => CameraKind::Driver,
-                }
-            }
+            Some(CompareKey::Camera) => self.camera = self.camera.next(),
             Some(CompareKey::Quit) => event_loop.exit(),
             None => {}
         }

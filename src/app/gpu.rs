@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use rollsim_core::sim::{SceneInfo, Snapshot};
-use rollsim_render::{Camera, CameraKind, Frame, HudOptions, Renderer};
+use rollsim_render::{Camera, Frame, HudOptions, Renderer};
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::Window;
 
@@ -52,13 +52,12 @@ impl Gpu {
         &mut self,
         scene: &SceneInfo,
         snap: &Snapshot,
-        camera: CameraKind,
+        camera: Camera,
         hud: HudOptions<'_>,
     ) -> anyhow::Result<bool> {
         let Some(target) = self.presenter.acquire(&self.device) else {
             return Ok(false);
         };
-        let camera = Camera::for_kind(camera, scene, snap);
         self.renderer.render(
             scene,
             snap,
@@ -72,6 +71,12 @@ impl Gpu {
         self.presenter
             .present(&self.window, &self.device, &self.queue, target)?;
         Ok(true)
+    }
+
+    /// Width / height of the frames drawn.
+    pub(crate) fn aspect(&self) -> f32 {
+        let [w, h] = self.presenter.size();
+        w as f32 / h.max(1) as f32
     }
 
     /// Follows a window resize: the presenter's targets and the renderer's

@@ -299,7 +299,8 @@ impl App {
             extra: Some(&extra),
             ..HudOptions::default()
         };
-        match gpu.draw(&self.scene, &snap, self.camera, hud) {
+        let camera = rollsim_render::Camera::for_kind(self.camera, &self.scene, &snap);
+        match gpu.draw(&self.scene, &snap, camera, hud) {
             Ok(true) => {}
             Ok(false) => return,
             Err(e) => {

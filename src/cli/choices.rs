@@ -3,7 +3,7 @@
 
 use clap::ValueEnum;
 use rollsim::core::control::ControllerKind;
-use rollsim::render::CameraKind;
+use rollsim::render::{CameraKind, CompareCamera};
 
 /// `--camera`: the view of the rendered frames or window.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -19,6 +19,27 @@ impl From<Camera> for CameraKind {
         match c {
             Camera::Driver => CameraKind::Driver,
             Camera::Chase => CameraKind::Chase,
+        }
+    }
+}
+
+/// `replay --compare --camera`: the compare view's camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompareCameraArg {
+    /// Both trucks and the road between them, framed as they diverge.
+    Both,
+    /// The driver's eye of the solid truck.
+    Driver,
+    /// Behind and above the solid truck.
+    Chase,
+}
+
+impl From<CompareCameraArg> for CompareCamera {
+    fn from(c: CompareCameraArg) -> Self {
+        match c {
+            CompareCameraArg::Both => CompareCamera::Both,
+            CompareCameraArg::Driver => CompareCamera::On(CameraKind::Driver),
+            CompareCameraArg::Chase => CompareCamera::On(CameraKind::Chase),
         }
     }
 }

@@ -13,10 +13,10 @@ use plotters::prelude::*;
 use rollsim::app::compare::CompareHistory;
 use rollsim::app::compare_window::StartAt;
 use rollsim::app::{CompareReplay, PresentPath, RacReplay, Recording};
-use rollsim::render::{Camera, CameraKind, CompareHud, Frame, HudOptions, OffscreenRenderer};
+use rollsim::render::{CompareCamera, CompareHud, Frame, HudOptions, OffscreenRenderer};
 
 use super::charts::{self, RunData};
-use super::choices::Camera as CameraArg;
+use super::choices::CompareCameraArg;
 use super::choices::DriveControllerArg;
 use super::moments::{parse_moment, EventName, Moment};
 use super::size::parse_size;
@@ -45,9 +45,10 @@ pub struct Args {
     /// ghost's wheel lift and its rollover are always rendered.
     #[arg(long, value_delimiter = ',', value_parser = parse_moment)]
     pub at: Vec<Moment>,
-    /// --compare: camera.
-    #[arg(long, value_enum, ignore_case = true, default_value_t = CameraArg::Chase)]
-    pub camera: CameraArg,
+    /// --compare: camera (both: the two trucks and the road between them;
+    /// driver and chase: on the solid truck).
+    #[arg(long, value_enum, ignore_case = true, default_value_t = CompareCameraArg::Both)]
+    pub camera: CompareCameraArg,
     /// --compare: image or window size WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -110,7 +111,7 @@ fn compare(args: Args) -> anyhow::Result<()> {
             "--rac and --compare exclude each other: --compare replays with the RAC on and off"
         );
     }
-    let camera = CameraKind::from(args.camera);
+    let camera = CompareCamera::from(args.camera);
     let size = [args.size.0, args.size.1];
     let rec = Recording::load(&args.recording)?;
     let replay = CompareReplay::new(&rec, args.controller.0)?;
@@ -199,11 +200,8 @@ fn shots(h: &CompareHistory, at: &[Moment]) -> anyhow::Result<Vec<Shot>> {
 }
 
 /// File name of a compare frame, e.g. `compare_chase_0019.120_wheel-lift.png`.
-pub fn compare_frame_name(camera: CameraKind, t: f64, why: Option<&str>) -> String {
-    let cam = match camera {
-        CameraKind::Driver => "driver",
-        CameraKind::Chase => "chase",
-    };
+pub fn compare_frame_name(camera: CompareCamera, t: f64, why: Option<&str>) -> String {
+    let cam = camera.name();
     match why {
         Some(w) => format!("compare_{cam}_{:08.3}_{w}.png", t.max(0.0)),
         None => format!("compare_{cam}_{:08.3}.png", t.max(0.0)),
@@ -215,12 +213,14 @@ pub fn render_compare(
     r: &mut OffscreenRenderer,
     h: &CompareHistory,
     k: usize,
-    camera: CameraKind,
+    camera: CompareCamera,
 ) -> anyhow::Result<rollsim::render::image::RgbaImage> {
     let hud: CompareHud = h.hud(k, true);
     let solid = hud.controlled;
+    let [w, hgt] = r.size();
+    let aspect = w as f32 / hgt.max(1) as f32;
     let frame = Frame {
-        camera: Some(Camera::for_kind(camera, &h.scene, &solid)),
+        camera: Some(camera.camera(&h.scene, &solid, &hud.uncontrolled, aspect)),
         hud: HudOptions {
             compare: Some(&hud),
             ..Default::default()
@@ -234,7 +234,7 @@ fn headless(
     h: &CompareHistory,
     sims: [&rollsim::core::sim::Simulation; 2],
     at: &[Moment],
-    camera: CameraKind,
+    camera: CompareCamera,
     size: [u32; 2],
     out: &Path,
 ) -> anyhow::Result<()> {
@@ -407,16 +407,25 @@ fn draw_steering(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rollsim::render::CameraKind;
 
     #[test]
     fn compare_frame_names_carry_camera_time_and_event() {
         assert_eq!(
-            compare_frame_name(CameraKind::Chase, 19.12, Some("wheel-lift")),
+            compare_frame_name(
+                CompareCamera::On(CameraKind::Chase),
+                19.12,
+                Some("wheel-lift")
+            ),
             "compare_chase_0019.120_wheel-lift.png"
         );
         assert_eq!(
-            compare_frame_name(CameraKind::Driver, 3.0, None),
+            compare_frame_name(CompareCamera::On(CameraKind::Driver), 3.0, None),
             "compare_driver_0003.000.png"
+        );
+        assert_eq!(
+            compare_frame_name(CompareCamera::Both, 11.1, Some("override")),
+            "compare_both_0011.100_override.png"
         );
     }
 }

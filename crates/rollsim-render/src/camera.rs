@@ -1,4 +1,5 @@
-//! Cameras: a driver's-eye view that rolls with the cab, and a chase view.
+//! Cameras: a driver's-eye view that rolls with the cab, a chase view, and
+//! the compare view's two-truck camera ([`Camera::pair`]).
 //!
 //! A [`Camera`] is plain data (eye, viewing direction, up, field of view), so
 //! a caller can blend two of them ([`Camera::lerp`]) or build its own.
@@ -42,6 +43,56 @@ pub const CHASE_SIDE: f32 = 4.5;
 pub const CHASE_HEIGHT: f32 = 5.5;
 /// Vertical field of view of the chase view \[rad] (45°).
 pub const CHASE_FOV_Y: f32 = 45.0 * std::f32::consts::PI / 180.0;
+
+/// The compare view's camera: both trucks in the frame ([`Camera::pair`],
+/// the default) or one of the built-in cameras on the solid truck.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CompareCamera {
+    /// Both trucks and the road between them, framed as they diverge.
+    #[default]
+    Both,
+    /// A built-in camera on the solid truck.
+    On(CameraKind),
+}
+
+impl CompareCamera {
+    /// Its name in file names and messages (`both`, `driver`, `chase`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Both => "both",
+            Self::On(CameraKind::Driver) => "driver",
+            Self::On(CameraKind::Chase) => "chase",
+        }
+    }
+
+    /// The next one (the compare window's C key): both → driver → chase → both.
+    pub fn next(self) -> Self {
+        match self {
+            Self::Both => Self::On(CameraKind::Driver),
+            Self::On(CameraKind::Driver) => Self::On(CameraKind::Chase),
+            Self::On(CameraKind::Chase) => Self::Both,
+        }
+    }
+
+    /// The camera for `solid` (drawn opaque) and `other` (the ghost) in a
+    /// frame of `aspect` = width / height.
+    pub fn camera(
+        self,
+        scene: &SceneInfo,
+        solid: &Snapshot,
+        other: &Snapshot,
+        aspect: f32,
+    ) -> Camera {
+        match self {
+            Self::Both => Camera::pair(scene, solid, other, aspect),
+            Self::On(kind) => Camera::for_kind(kind, scene, solid),
+        }
+    }
+}
+
+/// Fraction of the frame's half-width and half-height the two-truck camera
+/// keeps both trucks within (the rest is margin).
+pub const PAIR_FILL: f32 = 0.85;
 
 /// A perspective camera in world coordinates (x forward along the road, z up).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +153,52 @@ impl Camera {
         let eye = cg - heading * CHASE_DISTANCE + left * CHASE_SIDE + Vec3::Z * CHASE_HEIGHT;
         let target = cg + heading * 2.0 + Vec3::Z * 1.2;
         Self::looking_at(eye, target, CHASE_FOV_Y)
+    }
+
+    /// Both trucks `a` and `b` and the road between them in a frame of
+    /// `aspect`: the chase camera's direction (behind, above and left of
+    /// `a`'s heading) aimed at the midpoint of the two, as close as the chase
+    /// camera while they are together and farther back, just enough to keep
+    /// every corner of both trucks (body height included, so a truck on its
+    /// side too) within [`PAIR_FILL`] of the frame as they diverge. A
+    /// continuous function of the two states: the view follows them without
+    /// jumps.
+    pub fn pair(scene: &SceneInfo, a: &Snapshot, b: &Snapshot, aspect: f32) -> Self {
+        let points = pair_points(scene, a, b);
+        let (sy, cy) = (a.psi as f32).sin_cos();
+        let heading = Vec3::new(cy, sy, 0.0);
+        let left = Vec3::new(-sy, cy, 0.0);
+        let back = (-heading * CHASE_DISTANCE + left * CHASE_SIDE + Vec3::Z * (CHASE_HEIGHT - 1.2))
+            .normalize();
+        let centre = Vec3::new(0.5 * (a.x + b.x) as f32, 0.5 * (a.y + b.y) as f32, 1.2);
+        let at = |d: f32| Self::looking_at(centre + back * d, centre, CHASE_FOV_Y);
+        let fits = |d: f32| {
+            let vp = at(d).view_proj(aspect);
+            points.iter().all(|p| {
+                let c = vp * p.extend(1.0);
+                c.w > 0.5 && (c.x / c.w).abs() <= PAIR_FILL && (c.y / c.w).abs() <= PAIR_FILL
+            })
+        };
+        // Farther back only shrinks the picture: bisect for the nearest fit.
+        let near =
+            (CHASE_DISTANCE.powi(2) + CHASE_SIDE.powi(2) + (CHASE_HEIGHT - 1.2).powi(2)).sqrt();
+        if fits(near) {
+            return at(near);
+        }
+        let mut hi = near * 2.0;
+        while !fits(hi) && hi < 4000.0 {
+            hi *= 2.0;
+        }
+        let mut lo = near;
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        at(hi)
     }
 
     /// A camera at `eye` looking at `target` with z up.
@@ -183,6 +280,30 @@ impl Camera {
         let d = b - a;
         (-d.y).atan2(-d.x)
     }
+}
+
+/// The corners of both trucks' bounding boxes: the body's length and width
+/// on the road, up to the roof; widened to the roof height on both sides so
+/// that a truck lying on its side stays inside too.
+pub fn pair_points(scene: &SceneInfo, a: &Snapshot, b: &Snapshot) -> Vec<Vec3> {
+    let layout = TruckLayout::new(&scene.vehicle);
+    let half = layout.half_width.max(layout.box_top.max(layout.cab_top));
+    let top = layout.box_top.max(layout.cab_top);
+    let mut out = Vec::with_capacity(16);
+    for s in [a, b] {
+        let (sy, cy) = (s.psi as f32).sin_cos();
+        let heading = Vec3::new(cy, sy, 0.0);
+        let left = Vec3::new(-sy, cy, 0.0);
+        let cg = Vec3::new(s.x as f32, s.y as f32, 0.0);
+        for x in [layout.front, layout.rear] {
+            for y in [-half, half] {
+                for z in [0.0, top] {
+                    out.push(cg + heading * x + left * y + Vec3::Z * z);
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -279,5 +400,67 @@ mod tests {
         assert_eq!("driver".parse::<CameraKind>(), Ok(CameraKind::Driver));
         assert_eq!("Chase".parse::<CameraKind>(), Ok(CameraKind::Chase));
         assert!("top".parse::<CameraKind>().is_err());
+    }
+
+    #[test]
+    fn the_pair_camera_keeps_both_trucks_in_the_frame_as_they_diverge() {
+        let sc = scene();
+        let a = Snapshot {
+            x: 300.0,
+            y: -1.8,
+            psi: 0.02,
+            ..Snapshot::default()
+        };
+        let aspect = 16.0 / 9.0;
+        // Together: the chase camera's distance.
+        let together = Camera::pair(&sc, &a, &a, aspect);
+        let chase = Camera::chase(&sc, &a);
+        let d = |c: &Camera| (c.eye - Vec3::new(a.x as f32, a.y as f32, 1.2)).length();
+        assert!(
+            (d(&together) - d(&chase)).abs() < 1.0,
+            "{} vs {}",
+            d(&together),
+            d(&chase)
+        );
+        let mut last: Option<Camera> = None;
+        for k in 0..=400 {
+            // The ghost drifts off to the right and falls behind, then rolls.
+            let t = k as f64 * 0.05;
+            let b = Snapshot {
+                x: 300.0 - 2.0 * t,
+                y: -1.8 - 3.0 * t,
+                psi: -0.3 * (t / 20.0),
+                tip_angle: (t / 10.0).min(1.6),
+                ..Snapshot::default()
+            };
+            let cam = Camera::pair(&sc, &a, &b, aspect);
+            for p in pair_points(&sc, &a, &b) {
+                let n = ndc(&cam, p);
+                assert!(
+                    n.x.abs() <= 1.0 && n.y.abs() <= 1.0 && n.z > 0.0,
+                    "t = {t}: {p} at {n}"
+                );
+            }
+            // No jumps: 50 ms of drift moves the eye by centimetres to a metre or so.
+            if let Some(prev) = last {
+                assert!(
+                    (cam.eye - prev.eye).length() < 2.0,
+                    "t = {t}: the view jumped"
+                );
+            }
+            last = Some(cam);
+        }
+    }
+
+    #[test]
+    fn the_compare_camera_cycles_and_names() {
+        let mut c = CompareCamera::default();
+        let mut names = Vec::new();
+        for _ in 0..3 {
+            names.push(c.name());
+            c = c.next();
+        }
+        assert_eq!(names, ["both", "driver", "chase"]);
+        assert_eq!(c, CompareCamera::Both);
     }
 }

@@ -42,7 +42,7 @@ pub mod renderer;
 pub mod scene;
 pub mod shaders;
 
-pub use camera::{Camera, CameraKind};
+pub use camera::{Camera, CameraKind, CompareCamera};
 pub use error::{RenderError, NO_ADAPTER_HELP};
 pub use hud::{CompareHud, HudOptions, Timeline};
 pub use offscreen::{OffscreenRenderer, OFFSCREEN_FORMAT};
