@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job: the simulator on the default scenario (the paper's pylon course).
-# With a display it opens the interactive drive; without one it runs the course
-# headless and renders frames, and says so.
+# With a display it opens the interactive drive; without one it replays the
+# shipped pylon-course drive with and without the RAC (the compare view,
+# headless): frames with both trucks, figures and compare.json in out/main/,
+# and one paragraph with both outcomes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deps_env=$(scripts/deps.sh --window)  # fails here when packages are missing
@@ -12,7 +14,6 @@ scenario="${1:-scenarios/pylon_course.toml}"
 if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
   exec target/release/rollsim drive "$scenario"
 fi
-echo "rollsim: no display: running $scenario headless (use 'rollsim drive' on a desktop)"
-target/release/rollsim run "$scenario" --out out/main
-target/release/rollsim render "$scenario" --at 12,19.3,22 --camera chase --out out/main/frames
-echo "rollsim: telemetry, summary and frames are in out/main/ (rollsim plot out/main draws the paper's Fig. 5 and 6)"
+echo "rollsim: no display: the paper's pylon course (examples/demo_drive) with and without rac-backup, headless (use 'rollsim drive' on a desktop)"
+target/release/rollsim replay examples/demo_drive --compare --out out/main
+echo "rollsim: frames of both trucks (compare_both_*.png), figures, compare.json and each run's telemetry (rac-on/, rac-off/) are in out/main/"

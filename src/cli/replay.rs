@@ -279,9 +279,32 @@ fn headless(
     Ok(())
 }
 
-/// Two lines for the terminal: what each truck did.
+/// The story in one paragraph, then two lines for the terminal: what each
+/// truck did.
 fn describe(h: &CompareHistory, json: &Path) -> String {
     let r = h.report();
+    let off = &r.rac_off;
+    let without = match (off.rollover_t, off.wheel_lift_t) {
+        (Some(t), _) if off.rolled_over => format!("roll the truck over at t = {t:.2} s"),
+        (_, Some(t)) => format!("lift its wheels at t = {t:.2} s (it stays upright)"),
+        _ => "keep all wheels on the ground".to_owned(),
+    };
+    let on = &r.rac_on;
+    let with = if on.rolled_over {
+        "the truck still rolls over".to_owned()
+    } else if on.wheel_lift {
+        format!("a wheel still lifts ({} time(s))", on.wheel_lift_count)
+    } else {
+        "all wheels stay on the ground".to_owned()
+    };
+    let story = format!(
+        "{}: the same driver inputs without the RAC {without}; with {} {with} (max |R| {:.3}), overriding the driver {:.1} % of the time in {} episode(s).",
+        h.scene.name,
+        r.controller,
+        on.max_abs_r,
+        100.0 * on.override_fraction,
+        on.override_episodes
+    );
     let one = |name: &str, f: &rollsim::app::compare::RunFigures| {
         let outcome = if f.rolled_over {
             format!(
@@ -305,7 +328,7 @@ fn describe(h: &CompareHistory, json: &Path) -> String {
         )
     };
     format!(
-        "{}\n{}\nwrote {}",
+        "{story}\n{}\n{}\nwrote {}",
         one("RAC on ", &r.rac_on),
         one("RAC off", &r.rac_off),
         json.display()
