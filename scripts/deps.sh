@@ -3,7 +3,8 @@
 # Usage: eval "$(scripts/deps.sh [--window])"   (--window adds Xvfb and the X client libraries)
 # Messages go to stderr; stdout carries only `export` lines for the caller to eval.
 set -euo pipefail
-pkgs=(pkg-config libudev-dev mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libgles2)
+# g++ and nasm build the bundled OpenH264 of `--video` (nasm: its SIMD kernels).
+pkgs=(pkg-config g++ nasm libudev-dev mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libgles2)
 if [[ "${1:-}" == "--window" ]]; then
   pkgs+=(xvfb libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxtst6 x11-apps)
 fi

@@ -4,7 +4,7 @@
 //! `merge`, `plot`, `render`, `replay`, `run`, `sweep`); no subcommand
 //! imports another. What several share is in modules of their own: option
 //! groups (`choices`, `scenario_args`, `suite_args`, `size`, `moments`),
-//! output (`charts`, `heatmap`, `png`, `report`, `progress`).
+//! output (`charts`, `heatmap`, `png`, `report`, `progress`, `video`).
 pub mod calibrate;
 pub mod campaign;
 pub mod charts;
@@ -26,3 +26,4 @@ pub mod scenario_args;
 pub mod size;
 pub mod suite_args;
 pub mod sweep;
+pub mod video;

@@ -9,6 +9,10 @@
 //! named `frame_<t>_<camera>.png` with t zero-padded to
 //! millisecond precision, so a lexical sort is a time sort. PNG encoding runs
 //! on a second thread, overlapped with rendering.
+//!
+//! `--video FILE.mp4` (or `.gif`) writes the run instead as one video at
+//! `--fps` (default 30) from t = 0 until `--until` or the end of the run
+//! plus [`TAIL`], encoded on a second thread.
 
 use std::path::PathBuf;
 use std::sync::mpsc;
@@ -31,6 +35,10 @@ pub const TAIL: f64 = 2.0;
 /// Most frames one `rollsim render` writes (`--at` times plus the `--every` sequence).
 pub const MAX_FRAMES: u64 = 20_000;
 
+/// The refusal of a call without `--out` or `--video`.
+const NOTHING_TO_WRITE: &str =
+    "nothing to write: give --out DIR (PNG frames at --at/--every) or --video FILE (.mp4, .gif)";
+
 /// Arguments of `rollsim render`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -40,12 +48,13 @@ pub struct Args {
     pub edits: super::scenario_args::ScenarioEdits,
     /// Simulation times to render \[s] or events (override, wheel-lift,
     /// rollover: the first such event), comma separated (e.g. `--at 0,5.5,wheel-lift`).
-    #[arg(long, value_delimiter = ',', num_args = 1.., value_parser = super::moments::parse_moment)]
+    #[arg(long, value_delimiter = ',', num_args = 1.., value_parser = super::moments::parse_moment,
+          conflicts_with = "video")]
     pub at: Vec<super::moments::Moment>,
     /// Also render a frame sequence every SECONDS of simulation time.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", conflicts_with = "video")]
     pub every: Option<f64>,
-    /// End of the `--every` sequence \[s] (default: end of the run + 2 s).
+    /// End of the `--every` sequence or the video \[s] (default: end of the run + 2 s).
     #[arg(long, value_name = "SECONDS")]
     pub until: Option<f64>,
     /// Image size WIDTHxHEIGHT in pixels.
@@ -57,9 +66,19 @@ pub struct Args {
     /// Leave the HUD out.
     #[arg(long)]
     pub no_hud: bool,
-    /// Output folder (created if missing).
-    #[arg(long)]
-    pub out: PathBuf,
+    /// Output folder of the PNG frames (created if missing).
+    #[arg(long, conflicts_with = "video")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub video: super::video::VideoArgs,
+}
+
+/// Where the rendered frames go.
+enum Output {
+    /// PNG files in a folder.
+    Png { writer: PngWriter, dir: PathBuf },
+    /// One video file.
+    Video(super::video::VideoThread),
 }
 
 /// File name of the frame at time `t` from `camera`, e.g. `frame_0012.500_chase.png`.
@@ -279,29 +298,51 @@ impl PngWriter {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let fps = args.video.fps()?;
+    if args.out.is_none() && args.video.video.is_none() {
+        anyhow::bail!(NOTHING_TO_WRITE);
+    }
     let scenario = args.edits.apply(Scenario::load(&args.scenario)?)?;
     let at = resolve_at(&scenario, &args.at)?;
     let limit = scenario.file().end.t_max + TAIL;
-    let mut schedule = Schedule::new(&at, args.every, args.until, limit)?;
+    let every = match args.video.video {
+        Some(_) => Some(1.0 / f64::from(fps)),
+        None => args.every,
+    };
+    let mut schedule = Schedule::new(&at, every, args.until, limit)?;
     let mut sim = scenario.build()?;
     let scene = sim.scene_info();
     let (width, height) = args.size;
+    let mut output = match (&args.video.video, &args.out) {
+        (Some(path), _) => Output::Video(super::video::VideoThread::start(
+            path,
+            [width, height],
+            fps,
+            schedule.max_frames(limit),
+        )?),
+        (None, Some(dir)) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            Output::Png {
+                writer: PngWriter::spawn(),
+                dir: dir.clone(),
+            }
+        }
+        (None, None) => anyhow::bail!(NOTHING_TO_WRITE),
+    };
     // Fails with the package list when there is no adapter.
     let mut renderer = OffscreenRenderer::new(width, height)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let info = renderer.adapter_info();
     eprintln!(
         "rendering `{}` at {width}x{height} ({:?} camera) on {} ({:?})",
         scene.name, args.camera, info.name, info.backend
     );
     let started = Instant::now();
-    let mut writer = PngWriter::spawn();
     let mut finished_at = None;
     let mut count = 0usize;
     let mut last = None;
-    let quiet = args.every.is_some();
-    let progress = if quiet {
+    let quiet = every.is_some();
+    let progress = if quiet && matches!(output, Output::Png { .. }) {
         let pb = ProgressBar::new(schedule.max_frames(limit));
         pb.set_style(
             ProgressStyle::with_template(
@@ -329,25 +370,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             egui_input: None,
         };
         let img = renderer.render_frame(&scene, &snapshot, frame)?;
-        let path = args.out.join(frame_name(t, args.camera.into()));
-        if !quiet {
-            println!("{} (t = {:.3} s)", path.display(), snapshot.t);
+        match &mut output {
+            Output::Png { writer, dir } => {
+                let path = dir.join(frame_name(t, args.camera.into()));
+                if !quiet {
+                    println!("{} (t = {:.3} s)", path.display(), snapshot.t);
+                }
+                writer.send(path.clone(), img)?;
+                last = Some(path);
+            }
+            Output::Video(video) => video.send(img)?,
         }
-        writer.send(path.clone(), img)?;
-        last = Some(path);
         count += 1;
         progress.inc(1);
     }
     progress.finish_and_clear();
-    writer.finish()?;
-    let secs = started.elapsed().as_secs_f64();
-    println!(
-        "wrote {count} frame(s) to {} in {secs:.1} s ({:.1} ms/frame){}",
-        args.out.display(),
-        1e3 * secs / count.max(1) as f64,
-        last.map(|p| format!(", last {}", p.display()))
-            .unwrap_or_default()
-    );
+    match output {
+        Output::Png { mut writer, dir } => {
+            writer.finish()?;
+            let secs = started.elapsed().as_secs_f64();
+            println!(
+                "wrote {count} frame(s) to {} in {secs:.1} s ({:.1} ms/frame){}",
+                dir.display(),
+                1e3 * secs / count.max(1) as f64,
+                last.map(|p| format!(", last {}", p.display()))
+                    .unwrap_or_default()
+            );
+        }
+        Output::Video(video) => println!("{}", video.finish()?.1),
+    }
     Ok(())
 }
 

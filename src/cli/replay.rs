@@ -4,7 +4,9 @@
 //! `rollsim replay DIR --compare [--controller KIND]`: the same driver inputs
 //! twice in lockstep, with the RAC (solid truck) and without it (translucent
 //! ghost), in a window; with `--out OUT`, headless: frames of the compare
-//! view at the interesting moments, the comparison figures and `compare.json`.
+//! view at the interesting moments, the comparison figures and `compare.json`;
+//! with `--video FILE.mp4` (or `.gif`), headless: the whole replay, with the
+//! HUD, as one video at `--fps` (default 30).
 
 use std::path::{Path, PathBuf};
 
@@ -71,12 +73,21 @@ pub struct Args {
     /// --compare window: exit after SECONDS (smoke tests).
     #[arg(long, value_name = "SECONDS")]
     pub exit_after: Option<f64>,
+    /// --compare: the video (headless; with --out as well, both are written).
+    #[command(flatten)]
+    pub video: super::video::VideoArgs,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let fps = args.video.fps()?;
+    if args.video.video.is_some() && !args.compare {
+        anyhow::bail!(
+            "--video needs --compare (a video of one run: rollsim render SCENARIO --video FILE)"
+        );
+    }
     if args.compare {
-        return compare(args);
+        return compare(args, fps);
     }
     use clap::ValueEnum as _;
     let rac = args.rac;
@@ -105,7 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(summary.real()?)
 }
 
-fn compare(args: Args) -> anyhow::Result<()> {
+fn compare(args: Args, fps: u32) -> anyhow::Result<()> {
     if args.rac != RacReplay::AsRecorded {
         anyhow::bail!(
             "--rac and --compare exclude each other: --compare replays with the RAC on and off"
@@ -116,15 +127,11 @@ fn compare(args: Args) -> anyhow::Result<()> {
     let rec = Recording::load(&args.recording)?;
     let replay = CompareReplay::new(&rec, args.controller.0)?;
     println!("rollsim replay --compare: {}", replay.controller_note);
-    match &args.out {
-        Some(out) => {
-            let (history, on_sim, off_sim) = replay.run_to_end();
-            headless(&history, [&on_sim, &off_sim], &args.at, camera, size, out)
-        }
-        None => {
-            if !args.at.is_empty() {
-                anyhow::bail!("--at needs --out (frames are written headless)");
-            }
+    if args.out.is_none() && !args.at.is_empty() {
+        anyhow::bail!("--at needs --out (frames are written headless)");
+    }
+    match (&args.out, &args.video.video) {
+        (None, None) => {
             if let Some(b) = args.bench {
                 if !(b > 0.0 && b.is_finite()) {
                     anyhow::bail!("--bench {b}: must be a positive number of seconds");
@@ -151,7 +158,29 @@ fn compare(args: Args) -> anyhow::Result<()> {
                 paused: args.paused,
             })
         }
+        (out, video) => {
+            let (history, on_sim, off_sim) = replay.run_to_end();
+            let outputs = Headless {
+                out: out.as_deref(),
+                video: video.as_deref().map(|v| (v, fps)),
+            };
+            headless(
+                &history,
+                [&on_sim, &off_sim],
+                &args.at,
+                camera,
+                size,
+                outputs,
+            )
+        }
     }
+}
+
+/// What a headless compare writes: the folder (frames at the events,
+/// figures, `compare.json`, both run folders) and/or the video (file, fps).
+struct Headless<'a> {
+    out: Option<&'a Path>,
+    video: Option<(&'a Path, u32)>,
 }
 
 /// A frame to render: when and why.
@@ -236,8 +265,55 @@ fn headless(
     at: &[Moment],
     camera: CompareCamera,
     size: [u32; 2],
-    out: &Path,
+    outputs: Headless,
 ) -> anyhow::Result<()> {
+    let mut renderer = OffscreenRenderer::new(size[0], size[1])?;
+    let info = renderer.adapter_info();
+    eprintln!(
+        "rendering the compare view at {}x{} on {} ({:?})",
+        size[0], size[1], info.name, info.backend
+    );
+    let mut report = None;
+    if let Some(out) = outputs.out {
+        report = Some((out, folder(h, sims, at, camera, &mut renderer, out)?));
+    }
+    let video = match outputs.video {
+        Some((path, fps)) => Some(write_video(h, &mut renderer, camera, path, fps)?),
+        None => None,
+    };
+    let json = match report {
+        Some((out, mut report)) => {
+            if let Some(v) = &video {
+                report["video"] = serde_json::json!({
+                    "file": v.path,
+                    "frames": v.frames,
+                    "fps": v.fps,
+                    "duration_s": v.duration_s,
+                    "width": v.width,
+                    "height": v.height,
+                });
+            }
+            let json = out.join("compare.json");
+            std::fs::write(&json, serde_json::to_string_pretty(&report)?)
+                .with_context(|| format!("cannot write {}", json.display()))?;
+            Some(json)
+        }
+        None => None,
+    };
+    println!("{}", describe(h, json.as_deref()));
+    Ok(())
+}
+
+/// The folder of a headless compare: both run folders, the figures and the
+/// frames at the events; returns the report for `compare.json`.
+fn folder(
+    h: &CompareHistory,
+    sims: [&rollsim::core::sim::Simulation; 2],
+    at: &[Moment],
+    camera: CompareCamera,
+    renderer: &mut OffscreenRenderer,
+    out: &Path,
+) -> anyhow::Result<serde_json::Value> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let [on_sim, off_sim] = sims;
     for (sim, summary, dir) in [(on_sim, &h.on, "rac-on"), (off_sim, &h.off, "rac-off")] {
@@ -250,16 +326,10 @@ fn headless(
     }
     let mut report = serde_json::to_value(h.report())?;
     let figures = figures(h, on_sim, off_sim, out)?;
-    let mut renderer = OffscreenRenderer::new(size[0], size[1])?;
-    let info = renderer.adapter_info();
-    eprintln!(
-        "rendering the compare view at {}x{} on {} ({:?})",
-        size[0], size[1], info.name, info.backend
-    );
     let mut frames = Vec::new();
     for shot in shots(h, at)? {
         let k = h.index_at(shot.t);
-        let img = render_compare(&mut renderer, h, k, camera)?;
+        let img = render_compare(renderer, h, k, camera)?;
         let name = compare_frame_name(camera, shot.t, shot.why.map(EventName::name));
         let path = out.join(&name);
         super::png::write_png(&path, &img)?;
@@ -272,16 +342,36 @@ fn headless(
     }
     report["frames"] = frames.into();
     report["figures"] = figures.into();
-    let json = out.join("compare.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&report)?)
-        .with_context(|| format!("cannot write {}", json.display()))?;
-    println!("{}", describe(h, &json));
-    Ok(())
+    Ok(report)
+}
+
+/// The whole compare replay as a video: frame `i` shows the history at
+/// t = i / fps, from the start to the end of the fall ([`FALL_TAIL`] after
+/// both replays stopped).
+///
+/// [`FALL_TAIL`]: rollsim::app::compare::FALL_TAIL
+fn write_video(
+    h: &CompareHistory,
+    renderer: &mut OffscreenRenderer,
+    camera: CompareCamera,
+    path: &Path,
+    fps: u32,
+) -> anyhow::Result<rollsim_video::VideoSummary> {
+    let duration = h.frames.len().saturating_sub(1) as f64 * h.dt;
+    let n = super::video::frame_count(duration, fps);
+    let mut video = super::video::VideoThread::start(path, renderer.size(), fps, n)?;
+    for i in 0..n {
+        let k = h.index_at(i as f64 / f64::from(fps));
+        video.send(render_compare(renderer, h, k, camera)?)?;
+    }
+    let (summary, line) = video.finish()?;
+    println!("{line}");
+    Ok(summary)
 }
 
 /// The story in one paragraph, then two lines for the terminal: what each
 /// truck did.
-fn describe(h: &CompareHistory, json: &Path) -> String {
+fn describe(h: &CompareHistory, json: Option<&Path>) -> String {
     let r = h.report();
     let off = &r.rac_off;
     let without = match (off.rollover_t, off.wheel_lift_t) {
@@ -327,11 +417,13 @@ fn describe(h: &CompareHistory, json: &Path) -> String {
             f.rms_override_deg
         )
     };
+    let wrote = json
+        .map(|j| format!("\nwrote {}", j.display()))
+        .unwrap_or_default();
     format!(
-        "{story}\n{}\n{}\nwrote {}",
+        "{story}\n{}\n{}{wrote}",
         one("RAC on ", &r.rac_on),
         one("RAC off", &r.rac_off),
-        json.display()
     )
 }
 
