@@ -1,5 +1,6 @@
 //! The plant: parameters, HSRI tyres, steer-by-wire actuator, chassis
-//! equations with the rollover coefficient, longitudinal inputs and the tip phase.
+//! equations with the rollover coefficient, longitudinal inputs, the tip phase
+//! and the payload aboard.
 pub mod actuator;
 pub mod chassis;
 pub mod contact;
@@ -7,6 +8,7 @@ pub mod integrate;
 pub mod longitudinal;
 pub mod model;
 pub mod params;
+pub mod payload;
 pub mod tyre;
 
 pub use actuator::{Actuator, ActuatorOrder};
@@ -16,6 +18,7 @@ pub use integrate::rk4_vehicle;
 pub use longitudinal::Longitudinal;
 pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
 pub use params::{param_name, ParamError, Preset, VehicleParams, ERROR_PARAMS, G, N_PARAMS};
+pub use payload::{LoadPreset, Payload, PayloadError};
 pub use tyre::HsriTyre;
 
 /// One RK4 step of the plant with a held command (benchmarks and tools).
