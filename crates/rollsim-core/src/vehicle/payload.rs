@@ -37,11 +37,22 @@
 //! J_x' = J_b + m_b (h_b − h')² + m_p (z_p − h')²
 //! ```
 //!
-//! Nothing else changes: the chassis (m1, z1), the suspension (c_φ, d_φ), the
-//! tyres' stiffnesses, the yaw inertia J_z and the axle distances l_f, l_r
-//! stay those of `[vehicle]` (the payload is a point mass over the CG in
-//! plan view, so it adds no yaw inertia and does not move the CG fore or
-//! aft); the wheel loads follow from the new masses (docs/model.md §1.2).
+//! In yaw the payload is not a point: it is spread along the load bed like
+//! the vehicle's own mass, so the yaw radius of gyration k_z = √(J_z/m) stays
+//! `[vehicle]`'s and the yaw inertia scales with the total mass m = m1 + m2:
+//!
+//! ```text
+//! J_z' = J_z · (m1 + m2') / (m1 + m2)
+//! ```
+//!
+//! (with J_z kept, an empty truck would keep a half-laden truck's yaw
+//! inertia on 56 % of its mass: on the pylon course, `truck-high-cg` empty,
+//! the driver–vehicle loop then oscillates to 0.67 g and rolls it over; with
+//! the rule its peak is 0.24 g). Nothing
+//! else changes: the chassis (m1, z1), the suspension (c_φ, d_φ), the tyres'
+//! stiffnesses and friction and the axle distances l_f, l_r stay those of
+//! `[vehicle]` (the payload's CG is over the vehicle's CG in plan view); the
+//! wheel loads follow from the new masses (docs/model.md §1.2).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -212,12 +223,15 @@ impl Payload {
 
 /// `vehicle` (read as the truck half laden) carrying `payload` instead:
 /// its rolling mass replaced by the body's with `payload` aboard
-/// ([`Body::with`]); every other parameter as it was. Not validated: the
-/// caller checks [`VehicleParams::validate`].
+/// ([`Body::with`]: m2, h, J_x), its yaw inertia scaled with the total mass
+/// (J_z' = J_z m'/m, the yaw radius of gyration kept); every other
+/// parameter as it was. Not validated: the caller checks
+/// [`VehicleParams::validate`].
 pub fn loaded(vehicle: &VehicleParams, payload: Payload) -> Result<VehicleParams, PayloadError> {
     let rolling = Body::of(vehicle)?.with(payload)?;
     let mut p = vehicle.clone();
     rolling.apply_to(&mut p);
+    p.j_z = vehicle.j_z * (p.mass() / vehicle.mass());
     Ok(p)
 }
 
@@ -313,9 +327,10 @@ mod tests {
                 assert!(rel(p.m2, v.m2) < 1e-12, "m2 {} vs {}", p.m2, v.m2);
                 assert!(rel(p.h, v.h) < 1e-12, "h {} vs {}", p.h, v.h);
                 assert!(rel(p.j_x, v.j_x) < 1e-12, "J_x {} vs {}", p.j_x, v.j_x);
+                assert_eq!(p.j_z, v.j_z, "the same total mass, the same J_z");
                 let mut rest = p.clone();
                 RollingMass::of(&v).apply_to(&mut rest);
-                assert_eq!(rest, v, "nothing but m2, h, J_x changes");
+                assert_eq!(rest, v, "nothing but m2, h, J_x (and J_z) changes");
             }
             // Given as above the road, the same.
             let by_road = Payload::above_road(0.5 * v.m2, v.h_roll + 1.2 * v.h, &v);
@@ -331,8 +346,14 @@ mod tests {
             let body = Body::of(&v).unwrap();
             for payload in [
                 Payload::NONE,
-                Payload { mass: 3000.0, z: 2.0 },
-                Payload { mass: 20_000.0, z: 0.3 },
+                Payload {
+                    mass: 3000.0,
+                    z: 2.0,
+                },
+                Payload {
+                    mass: 20_000.0,
+                    z: 0.3,
+                },
                 Payload { mass: 1.0, z: -0.4 },
             ] {
                 let r = body.with(payload).unwrap();
@@ -358,7 +379,8 @@ mod tests {
         assert!(rel(p.m2, 17_500.0) < 1e-15);
         assert!(rel(p.h, 21_275.0 / 17_500.0) < 1e-14);
         let hh = 21_275.0 / 17_500.0;
-        let by_hand = 23_338.75 + 6_250.0 * (0.92 - hh) * (0.92 - hh) + 11_250.0 * (1.38 - hh) * (1.38 - hh);
+        let by_hand =
+            23_338.75 + 6_250.0 * (0.92 - hh) * (0.92 - hh) + 11_250.0 * (1.38 - hh) * (1.38 - hh);
         assert!(rel(p.j_x, by_hand) < 1e-12);
         assert!((p.j_x - 24_188.928_571_4).abs() < 1e-6, "{}", p.j_x);
         // Empty: the body alone.
@@ -385,6 +407,27 @@ mod tests {
                 assert!(rel(p.h_cg(), h_cg) < 1e-12, "{preset:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_yaw_radius_of_gyration_is_kept() {
+        for v in vehicles() {
+            for (_, preset) in LoadPreset::ALL {
+                let p = loaded(&v, preset.payload(&v)).unwrap();
+                assert!(
+                    rel(p.j_z / p.mass(), v.j_z / v.mass()) < 1e-15,
+                    "{preset:?}"
+                );
+                let mut rest = p.clone();
+                RollingMass::of(&v).apply_to(&mut rest);
+                rest.j_z = v.j_z;
+                assert_eq!(rest, v, "{preset:?}: only m2, h, J_x and J_z change");
+            }
+        }
+        // Truck, empty: 35 000 kg m² · 8 050 / 14 300.
+        let v = Preset::Truck.params();
+        let e = loaded(&v, Payload::NONE).unwrap();
+        assert!(rel(e.j_z, 35_000.0 * 8_050.0 / 14_300.0) < 1e-15);
     }
 
     #[test]
@@ -431,7 +474,17 @@ mod tests {
         assert!(Body::of(&v).is_ok_and(|b| (b.j - 1.0).abs() < 1e-9));
         let body = Body::of(&Preset::Truck.params()).unwrap();
         assert!(body.with(Payload { mass: -1.0, z: 1.0 }).is_err());
-        assert!(body.with(Payload { mass: f64::NAN, z: 1.0 }).is_err());
-        assert!(body.with(Payload { mass: 1.0, z: f64::INFINITY }).is_err());
+        assert!(body
+            .with(Payload {
+                mass: f64::NAN,
+                z: 1.0
+            })
+            .is_err());
+        assert!(body
+            .with(Payload {
+                mass: 1.0,
+                z: f64::INFINITY
+            })
+            .is_err());
     }
 }
