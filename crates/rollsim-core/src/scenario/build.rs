@@ -13,6 +13,7 @@ use crate::driver::{
 };
 use crate::numfmt::Short;
 use crate::sim::{SimConfig, Simulation};
+use crate::vehicle::payload::{self, Payload, PayloadError};
 use crate::vehicle::{
     ActuatorOrder, Longitudinal, Preset, VehicleModel, VehicleParams, VehicleState, G,
 };
@@ -75,10 +76,80 @@ impl Scenario {
         self.file.vehicle.longitudinal
     }
 
-    /// The simulated plant's parameters: [`Self::vehicle_params`] with the
-    /// `[plant]` errors applied (the same without them), validated.
+    /// The payload of `[load]`: a preset's, relative to `[vehicle]`, or
+    /// `payload_kg` at `payload_h` above the road; `None` without `[load]`
+    /// (the plant is `[vehicle]`, half laden). A validated scenario's
+    /// section is one of the two forms (`check_load`).
+    pub fn payload(&self) -> Result<Option<Payload>, ScenarioError> {
+        let Some(load) = &self.file.load else {
+            return Ok(None);
+        };
+        let v = self.vehicle_params()?;
+        Ok(match (load.preset, load.payload_kg, load.payload_h) {
+            (Some(preset), _, _) => Some(preset.payload(&v)),
+            (None, Some(kg), Some(h)) => Some(Payload::above_road(kg, h, &v)),
+            _ => None,
+        })
+    }
+
+    /// The plant's vehicle before the `[plant]` errors: [`Self::vehicle_params`]
+    /// carrying the `[load]` payload instead of the believed half payload
+    /// ([`crate::vehicle::payload::loaded`]; exactly [`Self::vehicle_params`]
+    /// without `[load]`), validated. An error names `[load]` (the vehicle's
+    /// `j_x`, `m2` or `h` when its body has no positive roll inertia).
+    pub fn loaded_params(&self) -> Result<VehicleParams, ScenarioError> {
+        let v = self.vehicle_params()?;
+        let Some(payload) = self.payload()? else {
+            return Ok(v);
+        };
+        let p = payload::loaded(&v, payload).map_err(|e| match e {
+            PayloadError::BodyInertia { .. } => {
+                let (_, key) = self.blame("vehicle", &["j_x", "m2", "h"], "vehicle", "j_x");
+                self.error("vehicle", key, format!("with a [load] section, {e}"))
+            }
+            PayloadError::Payload { .. } => {
+                self.error("load", self.load_key(&["m2", "h"]), e.to_string())
+            }
+        })?;
+        p.validate().map_err(|e| {
+            self.error(
+                "load",
+                self.load_key(e.involves),
+                format!(
+                    "the plant with this payload is not valid: its {} = {} is not allowed: {}",
+                    e.field,
+                    Short(e.value),
+                    e.allowed
+                ),
+            )
+        })?;
+        Ok(p)
+    }
+
+    /// The `[load]` key to name for a condition on the loaded plant's
+    /// `involves` parameters: `preset` when the section gives one, else
+    /// `payload_h` for the height alone, else the one of `payload_kg` and
+    /// `payload_h` the file sets last.
+    pub(super) fn load_key(&self, involves: &[&str]) -> &'static str {
+        if self.file.load.as_ref().is_some_and(|l| l.preset.is_some()) {
+            return "preset";
+        }
+        match involves {
+            ["h"] => "payload_h",
+            ["m2"] | ["j_x"] => "payload_kg",
+            _ => {
+                self.blame("load", &["payload_kg", "payload_h"], "load", "payload_kg")
+                    .1
+            }
+        }
+    }
+
+    /// The simulated plant's parameters: [`Self::loaded_params`] (the
+    /// `[vehicle]` with the `[load]` payload, or `[vehicle]` itself) with
+    /// the `[plant]` errors applied (the same without them), validated. The
+    /// driver and the controller keep [`Self::vehicle_params`].
     pub fn plant_params(&self) -> Result<VehicleParams, ScenarioError> {
-        let mut p = self.vehicle_params()?;
+        let mut p = self.loaded_params()?;
         let errors = self.file.plant.errors();
         if errors.is_empty() {
             return Ok(p);
@@ -359,7 +430,8 @@ impl Scenario {
     }
 
     /// Builds the simulation with the scenario's own vehicle as the nominal
-    /// model and, as the plant, the same with its `[plant]` errors.
+    /// model and, as the plant, the same with its `[load]` payload and its
+    /// `[plant]` errors ([`Self::plant_params`]).
     pub fn build(&self) -> Result<Simulation, ScenarioError> {
         let params = self.plant_params()?;
         self.build_with_plant(params)

@@ -5,7 +5,7 @@
 //! and writes its message (`5e6 is not allowed: must be in (0, 1e6] m`).
 //! The checks that are not plain ranges (a lane that exists, pylons on the
 //! road, the profile's keys, the controller's sampling, RK4 stability, the
-//! plant's errors) are code in their section's function.
+//! payload's form, the plant's errors) are code in their section's function.
 
 use std::fmt;
 
@@ -18,7 +18,7 @@ use crate::driver::DriverPreset;
 use crate::numfmt::Short;
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
-use crate::vehicle::VehicleParams;
+use crate::vehicle::{LoadPreset, VehicleParams};
 
 use End::{Closed, Open};
 
@@ -42,6 +42,10 @@ pub const MAX_STEERING_RATE_DEG_S: f64 = 1e5;
 pub const MAX_SCALAR: f64 = 100.0;
 /// Largest relative plant error of `[plant]` (exclusive).
 pub const MAX_PLANT_ERROR: f64 = 0.9;
+/// Heaviest `load.payload_kg` \[kg].
+pub const MAX_PAYLOAD_KG: f64 = 1e5;
+/// Highest `load.payload_h` above the road \[m].
+pub const MAX_PAYLOAD_H: f64 = 10.0;
 /// Longest scenario name \[characters].
 pub const MAX_NAME_CHARS: usize = 100;
 
@@ -210,7 +214,7 @@ impl KeyRange {
 /// one point of its checks, see [`Scenario::validate`]). A value outside
 /// its range is refused as `VALUE is not allowed: ALLOWED` ([`Limit::allowed`])
 /// on `section.key`, located in the file.
-pub static KEY_RANGES: [KeyRange; 18] = [
+pub static KEY_RANGES: [KeyRange; 20] = [
     KeyRange {
         section: "road",
         key: "length",
@@ -329,6 +333,19 @@ pub static KEY_RANGES: [KeyRange; 18] = [
         value: |f| f.driver.scalar,
         limit: Limit::within(MAX_SCALAR, ""),
     },
+    KeyRange {
+        section: "load",
+        key: "payload_kg",
+        value: |f| f.load.as_ref().and_then(|l| l.payload_kg),
+        limit: Limit::between(Closed(0.0), Closed(MAX_PAYLOAD_KG), "kg"),
+    },
+    // Above the road.
+    KeyRange {
+        section: "load",
+        key: "payload_h",
+        value: |f| f.load.as_ref().and_then(|l| l.payload_h),
+        limit: Limit::between(Open(0.0), Closed(MAX_PAYLOAD_H), "m"),
+    },
 ];
 
 /// The range of a two-point driver key ([`super::DriverSection::two_point_keys`]):
@@ -393,6 +410,7 @@ impl Scenario {
         self.check_driver()?;
         self.check_controller()?;
         self.check_stability(&params)?;
+        self.check_load()?;
         self.check_plant()?;
         self.check_profile()
     }
@@ -762,6 +780,72 @@ impl Scenario {
         Ok(())
     }
 
+    /// `[load]`: the payload as `preset` or as `payload_kg` and `payload_h`
+    /// (a preset with either key: `Conflict`; one key alone, or an empty
+    /// section: `Missing`), the ranges, a vehicle whose body has a positive
+    /// own roll inertia, and the loaded plant valid and RK4-stable at
+    /// `sim.dt` ([`Scenario::loaded_params`]).
+    fn check_load(&self) -> Result<(), ScenarioError> {
+        let Some(load) = &self.file.load else {
+            return Ok(());
+        };
+        let presets: Vec<&str> = LoadPreset::ALL.iter().map(|p| p.0).collect();
+        let explicit = [
+            ("payload_kg", load.payload_kg),
+            ("payload_h", load.payload_h),
+        ];
+        if load.preset.is_some() {
+            if let Some((key, _)) = explicit.iter().find(|(_, v)| v.is_some()) {
+                return Err(self.error_of(
+                    ScenarioErrorKind::Conflict,
+                    "load",
+                    key,
+                    "give the payload as `preset` or as `payload_kg` and `payload_h`, not both",
+                ));
+            }
+        } else {
+            match (load.payload_kg, load.payload_h) {
+                (None, None) => {
+                    return Err(self.error_of(
+                        ScenarioErrorKind::Missing,
+                        "",
+                        "load",
+                        format!(
+                            "`[load]` needs a `preset` ({}) or `payload_kg` and `payload_h`; without the section the plant is [vehicle]",
+                            presets.join(", ")
+                        ),
+                    ));
+                }
+                (Some(_), None) => {
+                    return Err(self.error_of(
+                        ScenarioErrorKind::Missing,
+                        "load",
+                        "payload_h",
+                        "`payload_kg` needs `payload_h`, the height of the payload's CG above the road [m]",
+                    ));
+                }
+                (None, Some(_)) => {
+                    return Err(self.error_of(
+                        ScenarioErrorKind::Missing,
+                        "load",
+                        "payload_kg",
+                        "`payload_h` needs `payload_kg`, the payload's mass [kg]",
+                    ));
+                }
+                (Some(_), Some(_)) => {}
+            }
+        }
+        self.check_ranges("load")?;
+        let plant = self.loaded_params()?;
+        check_step_stability(&plant, self.file.sim.dt, MIN_DT).map_err(|e| {
+            self.error(
+                "load",
+                self.load_key(e.involves),
+                format!("the plant with this payload: {e}"),
+            )
+        })
+    }
+
     /// `[plant]`: every relative error within [`PLANT_ERROR_LIMIT`], and
     /// the plant they make valid and RK4-stable at `sim.dt`.
     fn check_plant(&self) -> Result<(), ScenarioError> {
@@ -869,6 +953,8 @@ mod tests {
                 "driver.reversal_after: must be in [0, 3600] s",
                 "driver.reversal_roll_rate_deg_s: must be in (0, 1e4] °/s",
                 "driver.scalar: must be within ±100",
+                "load.payload_kg: must be in [0, 1e5] kg",
+                "load.payload_h: must be in (0, 10] m",
             ]
         );
         assert_eq!(

@@ -10,7 +10,9 @@
 //! controller.kind`; a new kind starts from its defaults, so no key of the
 //! old kind is left behind), then every `--set` as given, then `--epsilon`,
 //! then `--dt`. Two edits of the same key are refused, and so is a
-//! controller key on a scenario that runs no controller.
+//! controller key on a scenario that runs no controller. An edit of one of
+//! two exclusive forms replaces the file's other: `initial.lane` and
+//! `initial.y`; `load.preset` and `load.payload_kg`/`load.payload_h`.
 
 use super::{Scenario, ScenarioError, ScenarioErrorKind};
 use crate::control::{ControllerKind, ControllerSpec};
@@ -186,6 +188,19 @@ impl Edits {
     }
 }
 
+/// The keys of `[section]` that an edit of `key` replaces: the other form
+/// of the same thing (`initial.lane` / `initial.y`; `load.preset` /
+/// `load.payload_kg` and `load.payload_h`).
+fn exclusive_with(section: &str, key: &str) -> &'static [&'static str] {
+    match (section, key) {
+        ("initial", "y") => &["lane"],
+        ("initial", "lane") => &["y"],
+        ("load", "preset") => &["payload_kg", "payload_h"],
+        ("load", "payload_kg" | "payload_h") => &["preset"],
+        _ => &[],
+    }
+}
+
 impl Scenario {
     /// This scenario with `edits` applied (in the order of the module docs)
     /// and validated once, like a file. An error names the key and the
@@ -283,17 +298,14 @@ impl Scenario {
                         return Err(refuse(format!("`{section}` is not a section")));
                     };
                     table.insert(k.to_string(), value);
-                    // The start is `lane` or `y`: an edit of one replaces
-                    // the file's other (both edited are refused as a conflict).
-                    let other = match (section, k) {
-                        ("initial", "y") => Some("lane"),
-                        ("initial", "lane") => Some("y"),
-                        _ => None,
-                    };
-                    if let Some(other) = other {
-                        let full = format!("initial.{other}");
+                    // Exclusive forms of one thing: the start is `lane` or
+                    // `y`, the payload `preset` or `payload_kg` and
+                    // `payload_h`. An edit of one form replaces the file's
+                    // other (both edited are refused as a conflict).
+                    for other in exclusive_with(section, k) {
+                        let full = format!("{section}.{other}");
                         if !sources.iter().any(|s| s.key() == full) {
-                            table.remove(other);
+                            table.remove(*other);
                         }
                     }
                 }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::driver::{DriverPreset, TwoPointParams};
 use crate::vehicle::params::vehicle_param_list;
-use crate::vehicle::{Longitudinal, Preset, VehicleParams};
+use crate::vehicle::{LoadPreset, Longitudinal, Preset, VehicleParams};
 use crate::world::Road;
 
 /// Generates [`VehicleSection`] from [`crate::vehicle::params::vehicle_param_list`].
@@ -78,6 +78,50 @@ pub struct ScenarioFile {
     /// Relative errors of the simulated plant (parameter-error studies).
     #[serde(default, skip_serializing_if = "PlantSection::is_empty")]
     pub plant: PlantSection,
+    /// The payload aboard the plant, which the driver and the controller do
+    /// not know (`None`: no `[load]`, the plant is `[vehicle]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<LoadSection>,
+}
+
+/// `[load]`: the payload actually aboard. `[vehicle]` is the truck as the
+/// driver and the controller believe it, half laden; the plant carries this
+/// payload instead (docs/model.md §2.1, `vehicle::payload`): its body
+/// (0.5·m2 at 0.8·h above the roll joint) plus the payload, given as a
+/// `preset` or as `payload_kg` at `payload_h` (both, and not with a preset).
+/// `[plant]`'s relative errors apply on top of the loaded plant.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSection {
+    /// `empty`, `half` (the plant is `[vehicle]`), `laden` or `top-heavy`:
+    /// a payload relative to `[vehicle]`'s m2 and h ([`LoadPreset`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<LoadPreset>,
+    /// Payload mass m_p \[kg], in \[0, 1e5] (0: the plant is the body alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_kg: Option<f64>,
+    /// Height of the payload's CG above the road \[m], in (0, 10].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_h: Option<f64>,
+}
+
+impl LoadSection {
+    /// The section's preset.
+    pub fn preset(preset: LoadPreset) -> Self {
+        Self {
+            preset: Some(preset),
+            ..Self::default()
+        }
+    }
+
+    /// The section of `payload_kg` \[kg] at `payload_h` \[m] above the road.
+    pub fn payload(payload_kg: f64, payload_h: f64) -> Self {
+        Self {
+            preset: None,
+            payload_kg: Some(payload_kg),
+            payload_h: Some(payload_h),
+        }
+    }
 }
 
 /// `[plant]`: relative errors of the simulated plant's parameters, while the
