@@ -19,7 +19,7 @@ mod common;
 const CASES: usize = 6_000;
 
 /// Keys a hostile user sets: real ones of every section, and some that are not.
-const KEYS: [&str; 30] = [
+const KEYS: [&str; 33] = [
     "vehicle.h",
     "vehicle.m2",
     "vehicle.c_phi",
@@ -50,10 +50,13 @@ const KEYS: [&str; 30] = [
     "vehicle.hh",
     "bogus.key",
     "plant.h",
+    "load.preset",
+    "load.payload_kg",
+    "load.payload_h",
 ];
 
 /// Values written after `=`.
-const VALUES: [&str; 26] = [
+const VALUES: [&str; 28] = [
     "0",
     "-1",
     "-0.001",
@@ -75,6 +78,8 @@ const VALUES: [&str; 26] = [
     "rac-backup",
     "rac-continuous",
     "none",
+    "laden",
+    "top-heavy",
     "bogus",
     "\"\"",
     "../../x",

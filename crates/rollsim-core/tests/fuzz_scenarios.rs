@@ -50,7 +50,7 @@ const VALUES: [&str; 22] = [
 ];
 
 /// Keys a mutation adds (section, key), to reach fields the files leave out.
-const KEYS: [(&str, &str); 34] = [
+const KEYS: [(&str, &str); 37] = [
     ("vehicle", "c_phi"),
     ("vehicle", "d_phi"),
     ("vehicle", "h"),
@@ -85,6 +85,9 @@ const KEYS: [(&str, &str); 34] = [
     ("sim", "controller_delay_samples"),
     ("end", "x_end"),
     ("end", "t_max"),
+    ("load", "preset"),
+    ("load", "payload_kg"),
+    ("load", "payload_h"),
 ];
 
 /// One random mutation of `text`.
@@ -128,6 +131,10 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
                 "layout" => ["\"alternating\"", "\"points\"", "\"iso3888-2\"", "\"x\""]
                     [rng.random_range(0..4)]
                 .to_string(),
+                "preset" if section == "load" => {
+                    ["\"laden\"", "\"top-heavy\"", "\"empty\"", "\"full\""][rng.random_range(0..4)]
+                        .to_string()
+                }
                 _ if rng.random_bool(0.5) => pick(rng),
                 _ => ["0.5", "2.0", "10.0", "1.0", "0.002", "100.0", "3"][rng.random_range(0..7)]
                     .to_string(),

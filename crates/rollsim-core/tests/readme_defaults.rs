@@ -197,3 +197,75 @@ fn the_readme_lists_every_shipped_scenario_truthfully() {
         assert_eq!(r.controller, f.controller.name(), "{}: controller", r.file);
     }
 }
+
+/// The first number of a table cell (`6250 (−50 %)` → 6250) with its
+/// number of decimals; `None` for `–`.
+fn cell_number(cell: &str) -> Option<(f64, usize)> {
+    let token = cell.split_whitespace().next()?;
+    let value = token.parse::<f64>().ok()?;
+    let decimals = token.split_once('.').map_or(0, |(_, d)| d.len());
+    Some((value, decimals))
+}
+
+/// The page's `[load]` preset table (docs/scenario-format.md, "Payload")
+/// gives the code's m2, h, J_x, J_z, h_cg and SSF of each preset on `truck`,
+/// to the digits it prints, and the payload as `payload_kg`/`payload_h`.
+#[test]
+fn the_load_preset_table_matches_the_code() {
+    use rollsim_core::vehicle::payload::loaded;
+    use rollsim_core::vehicle::LoadPreset;
+
+    let page = readme();
+    let start = page
+        .find("## Payload (`[load]`)")
+        .expect("docs/scenario-format.md has a Payload section");
+    let section = &page[start + 3..];
+    let section = &section[..section.find("\n## ").unwrap_or(section.len())];
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| l.trim_matches('|').split('|').map(str::trim).collect())
+        .collect();
+    let names: Vec<&str> = rows.iter().map(|r| r[0].trim_matches('`')).collect();
+    let all: Vec<&str> = LoadPreset::ALL.iter().map(|p| p.0).collect();
+    assert_eq!(names, all, "the table lists every preset, in order");
+    let v = Preset::Truck.params();
+    for row in &rows {
+        let name = row[0].trim_matches('`');
+        let preset = LoadPreset::from_name(name).unwrap();
+        let payload = preset.payload(&v);
+        let p = loaded(&v, payload).unwrap();
+        let payload_h = (payload.mass > 0.0).then(|| payload.height_above_road(&v));
+        let code = [
+            ("payload_kg", Some(payload.mass)),
+            ("payload_h", payload_h),
+            ("m2", Some(p.m2)),
+            ("h", Some(p.h)),
+            ("J_x", Some(p.j_x)),
+            ("J_z", Some(p.j_z)),
+            ("h_cg", Some(p.h_cg())),
+            ("SSF", Some(p.static_stability_factor())),
+        ];
+        for (i, (what, value)) in code.into_iter().enumerate() {
+            let shown = cell_number(row[i + 1]);
+            match (shown, value) {
+                (Some((shown, decimals)), Some(value)) => {
+                    let half_unit = 0.5 * 10f64.powi(-(decimals as i32)) + 1e-9;
+                    assert!(
+                        (shown - value).abs() <= half_unit,
+                        "scenario-format.md `{name}` {what} = {shown}, the code gives {value}"
+                    );
+                }
+                (None, None) => {}
+                _ => panic!(
+                    "scenario-format.md `{name}` {what}: `{}` vs {value:?}",
+                    row[i + 1]
+                ),
+            }
+        }
+        // The half preset is the [vehicle] itself.
+        if preset == LoadPreset::Half {
+            assert!((p.h_cg() - v.h_cg()).abs() < 1e-12);
+        }
+    }
+}

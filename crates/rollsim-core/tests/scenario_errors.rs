@@ -380,3 +380,70 @@ fn inline_profile_errors_name_the_line_of_the_point() {
     // The library refuses it too.
     assert!(SteeringProfile::new_limited(vec![(0.0, 0.0), (1.0, 20.0)], 10.0).is_err());
 }
+
+#[test]
+fn load_errors_name_the_key_and_what_is_allowed() {
+    use rollsim_core::scenario::ScenarioErrorKind as K;
+    let kind = |text: &str| {
+        Scenario::from_str(text, Path::new("bad.toml"))
+            .unwrap_err()
+            .kind
+    };
+    // The ranges (KEY_RANGES).
+    assert_eq!(
+        err("[vehicle]\n[load]\npayload_kg = 3000.0\npayload_h = 12\n"),
+        "bad.toml:4:13: `load.payload_h`: 12 is not allowed: must be in (0, 10] m"
+    );
+    assert_eq!(
+        err("[vehicle]\n[load]\npayload_kg = -1\npayload_h = 2.0\n"),
+        "bad.toml:3:14: `load.payload_kg`: -1 is not allowed: must be in [0, 1e5] kg"
+    );
+    assert_eq!(
+        err("[vehicle]\n[load]\npayload_kg = 3000.0\npayload_h = 0\n"),
+        "bad.toml:4:13: `load.payload_h`: 0 is not allowed: must be in (0, 10] m"
+    );
+    // A preset or both keys.
+    let text = "[vehicle]\n[load]\npreset = \"laden\"\npayload_kg = 3000.0\n";
+    assert_eq!(
+        err(text),
+        "bad.toml:4:14: `load.payload_kg`: give the payload as `preset` or as `payload_kg` and `payload_h`, not both"
+    );
+    assert_eq!(kind(text), K::Conflict);
+    let text = "[vehicle]\n[load]\npayload_kg = 3000.0\n";
+    assert_eq!(
+        err(text),
+        "bad.toml: `load.payload_h`: `payload_kg` needs `payload_h`, the height of the payload's CG above the road [m]"
+    );
+    assert_eq!(kind(text), K::Missing);
+    assert_eq!(
+        err("[vehicle]\n[load]\npayload_h = 2.0\n"),
+        "bad.toml: `load.payload_kg`: `payload_h` needs `payload_kg`, the payload's mass [kg]"
+    );
+    assert_eq!(
+        err("[vehicle]\n[load]\n"),
+        "bad.toml: `load`: `[load]` needs a `preset` (empty, half, laden, top-heavy) or `payload_kg` and `payload_h`; without the section the plant is [vehicle]"
+    );
+    assert_eq!(kind("[vehicle]\n[load]\n"), K::Missing);
+    // Unknown presets and keys.
+    assert_eq!(
+        err("[vehicle]\n[load]\npreset = \"full\"\n"),
+        "bad.toml:3:10: `load.preset`: unknown variant `full`, expected one of `empty`, `half`, `laden`, `top-heavy`"
+    );
+    contains_all(
+        &err("[vehicle]\n[load]\nmass = 3000.0\n"),
+        &["bad.toml:3:", "unknown field `mass`", "payload_kg"],
+    );
+    // The loaded plant must be a valid vehicle: 1e5 kg at 2 m is too heavy
+    // for the roll stiffness.
+    assert_eq!(
+        err("[vehicle]\n[load]\npayload_kg = 1e5\npayload_h = 2.0\n"),
+        "bad.toml:4:13: `load.payload_h`: the plant with this payload is not valid: its c_phi = 1.2e6 is not allowed: must exceed m2·g·h = 1.429808e6 N m/rad for static roll stability (c_phi > m2 g h; c_phi = 1.2e6, m2 = 106250 kg, h = 1.371764705882353 m)"
+    );
+    // A vehicle whose body has no roll inertia of its own carries no [load].
+    assert_eq!(
+        err("[vehicle]\nm2 = 10000.0\nj_x = 500.0\n[load]\npreset = \"empty\"\n"),
+        "bad.toml:3:7: `vehicle.j_x`: with a [load] section, the unladen body's own roll inertia J_b = J_x − 0.04·m2·h² = -29 kg m² must be > 0 (J_x = 500 kg m², m2 = 10000 kg, h = 1.15 m; [vehicle] is the truck half laden, its body 0.5·m2 at 0.8·h): raise j_x above 529 kg m²"
+    );
+    // Without [load] that vehicle is what it was.
+    common::scenario("[vehicle]\nm2 = 10000.0\nj_x = 500.0\n");
+}
