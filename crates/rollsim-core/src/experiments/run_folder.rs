@@ -80,7 +80,8 @@ pub struct Provenance {
     pub overrides: Vec<String>,
     /// The resolved scenario as TOML: what `--from-summary` loads.
     pub scenario_toml: String,
-    /// The plant's vehicle parameters after preset, edits and `[plant]` errors (SI units).
+    /// The plant's vehicle parameters after preset, edits, the `[load]` payload
+    /// and the `[plant]` errors (SI units): the plant the run used.
     pub vehicle: VehicleParams,
     /// Physics step \[s].
     pub dt: f64,
