@@ -231,15 +231,13 @@ fn patch(text: &str, key: &str, item: Option<Item>) -> Result<String, String> {
     match item {
         Some(i) => {
             table.insert(last, i);
-            // The start is `lane` or `y`: setting one replaces the other
-            // (as the command line's `--set` does).
-            let other = match (parents, *last) {
-                (["initial"], "y") => Some("lane"),
-                (["initial"], "lane") => Some("y"),
-                _ => None,
-            };
-            if let Some(other) = other {
-                table.remove(other);
+            // An edit of one of two exclusive forms (`initial.lane` / `y`,
+            // `load.preset` / `payload_kg`, `payload_h`) replaces the other,
+            // as the command line's `--set` does: the core's rule.
+            if let [section] = parents {
+                for other in rollsim_core::scenario::exclusive_with(section, last) {
+                    table.remove(other);
+                }
             }
         }
         None => {

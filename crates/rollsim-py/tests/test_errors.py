@@ -166,6 +166,25 @@ def test_the_start_is_a_lane_or_a_y(tmp_path):
     assert (info.value.field, info.value.kind) == ("initial.y", "conflict")
 
 
+def test_the_load_is_a_preset_or_a_payload(tmp_path):
+    """`set("load.preset", …)` replaces the file's payload keys and vice versa (the core's rule, as the CLI's --set)."""
+    path = tmp_path / "laden.toml"
+    path.write_text(
+        (SCENARIOS / "pylon_course.toml").read_text() + "\n[load]\npayload_kg = 3000.0\npayload_h = 2.5\n"
+    )
+    sc = rollsim.Scenario.load(path)
+    sc.set("load.preset", "top-heavy")
+    sc.set("end.t_max", 1.0)
+    ref = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml")
+    ref.set("load.preset", "top-heavy")
+    ref.set("end.t_max", 1.0)
+    assert rollsim.run(sc).telemetry_csv() == rollsim.run(ref).telemetry_csv()
+    with pytest.raises(rollsim.ScenarioError) as info:
+        sc.set("load.payload_kg", 0.0)  # drops the preset: payload_h is missing
+    assert info.value.field == "load.payload_h", str(info.value)
+    assert rollsim.run(sc).telemetry_csv() == rollsim.run(ref).telemetry_csv()  # unchanged
+
+
 def test_a_new_controller_kind_starts_from_its_defaults():
     """`set("controller.kind", …)` is the CLI's --controller: no key of the old kind stays."""
     sc = rollsim.Scenario.load(SCENARIOS / "pylon_course_rac_discrete.toml")

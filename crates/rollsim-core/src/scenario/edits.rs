@@ -190,8 +190,10 @@ impl Edits {
 
 /// The keys of `[section]` that an edit of `key` replaces: the other form
 /// of the same thing (`initial.lane` / `initial.y`; `load.preset` /
-/// `load.payload_kg` and `load.payload_h`).
-fn exclusive_with(section: &str, key: &str) -> &'static [&'static str] {
+/// `load.payload_kg` and `load.payload_h`). Every editor of scenario text
+/// asks here (the command line through [`Scenario::edited`], Python's
+/// `Scenario.set`), so the rule is written once.
+pub fn exclusive_with(section: &str, key: &str) -> &'static [&'static str] {
     match (section, key) {
         ("initial", "y") => &["lane"],
         ("initial", "lane") => &["y"],

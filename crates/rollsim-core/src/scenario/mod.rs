@@ -13,7 +13,7 @@ mod format;
 pub use build::*;
 pub use checks::*;
 pub use courses::*;
-pub use edits::{Edits, Setting, SettingError};
+pub use edits::{exclusive_with, Edits, Setting, SettingError};
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use format::*;
 
