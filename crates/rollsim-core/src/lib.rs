@@ -9,12 +9,18 @@
 //! Conventions (ISO 8855): x forward, y left, z up, SI units, f64, angles in
 //! radians. φ > 0: load rolled to the right (left turn). R > 0: right wheels
 //! loaded; R = +1 lifts the left wheels.
+//!
+//! Layers, one way (`a ← b`: b uses a): `numerics ← vehicle ← sense ←
+//! control ← sim ← scenario ← experiments`, with `world ← driver ← sim`;
+//! `sense` (what the ECU's sensors measure, `[sensors]`) uses only
+//! `vehicle` and `numerics`. docs/architecture.md has the table.
 pub mod control;
 pub mod driver;
 pub mod experiments;
 pub mod numerics;
 pub mod numfmt;
 pub mod scenario;
+pub mod sense;
 pub mod sim;
 pub mod vehicle;
 pub mod world;

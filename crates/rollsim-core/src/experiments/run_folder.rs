@@ -229,6 +229,20 @@ pub fn write(
     course: &Course,
     summary: &impl Serialize,
 ) -> Result<(), RunFolderError> {
+    write_with_sensors(out, telemetry, &[], course, summary)
+}
+
+/// [`write`], and `sensors.csv` as well when `sensors` (the run's
+/// [`crate::sim::Simulation::sensor_log`]) is not empty: one row per
+/// delivered sensor sample ([`crate::sense::write_sensors_csv`]). Without
+/// a sensor model the log is empty and the folder is exactly [`write`]'s.
+pub fn write_with_sensors(
+    out: &Path,
+    telemetry: &[TelemetryRow],
+    sensors: &[crate::sense::Measurement],
+    course: &Course,
+    summary: &impl Serialize,
+) -> Result<(), RunFolderError> {
     let mut csv = Vec::new();
     write_csv(&mut csv, telemetry).map_err(|e| RunFolderError::Serialise(e.to_string()))?;
     let ser = |e: serde_json::Error| RunFolderError::Serialise(e.to_string());
@@ -238,13 +252,17 @@ pub fn write(
     let summary = serde_json::to_string_pretty(summary)
         .map_err(ser)?
         .into_bytes();
-    write_files(
-        out,
-        &[
-            ("telemetry.csv", csv),
-            ("scene.json", scene),
-            ("summary.json", summary),
-        ],
-    )?;
+    let mut files = vec![
+        ("telemetry.csv", csv),
+        ("scene.json", scene),
+        ("summary.json", summary),
+    ];
+    if !sensors.is_empty() {
+        let mut text = Vec::new();
+        crate::sense::write_sensors_csv(&mut text, sensors)
+            .map_err(|e| RunFolderError::Serialise(e.to_string()))?;
+        files.push(("sensors.csv", text));
+    }
+    write_files(out, &files)?;
     Ok(())
 }

@@ -12,6 +12,7 @@ use crate::driver::{
     SteeringProfile, StraightDriver, TwoPointDriver,
 };
 use crate::numfmt::Short;
+use crate::sense::{SensorConfigError, SensorGeometry, SensorKind, SensorModel};
 use crate::sim::{SimConfig, Simulation};
 use crate::vehicle::payload::{self, Payload, PayloadError};
 use crate::vehicle::{
@@ -451,7 +452,11 @@ impl Scenario {
         let controller = self.controller(&nominal)?;
         let (x, y) = self.start_position();
         let initial = VehicleState::new(x, y, self.initial_speed());
-        Ok(Simulation::new(
+        let geometry = SensorGeometry {
+            track: plant.params().track,
+            l_f: plant.params().l_f,
+        };
+        let mut sim = Simulation::new(
             self.name(),
             plant,
             initial,
@@ -459,7 +464,32 @@ impl Scenario {
             driver,
             controller,
             self.sim_config(),
-        ))
+        );
+        if let Some(sensors) = self.sensor_model(geometry)? {
+            sim.set_sensors(sensors);
+        }
+        Ok(sim)
+    }
+
+    /// The `[sensors]` model on a plant of `geometry`, stepped at `sim.dt`;
+    /// `None` for `kind = "ideal"` (no sensor model runs).
+    pub fn sensor_model(
+        &self,
+        geometry: SensorGeometry,
+    ) -> Result<Option<SensorModel>, ScenarioError> {
+        let s = &self.file.sensors;
+        if s.kind == SensorKind::Ideal {
+            return Ok(None);
+        }
+        SensorModel::new(s.config(), geometry, self.file.sim.dt)
+            .map(Some)
+            .map_err(|e| {
+                let key = match e {
+                    SensorConfigError::Rate { .. } => "rate_hz",
+                    SensorConfigError::Delay { .. } => "delay_s",
+                };
+                self.error("sensors", key, e.to_string())
+            })
     }
 }
 

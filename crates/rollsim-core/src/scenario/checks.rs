@@ -16,6 +16,7 @@ use super::{
 use crate::control::MIN_PREDICTION_STEP;
 use crate::driver::DriverPreset;
 use crate::numfmt::Short;
+use crate::sense::{delay_steps, sample_steps, SensorKind};
 use crate::sim::divergence::check_step_stability;
 use crate::sim::limits::{MAX_T, MIN_DT};
 use crate::vehicle::{LoadPreset, VehicleParams};
@@ -46,6 +47,10 @@ pub const MAX_PLANT_ERROR: f64 = 0.9;
 pub const MAX_PAYLOAD_KG: f64 = 1e5;
 /// Highest `load.payload_h` above the road \[m].
 pub const MAX_PAYLOAD_H: f64 = 10.0;
+/// Fastest `sensors.rate_hz` \[Hz] (one sample per step at dt = 1e-4 s).
+pub const MAX_SENSOR_RATE_HZ: f64 = 1e4;
+/// Longest `sensors.delay_s` \[s].
+pub const MAX_SENSOR_DELAY_S: f64 = 1.0;
 /// Longest scenario name \[characters].
 pub const MAX_NAME_CHARS: usize = 100;
 
@@ -214,7 +219,7 @@ impl KeyRange {
 /// one point of its checks, see [`Scenario::validate`]). A value outside
 /// its range is refused as `VALUE is not allowed: ALLOWED` ([`Limit::allowed`])
 /// on `section.key`, located in the file.
-pub static KEY_RANGES: [KeyRange; 20] = [
+pub static KEY_RANGES: [KeyRange; 37] = [
     KeyRange {
         section: "road",
         key: "length",
@@ -346,6 +351,109 @@ pub static KEY_RANGES: [KeyRange; 20] = [
         value: |f| f.load.as_ref().and_then(|l| l.payload_h),
         limit: Limit::between(Open(0.0), Closed(MAX_PAYLOAD_H), "m"),
     },
+    // `[sensors]`, in the file's units (°/s, mg, °, km/h).
+    KeyRange {
+        section: "sensors",
+        key: "rate_hz",
+        value: |f| Some(f.sensors.rate_hz),
+        limit: Limit::between(Open(0.0), Closed(MAX_SENSOR_RATE_HZ), "Hz"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "delay_s",
+        value: |f| Some(f.sensors.delay_s),
+        limit: Limit::between(Closed(0.0), Closed(MAX_SENSOR_DELAY_S), "s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "imu_height",
+        value: |f| Some(f.sensors.imu_height),
+        limit: Limit::within(10.0, "m"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "gyro_noise_dps",
+        value: |f| Some(f.sensors.gyro_noise_dps),
+        limit: Limit::between(Closed(0.0), Closed(100.0), "°/s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "gyro_offset_dps",
+        value: |f| Some(f.sensors.gyro_offset_dps),
+        limit: Limit::between(Closed(0.0), Closed(100.0), "°/s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "gyro_drift_dps_rts",
+        value: |f| Some(f.sensors.gyro_drift_dps_rts),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°/s/√s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "gyro_lsb_dps",
+        value: |f| Some(f.sensors.gyro_lsb_dps),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°/s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "accel_noise_mg",
+        value: |f| Some(f.sensors.accel_noise_mg),
+        limit: Limit::between(Closed(0.0), Closed(1000.0), "mg"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "accel_offset_mg",
+        value: |f| Some(f.sensors.accel_offset_mg),
+        limit: Limit::between(Closed(0.0), Closed(1000.0), "mg"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "accel_drift_mg_rts",
+        value: |f| Some(f.sensors.accel_drift_mg_rts),
+        limit: Limit::between(Closed(0.0), Closed(100.0), "mg/√s"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "accel_lsb_mg",
+        value: |f| Some(f.sensors.accel_lsb_mg),
+        limit: Limit::between(Closed(0.0), Closed(100.0), "mg"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "steer_noise_deg",
+        value: |f| Some(f.sensors.steer_noise_deg),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "steer_lsb_deg",
+        value: |f| Some(f.sensors.steer_lsb_deg),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "wheel_angle_noise_deg",
+        value: |f| Some(f.sensors.wheel_angle_noise_deg),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "wheel_angle_lsb_deg",
+        value: |f| Some(f.sensors.wheel_angle_lsb_deg),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "°"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "wheel_speed_noise_kmh",
+        value: |f| Some(f.sensors.wheel_speed_noise_kmh),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "km/h"),
+    },
+    KeyRange {
+        section: "sensors",
+        key: "wheel_speed_lsb_kmh",
+        value: |f| Some(f.sensors.wheel_speed_lsb_kmh),
+        limit: Limit::between(Closed(0.0), Closed(10.0), "km/h"),
+    },
 ];
 
 /// The range of a two-point driver key ([`super::DriverSection::two_point_keys`]):
@@ -412,6 +520,7 @@ impl Scenario {
         self.check_stability(&params)?;
         self.check_load()?;
         self.check_plant()?;
+        self.check_sensors()?;
         self.check_profile()
     }
 
@@ -866,6 +975,26 @@ impl Scenario {
         })
     }
 
+    /// `[sensors]`: the ranges, and with `kind = "imu"` a sample period
+    /// 1/rate_hz and a delay that are whole numbers of `sim.dt` (the sensor
+    /// model samples every k physics steps and holds each measurement n
+    /// steps; `crate::sense::sample_steps`, `delay_steps`).
+    fn check_sensors(&self) -> Result<(), ScenarioError> {
+        self.check_ranges("sensors")?;
+        let s = &self.file.sensors;
+        if s.kind != SensorKind::Imu {
+            return Ok(());
+        }
+        let dt = self.file.sim.dt;
+        sample_steps(s.rate_hz, dt).map_err(|e| {
+            self.error_of(ScenarioErrorKind::Conflict, "sensors", "rate_hz", e.to_string())
+        })?;
+        delay_steps(s.delay_s, dt).map_err(|e| {
+            self.error_of(ScenarioErrorKind::Conflict, "sensors", "delay_s", e.to_string())
+        })?;
+        Ok(())
+    }
+
     /// A profile driver's profile loads (the file or the points).
     fn check_profile(&self) -> Result<(), ScenarioError> {
         if self.file.driver.kind == DriverKind::Profile {
@@ -955,6 +1084,23 @@ mod tests {
                 "driver.scalar: must be within ±100",
                 "load.payload_kg: must be in [0, 1e5] kg",
                 "load.payload_h: must be in (0, 10] m",
+                "sensors.rate_hz: must be in (0, 1e4] Hz",
+                "sensors.delay_s: must be in [0, 1] s",
+                "sensors.imu_height: must be within ±10 m",
+                "sensors.gyro_noise_dps: must be in [0, 100] °/s",
+                "sensors.gyro_offset_dps: must be in [0, 100] °/s",
+                "sensors.gyro_drift_dps_rts: must be in [0, 10] °/s/√s",
+                "sensors.gyro_lsb_dps: must be in [0, 10] °/s",
+                "sensors.accel_noise_mg: must be in [0, 1000] mg",
+                "sensors.accel_offset_mg: must be in [0, 1000] mg",
+                "sensors.accel_drift_mg_rts: must be in [0, 100] mg/√s",
+                "sensors.accel_lsb_mg: must be in [0, 100] mg",
+                "sensors.steer_noise_deg: must be in [0, 10] °",
+                "sensors.steer_lsb_deg: must be in [0, 10] °",
+                "sensors.wheel_angle_noise_deg: must be in [0, 10] °",
+                "sensors.wheel_angle_lsb_deg: must be in [0, 10] °",
+                "sensors.wheel_speed_noise_kmh: must be in [0, 10] km/h",
+                "sensors.wheel_speed_lsb_kmh: must be in [0, 10] km/h",
             ]
         );
         assert_eq!(

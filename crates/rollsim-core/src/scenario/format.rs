@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::driver::{DriverPreset, TwoPointParams};
+use crate::sense::{SensorConfig, SensorKind};
 use crate::vehicle::params::vehicle_param_list;
 use crate::vehicle::{LoadPreset, Longitudinal, Preset, VehicleParams};
 use crate::world::Road;
@@ -82,6 +83,121 @@ pub struct ScenarioFile {
     /// not know (`None`: no `[load]`, the plant is `[vehicle]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load: Option<LoadSection>,
+    /// What the ECU's sensors measure (default `kind = "ideal"`: no sensor
+    /// model, nothing recorded).
+    #[serde(default, skip_serializing_if = "SensorSection::is_default")]
+    pub sensors: SensorSection,
+}
+
+/// `[sensors]`: the sensor model of the plant (`crate::sense`,
+/// docs/estimation.md), recorded as `sensors.csv`. `kind = "ideal"` (the
+/// default) runs none; `"imu"` measures yaw rate, roll rate, lateral and
+/// longitudinal acceleration on the rolling body, the steering-wheel and
+/// road-wheel angles and the four wheel speeds, each with the errors below.
+/// Units are in the key names where they are not SI (`_dps` °/s, `_mg`
+/// thousandths of g = 9.81 m/s², `_deg` °, `_kmh` km/h, `_rts` per √s);
+/// [`Self::config`] converts them once. Defaults: docs/scenario-format.md.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSection {
+    /// `ideal` (default) or `imu`.
+    pub kind: SensorKind,
+    /// Seed of the noise, the offsets and the drift (default 0).
+    pub seed: u64,
+    /// Sample rate \[Hz] (default 100); 1/rate a whole multiple of `sim.dt`.
+    pub rate_hz: f64,
+    /// CAN transport delay \[s] (default 0.01); a whole number of `sim.dt`.
+    pub delay_s: f64,
+    /// Height of the IMU above the roll joint, on the rolling body \[m] (default 0.5).
+    pub imu_height: f64,
+    /// Gyro white noise, RMS \[°/s] (default 0.2, Bosch SMI7).
+    pub gyro_noise_dps: f64,
+    /// Gyro offset bound: uniform in ± this \[°/s] (default 3.5, SMI7).
+    pub gyro_offset_dps: f64,
+    /// Gyro offset random walk \[°/s/√s] (default 0.005).
+    pub gyro_drift_dps_rts: f64,
+    /// Gyro LSB \[°/s] (default 0.01).
+    pub gyro_lsb_dps: f64,
+    /// Accelerometer white noise, RMS \[mg] (default 6, SMI7).
+    pub accel_noise_mg: f64,
+    /// Accelerometer offset bound \[mg] (default 50, SMI7).
+    pub accel_offset_mg: f64,
+    /// Accelerometer offset random walk \[mg/√s] (default 0.1).
+    pub accel_drift_mg_rts: f64,
+    /// Accelerometer LSB \[mg] (default 0.2).
+    pub accel_lsb_mg: f64,
+    /// Steering-angle sensor noise, RMS \[°] (default 0.05).
+    pub steer_noise_deg: f64,
+    /// Steering-angle sensor resolution \[°] (default 0.1).
+    pub steer_lsb_deg: f64,
+    /// Road-wheel angle encoder noise, RMS \[°] (default 0.01).
+    pub wheel_angle_noise_deg: f64,
+    /// Road-wheel angle encoder resolution \[°] (default 0.01).
+    pub wheel_angle_lsb_deg: f64,
+    /// Wheel-speed noise, RMS \[km/h] (default 0.1).
+    pub wheel_speed_noise_kmh: f64,
+    /// Wheel-speed resolution \[km/h] (default 1/256, SAE J1939).
+    pub wheel_speed_lsb_kmh: f64,
+}
+
+impl Default for SensorSection {
+    fn default() -> Self {
+        Self {
+            kind: SensorKind::Ideal,
+            seed: 0,
+            rate_hz: 100.0,
+            delay_s: 0.01,
+            imu_height: 0.5,
+            gyro_noise_dps: 0.2,
+            gyro_offset_dps: 3.5,
+            gyro_drift_dps_rts: 0.005,
+            gyro_lsb_dps: 0.01,
+            accel_noise_mg: 6.0,
+            accel_offset_mg: 50.0,
+            accel_drift_mg_rts: 0.1,
+            accel_lsb_mg: 0.2,
+            steer_noise_deg: 0.05,
+            steer_lsb_deg: 0.1,
+            wheel_angle_noise_deg: 0.01,
+            wheel_angle_lsb_deg: 0.01,
+            wheel_speed_noise_kmh: 0.1,
+            wheel_speed_lsb_kmh: 1.0 / 256.0,
+        }
+    }
+}
+
+impl SensorSection {
+    /// The section is the default one (not written back).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The settings in SI (°/s, mg, °, km/h converted here, once).
+    pub fn config(&self) -> SensorConfig {
+        let dps = 1f64.to_radians();
+        let mg = 1e-3 * crate::vehicle::params::G;
+        let kmh = 1.0 / 3.6;
+        SensorConfig {
+            seed: self.seed,
+            rate_hz: self.rate_hz,
+            delay: self.delay_s,
+            imu_height: self.imu_height,
+            gyro_noise: self.gyro_noise_dps * dps,
+            gyro_offset: self.gyro_offset_dps * dps,
+            gyro_drift: self.gyro_drift_dps_rts * dps,
+            gyro_lsb: self.gyro_lsb_dps * dps,
+            accel_noise: self.accel_noise_mg * mg,
+            accel_offset: self.accel_offset_mg * mg,
+            accel_drift: self.accel_drift_mg_rts * mg,
+            accel_lsb: self.accel_lsb_mg * mg,
+            steer_noise: self.steer_noise_deg * dps,
+            steer_lsb: self.steer_lsb_deg * dps,
+            wheel_angle_noise: self.wheel_angle_noise_deg * dps,
+            wheel_angle_lsb: self.wheel_angle_lsb_deg * dps,
+            wheel_speed_noise: self.wheel_speed_noise_kmh * kmh,
+            wheel_speed_lsb: self.wheel_speed_lsb_kmh * kmh,
+        }
+    }
 }
 
 /// `[load]`: the payload actually aboard. `[vehicle]` is the truck as the
@@ -559,6 +675,20 @@ mod tests {
 
     fn load(text: &str) -> Result<Scenario, String> {
         Scenario::from_str(text, Path::new("t.toml")).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_sensor_section_defaults_are_the_sensor_model_defaults() {
+        let s = super::SensorSection::default();
+        assert_eq!(s.config(), crate::sense::SensorConfig::default());
+        assert!(s.is_default());
+        let sc = load("[vehicle]\n[sensors]\nkind = \"imu\"\n").unwrap();
+        assert_eq!(sc.file().sensors.kind, crate::sense::SensorKind::Imu);
+        let e = load("[vehicle]\n[sensors]\nkind = \"gps\"\n").unwrap_err();
+        assert_eq!(
+            e,
+            "t.toml:3:8: `sensors.kind`: unknown variant `gps`, expected `ideal` or `imu`"
+        );
     }
 
     #[test]

@@ -9,6 +9,7 @@ use super::{
 };
 use crate::control::{SampleInput, SteeringController};
 use crate::driver::{Driver, DriverCommand, Observation};
+use crate::sense::{Measurement, PlantTruth, SensorModel};
 use crate::vehicle::integrate::rk4_vehicle_with_eval;
 use crate::vehicle::longitudinal::{cruise_demand, pedal_demand};
 use crate::vehicle::rk4_vehicle;
@@ -74,6 +75,8 @@ pub struct Simulation {
     stats: RunStats,
     end: Option<EndReason>,
     divergence: Option<Box<super::Divergence>>,
+    sensors: Option<Box<SensorModel>>,
+    sensor_log: Vec<Measurement>,
 }
 
 impl Simulation {
@@ -116,12 +119,33 @@ impl Simulation {
             stats,
             end: None,
             divergence: None,
+            sensors: None,
+            sensor_log: Vec::new(),
             config,
         };
         sim.last_r = sim
             .model
             .rollover_coefficient(&sim.state.chassis(), sim.state.x[idx::XI1]);
         sim
+    }
+
+    /// Installs a sensor model (`[sensors] kind = "imu"`): from the next
+    /// step on it samples the plant and every measurement it delivers is
+    /// recorded ([`Self::sensor_log`]). Nothing reads it yet; without one
+    /// (the default) nothing is measured.
+    pub fn set_sensors(&mut self, sensors: SensorModel) {
+        self.sensors = Some(Box::new(sensors));
+    }
+
+    /// The sensor model, if one runs.
+    pub fn sensors(&self) -> Option<&SensorModel> {
+        self.sensors.as_deref()
+    }
+
+    /// Every measurement delivered so far (empty without a sensor model),
+    /// one per sensor sample that has arrived (`sensors.csv`).
+    pub fn sensor_log(&self) -> &[Measurement] {
+        &self.sensor_log
     }
 
     /// Replaces the driver (e.g. with a [`crate::driver::ReplayDriver`] of a recorded run).
@@ -374,6 +398,7 @@ impl Simulation {
             let row = TelemetryRow::from(&self.snapshot());
             self.telemetry.push(row);
         }
+        self.sample_sensors(&eval);
 
         let profile = override_angle.is_none() && open_loop;
         self.integrate(demand, &eval, delta_cmd, profile);
@@ -408,6 +433,34 @@ impl Simulation {
                 self.v_set = v;
             }
             cruise_demand(p, self.model.chassis(), v, self.v_set)
+        }
+    }
+
+    /// The sensor model's step, if one runs: it samples the plant at this
+    /// instant when a sample is due, and a measurement that arrives now is
+    /// recorded (while recording is on).
+    fn sample_sensors(&mut self, eval: &ChassisEval) {
+        let Some(sensors) = self.sensors.as_mut() else {
+            return;
+        };
+        let x = &self.state.x;
+        let truth = || PlantTruth {
+            t: self.t,
+            v: x[idx::V],
+            beta: x[idx::BETA],
+            r: x[idx::R],
+            phi: x[idx::PHI],
+            phi_dot: x[idx::PHI_DOT],
+            phi_ddot: eval.phi_ddot,
+            a_y: eval.a_y,
+            a_x: eval.a_x,
+            steering_wheel: self.last_cmd.steering_wheel_angle,
+            delta_wheel: x[idx::XI1],
+        };
+        if let Some(m) = sensors.step(self.step, self.t, truth) {
+            if self.record {
+                self.sensor_log.push(m);
+            }
         }
     }
 
