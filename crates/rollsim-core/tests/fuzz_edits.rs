@@ -19,7 +19,7 @@ mod common;
 const CASES: usize = 6_000;
 
 /// Keys a hostile user sets: real ones of every section, and some that are not.
-const KEYS: [&str; 33] = [
+const KEYS: [&str; 38] = [
     "vehicle.h",
     "vehicle.m2",
     "vehicle.c_phi",
@@ -53,10 +53,15 @@ const KEYS: [&str; 33] = [
     "load.preset",
     "load.payload_kg",
     "load.payload_h",
+    "sensors.kind",
+    "sensors.seed",
+    "sensors.rate_hz",
+    "sensors.delay_s",
+    "sensors.gyro_noise_dps",
 ];
 
 /// Values written after `=`.
-const VALUES: [&str; 28] = [
+const VALUES: [&str; 30] = [
     "0",
     "-1",
     "-0.001",
@@ -80,6 +85,8 @@ const VALUES: [&str; 28] = [
     "none",
     "laden",
     "top-heavy",
+    "imu",
+    "ideal",
     "bogus",
     "\"\"",
     "../../x",

@@ -50,7 +50,7 @@ const VALUES: [&str; 22] = [
 ];
 
 /// Keys a mutation adds (section, key), to reach fields the files leave out.
-const KEYS: [(&str, &str); 37] = [
+const KEYS: [(&str, &str); 42] = [
     ("vehicle", "c_phi"),
     ("vehicle", "d_phi"),
     ("vehicle", "h"),
@@ -88,6 +88,11 @@ const KEYS: [(&str, &str); 37] = [
     ("load", "preset"),
     ("load", "payload_kg"),
     ("load", "payload_h"),
+    ("sensors", "kind"),
+    ("sensors", "seed"),
+    ("sensors", "rate_hz"),
+    ("sensors", "delay_s"),
+    ("sensors", "accel_noise_mg"),
 ];
 
 /// One random mutation of `text`.
@@ -121,6 +126,9 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
         6..=8 => {
             let (section, key) = KEYS[rng.random_range(0..KEYS.len())];
             let value = match key {
+                "kind" if section == "sensors" => {
+                    ["\"imu\"", "\"ideal\"", "\"gps\""][rng.random_range(0..3)].to_string()
+                }
                 "kind" => [
                     "\"profile\"",
                     "\"robot\"",

@@ -13,7 +13,7 @@ use rollsim_core::sim::{write_csv, Simulation, TelemetryRow};
 use rollsim_core::vehicle::params::G;
 
 /// A j-turn at 70 km/h: the truck rolls, so φ, φ̇, φ̈ and a_y are not 0.
-const TURN: &str = "[vehicle]\npreset = \"truck\"\n[initial]\nspeed_kmh = 70.0\n[driver]\nkind = \"j-turn\"\nstart = 0.5\n[end]\nt_max = 4.0\n";
+const TURN: &str = "[vehicle]\npreset = \"truck\"\n[initial]\nspeed_kmh = 70.0\n[driver]\nkind = \"j-turn\"\nstart = 0.5\nscalar = 1.2\n[end]\nt_max = 4.0\n";
 
 /// Every error of the sensor model off.
 const EXACT: &[&str] = &[
@@ -163,6 +163,10 @@ fn the_gyros_have_the_smi7_noise_and_offset_on_a_long_straight_road() {
         for (i, errors) in [yaw, roll].iter().enumerate() {
             let (mean, std) = mean_std(errors);
             let (mean, std) = (mean.to_degrees(), std.to_degrees());
+            eprintln!(
+                "seed {seed} gyro {i}: σ {std:.4} °/s, mean {mean:.4} °/s, offset drawn {:.4} °/s",
+                offsets[i].to_degrees()
+            );
             assert!((std - 0.2).abs() < 0.02, "seed {seed} gyro {i}: σ {std} °/s");
             assert!(
                 offsets[i].to_degrees().abs() <= 3.5,
@@ -256,10 +260,10 @@ fn rates_and_delays_that_are_not_whole_steps_are_refused() {
         e.to_string(),
         "test.toml: `sensors.rate_hz`: 300 Hz is not a whole fraction of the physics rate 1/sim.dt = 1000 Hz: the sensors sample every k physics steps, so 1/rate_hz must be a whole multiple of sim.dt = 0.001 s (e.g. 333.3 Hz) (from --set sensors.rate_hz=300)"
     );
-    let e = set(&sc, &["sensors.kind=imu", "sensors.delay_s=0.0105"]).unwrap_err();
+    let e = set(&sc, &["sensors.kind=imu", "sensors.delay_s=0.0104"]).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "test.toml: `sensors.delay_s`: 0.0105 s is not a whole number of physics steps of sim.dt = 0.001 s: the CAN delay holds each measurement for n steps (e.g. 0.01 s) (from --set sensors.delay_s=0.0105)"
+        "test.toml: `sensors.delay_s`: 0.0104 s is not a whole number of physics steps of sim.dt = 0.001 s: the CAN delay holds each measurement for n steps (e.g. 0.01 s) (from --set sensors.delay_s=0.0104)"
     );
     let e = set(&sc, &["sensors.kind=gps"]).unwrap_err();
     assert!(
@@ -284,7 +288,7 @@ fn rates_and_delays_that_are_not_whole_steps_are_refused() {
     )
     .unwrap_err();
     assert!(
-        e.to_string().starts_with("s.toml:12:11: `sensors.rate_hz`: 300 Hz is not"),
+        e.to_string().starts_with("s.toml:13:11: `sensors.rate_hz`: 300 Hz is not"),
         "{e}"
     );
 }
