@@ -133,6 +133,13 @@ fn the_readme_format_block_shows_the_code_defaults() {
             "scenario-format.md [driver] does not name `{key}`"
         );
     }
+    // `[sensors]` is not written back at its default, so it is compared here.
+    let sensors = toml::Table::try_from(rollsim_core::scenario::SensorSection::default()).unwrap();
+    assert_eq!(
+        shown.get("sensors").and_then(|v| v.as_table()),
+        Some(&sensors),
+        "scenario-format.md [sensors] is not the code's defaults"
+    );
     assert!(mentions(&section_text(block, "initial"), "y"));
     assert!(mentions(&section_text(block, "end"), "x_end"));
     assert!(mentions(&section_text(block, "pylons"), "vehicle_width"));

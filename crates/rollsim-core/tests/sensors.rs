@@ -167,7 +167,10 @@ fn the_gyros_have_the_smi7_noise_and_offset_on_a_long_straight_road() {
                 "seed {seed} gyro {i}: σ {std:.4} °/s, mean {mean:.4} °/s, offset drawn {:.4} °/s",
                 offsets[i].to_degrees()
             );
-            assert!((std - 0.2).abs() < 0.02, "seed {seed} gyro {i}: σ {std} °/s");
+            assert!(
+                (std - 0.2).abs() < 0.02,
+                "seed {seed} gyro {i}: σ {std} °/s"
+            );
             assert!(
                 offsets[i].to_degrees().abs() <= 3.5,
                 "seed {seed} gyro {i}: offset {}",
@@ -288,7 +291,8 @@ fn rates_and_delays_that_are_not_whole_steps_are_refused() {
     )
     .unwrap_err();
     assert!(
-        e.to_string().starts_with("s.toml:13:11: `sensors.rate_hz`: 300 Hz is not"),
+        e.to_string()
+            .starts_with("s.toml:13:11: `sensors.rate_hz`: 300 Hz is not"),
         "{e}"
     );
 }

@@ -987,10 +987,20 @@ impl Scenario {
         }
         let dt = self.file.sim.dt;
         sample_steps(s.rate_hz, dt).map_err(|e| {
-            self.error_of(ScenarioErrorKind::Conflict, "sensors", "rate_hz", e.to_string())
+            self.error_of(
+                ScenarioErrorKind::Conflict,
+                "sensors",
+                "rate_hz",
+                e.to_string(),
+            )
         })?;
         delay_steps(s.delay_s, dt).map_err(|e| {
-            self.error_of(ScenarioErrorKind::Conflict, "sensors", "delay_s", e.to_string())
+            self.error_of(
+                ScenarioErrorKind::Conflict,
+                "sensors",
+                "delay_s",
+                e.to_string(),
+            )
         })?;
         Ok(())
     }

@@ -353,8 +353,20 @@ impl SensorModel {
         };
         let c = &config;
         let inertial = [
-            inertial(&mut rng, c.gyro_offset, c.gyro_noise, c.gyro_drift, c.gyro_lsb),
-            inertial(&mut rng, c.gyro_offset, c.gyro_noise, c.gyro_drift, c.gyro_lsb),
+            inertial(
+                &mut rng,
+                c.gyro_offset,
+                c.gyro_noise,
+                c.gyro_drift,
+                c.gyro_lsb,
+            ),
+            inertial(
+                &mut rng,
+                c.gyro_offset,
+                c.gyro_noise,
+                c.gyro_drift,
+                c.gyro_lsb,
+            ),
             inertial(
                 &mut rng,
                 c.accel_offset,
@@ -438,14 +450,9 @@ impl SensorModel {
     /// the settings, so a seed gives the same stream.
     fn measure(&mut self, truth: &PlantTruth) -> Measurement {
         let mut m = truth.exact(self.geometry, self.config.imu_height);
-        for (i, value) in [
-            &mut m.yaw_rate,
-            &mut m.roll_rate,
-            &mut m.a_y,
-            &mut m.a_x,
-        ]
-        .into_iter()
-        .enumerate()
+        for (i, value) in [&mut m.yaw_rate, &mut m.roll_rate, &mut m.a_y, &mut m.a_x]
+            .into_iter()
+            .enumerate()
         {
             let n = self.normal();
             let w = self.normal();
@@ -519,7 +526,15 @@ mod tests {
         let c = SensorConfig::default();
         let a = SensorModel::new(c.clone(), g, 1e-3).unwrap();
         let b = SensorModel::new(c.clone(), g, 1e-3).unwrap();
-        let other = SensorModel::new(SensorConfig { seed: 1, ..c.clone() }, g, 1e-3).unwrap();
+        let other = SensorModel::new(
+            SensorConfig {
+                seed: 1,
+                ..c.clone()
+            },
+            g,
+            1e-3,
+        )
+        .unwrap();
         assert_eq!(a.offsets(), b.offsets());
         assert_ne!(a.offsets(), other.offsets());
         for (i, o) in a.offsets().into_iter().enumerate() {
