@@ -232,10 +232,10 @@ pub fn write(
     write_with_sensors(out, telemetry, &[], course, summary)
 }
 
-/// [`write`], and `sensors.csv` as well when `sensors` (the run's
+/// [`write()`], and `sensors.csv` as well when `sensors` (the run's
 /// [`crate::sim::Simulation::sensor_log`]) is not empty: one row per
 /// delivered sensor sample ([`crate::sense::write_sensors_csv`]). Without
-/// a sensor model the log is empty and the folder is exactly [`write`]'s.
+/// a sensor model the log is empty and the folder is exactly [`write()`]'s.
 pub fn write_with_sensors(
     out: &Path,
     telemetry: &[TelemetryRow],
