@@ -250,6 +250,9 @@ fn a_seed_gives_the_same_sensors_csv_byte_for_byte() {
         read(&dirs[3], "telemetry.csv")
     );
     assert!(!dirs[3].join("sensors.csv").exists());
+    // An ideal run over an imu run's folder removes its sensors.csv.
+    write_folder(&ideal, &dirs[0]);
+    assert!(!dirs[0].join("sensors.csv").exists());
     for d in &dirs {
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -235,7 +235,8 @@ pub fn write(
 /// [`write()`], and `sensors.csv` as well when `sensors` (the run's
 /// [`crate::sim::Simulation::sensor_log`]) is not empty: one row per
 /// delivered sensor sample ([`crate::sense::write_sensors_csv`]). Without
-/// a sensor model the log is empty and the folder is exactly [`write()`]'s.
+/// a sensor model the log is empty and the folder is exactly [`write()`]'s
+/// (a `sensors.csv` an earlier run left there is removed).
 pub fn write_with_sensors(
     out: &Path,
     telemetry: &[TelemetryRow],
@@ -261,8 +262,17 @@ pub fn write_with_sensors(
         let mut text = Vec::new();
         crate::sense::write_sensors_csv(&mut text, sensors)
             .map_err(|e| RunFolderError::Serialise(e.to_string()))?;
-        files.push(("sensors.csv", text));
+        // Before summary.json, the file that marks the folder complete.
+        files.insert(2, ("sensors.csv", text));
     }
     write_files(out, &files)?;
+    // A run without sensors leaves no `sensors.csv` of an earlier run.
+    let stale = out.join("sensors.csv");
+    if sensors.is_empty() && stale.exists() {
+        std::fs::remove_file(&stale).map_err(|source| super::output::OutputError::NotWritable {
+            path: stale.clone(),
+            source,
+        })?;
+    }
     Ok(())
 }
