@@ -141,7 +141,7 @@ fn mean_std(x: &[f64]) -> (f64, f64) {
 }
 
 #[test]
-fn the_gyros_have_the_smi7_noise_and_offset_on_a_long_straight_road() {
+fn the_gyros_and_accelerometers_have_the_smi7_noise_and_offsets_on_a_long_straight_road() {
     let text = "[vehicle]\n[road]\nlength = 5000.0\n[initial]\nspeed_kmh = 60.0\n[end]\nt_max = 60.0\n[sensors]\nkind = \"imu\"\n";
     for seed in [0u64, 7] {
         let seed_set = format!("sensors.seed={seed}");
@@ -160,6 +160,31 @@ fn the_gyros_have_the_smi7_noise_and_offset_on_a_long_straight_road() {
             .iter()
             .map(|m| m.roll_rate - row_at(&sim, m.t_sample).phi_dot)
             .collect();
+        // The accelerometers: 6 mg RMS, offsets within ±50 mg (the road is
+        // straight, so φ, φ̈ and a_y stay 0 and the closed form is a_y).
+        let mg = 1e-3 * G;
+        let lateral: Vec<f64> = log
+            .iter()
+            .map(|m| {
+                let row = row_at(&sim, m.t_sample);
+                m.a_y - (row.a_y * row.phi.cos() + G * row.phi.sin())
+            })
+            .collect();
+        let longitudinal: Vec<f64> = log
+            .iter()
+            .map(|m| m.a_x - row_at(&sim, m.t_sample).a_x)
+            .collect();
+        for (j, errors) in [lateral, longitudinal].iter().enumerate() {
+            let (mean, std) = mean_std(errors);
+            let (mean, std) = (mean / mg, std / mg);
+            eprintln!("seed {seed} accel {j}: σ {std:.3} mg, mean {mean:.3} mg");
+            assert!((std - 6.0).abs() < 0.6, "seed {seed} accel {j}: σ {std} mg");
+            assert!(offsets[2 + j].abs() <= 50.0 * mg);
+            assert!(
+                (mean - offsets[2 + j] / mg).abs() < 2.0,
+                "seed {seed} accel {j}"
+            );
+        }
         for (i, errors) in [yaw, roll].iter().enumerate() {
             let (mean, std) = mean_std(errors);
             let (mean, std) = (mean.to_degrees(), std.to_degrees());
