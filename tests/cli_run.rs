@@ -135,3 +135,58 @@ fn a_bad_override_names_the_key_and_fails() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("KEY=VALUE"));
 }
+
+/// `--set sensors.kind=imu`: the run folder gets `sensors.csv` (100 Hz, 10 ms
+/// CAN delay: 200 rows for 2 s), `telemetry.csv` stays the ideal run's; a
+/// rerun into the same folder without sensors removes the stale file, and
+/// the seed makes it reproducible.
+#[test]
+fn imu_sensors_write_sensors_csv_beside_the_same_telemetry() {
+    let run = |name: &str, extra: &[&str]| {
+        let out = tmp(name);
+        let mut args = vec![
+            "run",
+            "scenarios/j_turn.toml",
+            "--quiet",
+            "--set",
+            "end.t_max=2",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = rollsim(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let ideal = run("ideal", &[]);
+    let imu = run("imu", &["--set", "sensors.kind=imu"]);
+    let again = run("imu-again", &["--set", "sensors.kind=imu"]);
+    assert!(!ideal.join("sensors.csv").exists());
+    assert_eq!(
+        read(&imu.join("telemetry.csv")),
+        read(&ideal.join("telemetry.csv"))
+    );
+    let csv = String::from_utf8(read(&imu.join("sensors.csv"))).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(rollsim::core::sense::SENSOR_HEADER.trim_end())
+    );
+    let rows = lines.count();
+    assert!((199..=201).contains(&rows), "{rows} sensor rows in 2 s");
+    assert_eq!(read(&again.join("sensors.csv")), csv.as_bytes(), "seeded");
+    let o = rollsim(&[
+        "run",
+        "scenarios/j_turn.toml",
+        "--quiet",
+        "--set",
+        "end.t_max=2",
+        "--out",
+        imu.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(
+        !imu.join("sensors.csv").exists(),
+        "a stale sensors.csv is removed"
+    );
+}
