@@ -111,7 +111,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     });
     let mut summary = sim.summary();
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    rollsim_core::experiments::run_folder::write(&out, sim.telemetry(), sim.course(), &summary)?;
+    rollsim_core::experiments::run_folder::write_with_sensors(
+        &out,
+        sim.telemetry(),
+        sim.sensor_log(),
+        sim.course(),
+        &summary,
+    )?;
     println!("{}", super::report::describe(&summary, &out));
     Ok(summary.real()?)
 }
@@ -317,9 +323,10 @@ fn folder(
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let [on_sim, off_sim] = sims;
     for (sim, summary, dir) in [(on_sim, &h.on, "rac-on"), (off_sim, &h.off, "rac-off")] {
-        rollsim_core::experiments::run_folder::write(
+        rollsim_core::experiments::run_folder::write_with_sensors(
             &out.join(dir),
             sim.telemetry(),
+            sim.sensor_log(),
             sim.course(),
             summary,
         )?;

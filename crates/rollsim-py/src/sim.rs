@@ -16,6 +16,7 @@ use rollsim_core::experiments::adversarial::{
     generate_suite, open_road, run_case, SuiteConfig,
 };
 use rollsim_core::experiments::run_folder::{self, Provenance, SummaryFile};
+use rollsim_core::sense::{Measurement, SENSOR_COLUMNS};
 use rollsim_core::sim::{write_csv, Simulation, TelemetryRow, TELEMETRY_HEADER};
 use rollsim_core::vehicle::{VehicleParams, VehicleState};
 
@@ -186,6 +187,8 @@ fn advance(
 #[pyclass(name = "Run", module = "rollsim", frozen)]
 pub struct PyRun {
     rows: Vec<TelemetryRow>,
+    /// The sensor samples (`[sensors] kind = "imu"`; empty otherwise).
+    sensors: Vec<Measurement>,
     summary: rollsim_core::sim::Summary,
     course: rollsim_core::world::Course,
     /// Where the numbers came from, where a scenario describes the run
@@ -199,6 +202,7 @@ impl PyRun {
         summary.wall_time_s = wall;
         Ok(Self {
             rows: sim.telemetry().to_vec(),
+            sensors: sim.sensor_log().to_vec(),
             summary,
             course: sim.course().clone(),
             provenance: None,
@@ -259,6 +263,23 @@ impl PyRun {
     fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         telemetry_dict(py, &self.rows)
     }
+    /// The sensor samples as a dict of numpy arrays, one per `sensors.csv`
+    /// column (SI units, radians; one row per delivered sample), where the
+    /// scenario has `[sensors] kind = "imu"`; empty arrays otherwise.
+    #[getter]
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(self.sensors.len()); SENSOR_COLUMNS.len()];
+        for m in &self.sensors {
+            for (c, x) in cols.iter_mut().zip(m.values()) {
+                c.push(x);
+            }
+        }
+        let d = PyDict::new(py);
+        for (col, c) in SENSOR_COLUMNS.iter().zip(cols) {
+            d.set_item(col.name, c.into_pyarray(py))?;
+        }
+        Ok(d)
+    }
     /// The summary as a dict, equal to the CLI's `summary.json` (but `wall_time_s`,
     /// the wall time of the simulation here).
     #[getter]
@@ -280,8 +301,9 @@ impl PyRun {
     fn telemetry_csv<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         Ok(PyBytes::new(py, &csv_bytes(&self.rows)?))
     }
-    /// Writes `telemetry.csv`, `summary.json` and `scene.json` into `out`
-    /// (created if missing) as `rollsim run` does, all or nothing. The
+    /// Writes `telemetry.csv`, `summary.json` and `scene.json` (and
+    /// `sensors.csv` where the run has sensors) into `out` (created if
+    /// missing) as `rollsim run` does, all or nothing. The
     /// summary has its `provenance` (the resolved scenario, plant, version,
     /// commit, dt) where a scenario describes the run: `rollsim run
     /// --from-summary` reruns it. With a Python controller or plant it is the
@@ -291,9 +313,10 @@ impl PyRun {
         match &self.provenance {
             Some(p) => {
                 let file = SummaryFile::new(&self.summary, p.clone()).map_err(err)?;
-                run_folder::write(&out, &self.rows, &self.course, &file).map_err(err)
+                run_folder::write_with_sensors(&out, &self.rows, &self.sensors, &self.course, &file).map_err(err)
             }
-            None => run_folder::write(&out, &self.rows, &self.course, &self.summary).map_err(err),
+            None => run_folder::write_with_sensors(&out, &self.rows, &self.sensors, &self.course, &self.summary)
+                .map_err(err),
         }
     }
     /// The telemetry as a `pandas.DataFrame` (needs pandas).

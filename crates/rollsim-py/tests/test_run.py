@@ -195,3 +195,29 @@ def test_a_written_run_has_its_provenance_and_reruns_from_it(cli, tmp_path):
     bare = rollsim.run(sc, controller=lambda state, delta: None, sample_period=0.01)
     bare.write(tmp_path / "bare")
     assert "provenance" not in json.loads((tmp_path / "bare" / "summary.json").read_text())
+
+
+def test_imu_sensors_reach_python_and_its_run_folder_as_the_cli_writes_them(cli_run, tmp_path):
+    """`[sensors] kind = "imu"`: `Run.sensors` holds the samples (100 Hz) and `Run.write`
+    writes the `sensors.csv` that `rollsim run` writes, byte for byte; the telemetry is unchanged."""
+    text = (SCENARIOS / "j_turn.toml").read_text() + '\n[sensors]\nkind = "imu"\nseed = 3\n'
+    path = tmp_path / "j_turn_imu.toml"
+    path.write_text(text)
+    ref = cli_run(path)
+    run = rollsim.run(path)
+    assert run.telemetry_csv() == ref.csv == rollsim.run(SCENARIOS / "j_turn.toml").telemetry_csv()
+    s = run.sensors
+    n = len(s["yaw_rate"])
+    duration = run.summary["sim_time_s"]
+    assert abs(n - 100 * duration) <= 2, (n, duration)
+    assert {"t", "yaw_rate", "roll_rate", "a_y", "a_x", "steering_wheel", "delta_wheel"} <= set(s)
+    # The gyro reads the yaw rate the telemetry has, plus its errors (SMI7: 0.2 °/s RMS,
+    # offset within ±3.5 °/s, delayed by the CAN's 10 ms).
+    tel = run.telemetry
+    r = np.interp(s["t_sample"], tel["t"], tel["r"])
+    err = np.degrees(s["yaw_rate"] - r)
+    assert abs(err.mean()) < 3.6 and 0.1 < err.std() < 0.4, (err.mean(), err.std())
+    out = tmp_path / "py"
+    run.write(out)
+    assert (out / "sensors.csv").read_bytes() == (ref.out / "sensors.csv").read_bytes()
+    assert not rollsim.run(SCENARIOS / "j_turn.toml").sensors["yaw_rate"].size
