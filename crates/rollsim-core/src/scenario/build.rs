@@ -82,15 +82,17 @@ impl Scenario {
     /// (the plant is `[vehicle]`, half laden). A validated scenario's
     /// section is one of the two forms (`check_load`).
     pub fn payload(&self) -> Result<Option<Payload>, ScenarioError> {
-        let Some(load) = &self.file.load else {
-            return Ok(None);
-        };
-        let v = self.vehicle_params()?;
-        Ok(match (load.preset, load.payload_kg, load.payload_h) {
-            (Some(preset), _, _) => Some(preset.payload(&v)),
-            (None, Some(kg), Some(h)) => Some(Payload::above_road(kg, h, &v)),
+        Ok(self.payload_on(&self.vehicle_params()?))
+    }
+
+    /// [`Self::payload`] on the vehicle `v` (the scenario's `[vehicle]`).
+    fn payload_on(&self, v: &VehicleParams) -> Option<Payload> {
+        let load = self.file.load.as_ref()?;
+        match (load.preset, load.payload_kg, load.payload_h) {
+            (Some(preset), _, _) => Some(preset.payload(v)),
+            (None, Some(kg), Some(h)) => Some(Payload::above_road(kg, h, v)),
             _ => None,
-        })
+        }
     }
 
     /// The plant's vehicle before the `[plant]` errors: [`Self::vehicle_params`]
@@ -100,7 +102,7 @@ impl Scenario {
     /// `j_x`, `m2` or `h` when its body has no positive roll inertia).
     pub fn loaded_params(&self) -> Result<VehicleParams, ScenarioError> {
         let v = self.vehicle_params()?;
-        let Some(payload) = self.payload()? else {
+        let Some(payload) = self.payload_on(&v) else {
             return Ok(v);
         };
         let p = payload::loaded(&v, payload).map_err(|e| match e {

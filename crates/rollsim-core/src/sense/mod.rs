@@ -342,7 +342,13 @@ impl SensorModel {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         rng.set_stream(SENSOR_STREAM);
         let period = every as f64 * dt;
-        let inertial = |rng: &mut ChaCha8Rng, bound: f64, noise, density: f64, lsb| {
+        let c = &config;
+        // (offset bound, noise, drift density, LSB) of the yaw gyro, roll
+        // gyro, lateral and longitudinal accelerometer; each offset drawn in
+        // that order.
+        let gyro = (c.gyro_offset, c.gyro_noise, c.gyro_drift, c.gyro_lsb);
+        let accel = (c.accel_offset, c.accel_noise, c.accel_drift, c.accel_lsb);
+        let inertial = [gyro, gyro, accel, accel].map(|(bound, noise, density, lsb)| {
             let u: f64 = rng.random();
             Inertial {
                 offset: bound * (2.0 * u - 1.0),
@@ -350,38 +356,7 @@ impl SensorModel {
                 drift_step: density * period.sqrt(),
                 lsb,
             }
-        };
-        let c = &config;
-        let inertial = [
-            inertial(
-                &mut rng,
-                c.gyro_offset,
-                c.gyro_noise,
-                c.gyro_drift,
-                c.gyro_lsb,
-            ),
-            inertial(
-                &mut rng,
-                c.gyro_offset,
-                c.gyro_noise,
-                c.gyro_drift,
-                c.gyro_lsb,
-            ),
-            inertial(
-                &mut rng,
-                c.accel_offset,
-                c.accel_noise,
-                c.accel_drift,
-                c.accel_lsb,
-            ),
-            inertial(
-                &mut rng,
-                c.accel_offset,
-                c.accel_noise,
-                c.accel_drift,
-                c.accel_lsb,
-            ),
-        ];
+        });
         Ok(Self {
             config,
             geometry,

@@ -284,9 +284,6 @@ impl LoadPreset {
 
     /// The payload of this preset on `vehicle`.
     pub fn payload(self, vehicle: &VehicleParams) -> Payload {
-        if self == Self::Half {
-            return Payload::half(vehicle);
-        }
         let (mass, z) = self.shares();
         Payload {
             mass: mass * vehicle.m2,
