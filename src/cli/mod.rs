@@ -4,7 +4,7 @@
 //! `merge`, `plot`, `render`, `replay`, `run`, `sweep`); no subcommand
 //! imports another. What several share is in modules of their own: option
 //! groups (`choices`, `scenario_args`, `suite_args`, `size`, `moments`),
-//! output (`charts`, `heatmap`, `png`, `report`, `progress`, `video`).
+//! output (`charts`, `heatmap`, `png`, `report`, `progress`, `video`, `worker`).
 pub mod calibrate;
 pub mod campaign;
 pub mod charts;
@@ -27,3 +27,4 @@ pub mod size;
 pub mod suite_args;
 pub mod sweep;
 pub mod video;
+pub mod worker;

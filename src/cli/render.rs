@@ -15,8 +15,6 @@
 //! plus [`TAIL`], encoded on a second thread.
 
 use std::path::PathBuf;
-use std::sync::mpsc;
-use std::thread;
 use std::time::Instant;
 
 use anyhow::Context;
@@ -34,10 +32,6 @@ pub use super::size::parse_size;
 pub const TAIL: f64 = 2.0;
 /// Most frames one `rollsim render` writes (`--at` times plus the `--every` sequence).
 pub const MAX_FRAMES: u64 = 20_000;
-
-/// The refusal of a call without `--out` or `--video`.
-const NOTHING_TO_WRITE: &str =
-    "nothing to write: give --out DIR (PNG frames at --at/--every) or --video FILE (.mp4, .gif)";
 
 /// Arguments of `rollsim render`.
 #[derive(clap::Args, Debug)]
@@ -71,6 +65,15 @@ pub struct Args {
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub video: super::video::VideoArgs,
+}
+
+/// What the command line asked to write (`--out` or `--video`).
+#[derive(Clone, Copy)]
+enum Target<'a> {
+    /// PNG frames into this folder.
+    Png(&'a PathBuf),
+    /// One video file.
+    Video(&'a PathBuf),
 }
 
 /// Where the rendered frames go.
@@ -253,82 +256,55 @@ fn advance_to(sim: &mut Simulation, t: f64, finished_at: &mut Option<f64>) {
     }
 }
 
-/// Encodes PNGs on a worker thread (fast zlib level), overlapping with rendering.
-struct PngWriter {
-    tx: Option<mpsc::SyncSender<(PathBuf, image::RgbaImage)>>,
-    worker: Option<thread::JoinHandle<anyhow::Result<()>>>,
-}
+/// Encodes PNGs (fast zlib level) on a worker thread, overlapping with rendering.
+type PngWriter = super::worker::Worker<(PathBuf, image::RgbaImage), ()>;
 
-impl PngWriter {
-    fn spawn() -> Self {
-        let (tx, rx) = mpsc::sync_channel::<(PathBuf, image::RgbaImage)>(3);
-        let worker = thread::spawn(move || {
-            for (path, img) in rx {
-                write_png(&path, &img)?;
-            }
-            Ok(())
-        });
-        PngWriter {
-            tx: Some(tx),
-            worker: Some(worker),
-        }
-    }
-
-    fn send(&mut self, path: PathBuf, img: image::RgbaImage) -> anyhow::Result<()> {
-        let sent = self.tx.as_ref().map(|tx| tx.send((path, img)).is_ok());
-        if sent != Some(true) {
-            // The worker stopped: report its error.
-            return self
-                .finish()
-                .and_then(|_| Err(anyhow::anyhow!("the PNG writer stopped")));
+/// Starts the PNG writer.
+fn spawn_png_writer() -> anyhow::Result<PngWriter> {
+    PngWriter::spawn("the PNG writer", "rollsim-png", 3, |rx| {
+        for (path, img) in rx {
+            write_png(&path, &img)?;
         }
         Ok(())
-    }
-
-    fn finish(&mut self) -> anyhow::Result<()> {
-        self.tx = None;
-        match self.worker.take() {
-            Some(w) => w
-                .join()
-                .map_err(|_| anyhow::anyhow!("the PNG writer thread panicked"))?,
-            None => Ok(()),
-        }
-    }
+    })
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let fps = args.video.fps()?;
-    if args.out.is_none() && args.video.video.is_none() {
-        anyhow::bail!(NOTHING_TO_WRITE);
-    }
+    let target = match (&args.out, &args.video.video) {
+        (_, Some(video)) => Target::Video(video),
+        (Some(dir), None) => Target::Png(dir),
+        (None, None) => anyhow::bail!(
+            "nothing to write: give --out DIR (PNG frames at --at/--every) or --video FILE (.mp4, .gif)"
+        ),
+    };
     let scenario = args.edits.apply(Scenario::load(&args.scenario)?)?;
     let at = resolve_at(&scenario, &args.at)?;
     let limit = scenario.file().end.t_max + TAIL;
-    let every = match args.video.video {
-        Some(_) => Some(1.0 / f64::from(fps)),
-        None => args.every,
+    let every = match target {
+        Target::Video(_) => Some(1.0 / f64::from(fps)),
+        Target::Png(_) => args.every,
     };
     let mut schedule = Schedule::new(&at, every, args.until, limit)?;
     let mut sim = scenario.build()?;
     let scene = sim.scene_info();
     let (width, height) = args.size;
-    let mut output = match (&args.video.video, &args.out) {
-        (Some(path), _) => Output::Video(super::video::VideoThread::start(
+    let mut output = match target {
+        Target::Video(path) => Output::Video(super::video::VideoThread::start(
             path,
             [width, height],
             fps,
             schedule.max_frames(limit),
         )?),
-        (None, Some(dir)) => {
+        Target::Png(dir) => {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
             Output::Png {
-                writer: PngWriter::spawn(),
+                writer: spawn_png_writer()?,
                 dir: dir.clone(),
             }
         }
-        (None, None) => anyhow::bail!(NOTHING_TO_WRITE),
     };
     // Fails with the package list when there is no adapter.
     let mut renderer = OffscreenRenderer::new(width, height)?;
@@ -376,7 +352,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 if !quiet {
                     println!("{} (t = {:.3} s)", path.display(), snapshot.t);
                 }
-                writer.send(path.clone(), img)?;
+                writer.send((path.clone(), img))?;
                 last = Some(path);
             }
             Output::Video(video) => video.send(img)?,

@@ -4,8 +4,6 @@
 //! next frame renders, with a progress bar.
 
 use std::path::PathBuf;
-use std::sync::mpsc;
-use std::thread;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -41,8 +39,7 @@ const QUEUE: usize = 4;
 
 /// A video file being encoded on a thread of its own.
 pub struct VideoThread {
-    tx: Option<mpsc::SyncSender<image::RgbaImage>>,
-    worker: Option<thread::JoinHandle<Result<VideoSummary, rollsim_video::VideoError>>>,
+    worker: super::worker::Worker<image::RgbaImage, VideoSummary>,
     progress: ProgressBar,
     started: Instant,
 }
@@ -62,15 +59,17 @@ impl VideoThread {
                 .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
         }
         let mut writer = VideoWriter::create(path, size[0], size[1], fps)?;
-        let (tx, rx) = mpsc::sync_channel::<image::RgbaImage>(QUEUE);
-        let worker = thread::Builder::new()
-            .name("rollsim-video".into())
-            .spawn(move || {
+        let worker = super::worker::Worker::spawn(
+            "the video encoder",
+            "rollsim-video",
+            QUEUE,
+            move |rx: std::sync::mpsc::Receiver<image::RgbaImage>| {
                 for img in rx {
                     writer.push(img.as_raw())?;
                 }
-                writer.finish()
-            })?;
+                Ok(writer.finish()?)
+            },
+        )?;
         let progress = ProgressBar::new(frames);
         progress.set_style(
             ProgressStyle::with_template(
@@ -79,8 +78,7 @@ impl VideoThread {
             .expect("valid template"),
         );
         Ok(VideoThread {
-            tx: Some(tx),
-            worker: Some(worker),
+            worker,
             progress,
             started: Instant::now(),
         })
@@ -88,33 +86,15 @@ impl VideoThread {
 
     /// Queues one frame (blocks while [`QUEUE`] frames wait).
     pub fn send(&mut self, img: image::RgbaImage) -> anyhow::Result<()> {
-        let sent = self.tx.as_ref().map(|tx| tx.send(img).is_ok());
-        if sent != Some(true) {
-            // The encoder stopped: report its error.
-            return self
-                .join()
-                .and_then(|_| Err(anyhow::anyhow!("the video encoder stopped")));
-        }
+        self.worker.send(img)?;
         self.progress.inc(1);
         Ok(())
-    }
-
-    fn join(&mut self) -> anyhow::Result<VideoSummary> {
-        self.tx = None;
-        let worker = self
-            .worker
-            .take()
-            .ok_or_else(|| anyhow::anyhow!("the video encoder has already stopped"))?;
-        let summary = worker
-            .join()
-            .map_err(|_| anyhow::anyhow!("the video encoder thread panicked"))??;
-        Ok(summary)
     }
 
     /// Finishes the file; returns what was written and one line saying so
     /// (frames, rate, duration, size, and the wall time from `start`).
     pub fn finish(mut self) -> anyhow::Result<(VideoSummary, String)> {
-        let summary = self.join()?;
+        let summary = self.worker.finish()?;
         self.progress.finish_and_clear();
         let secs = self.started.elapsed().as_secs_f64();
         let line = format!(
