@@ -92,15 +92,18 @@ pub fn run_campaign(args: &SuiteArgs, n: usize) -> anyhow::Result<()> {
         done.quiet_at_0_9
     );
     println!(
-        "{:<26} {:>6} {:>6} {:>9} {:>10} {:>12} {:>12} {:>10} {:>7} {:>13} {:>16} {:>14}",
+        "{:<38} {:>6} {:>6} {:>9} {:>8} {:>10} {:>12} {:>12} {:>10} {:>8} {:>8} {:>7} {:>13} {:>16} {:>14}",
         "controller",
         "runs",
         "lifts",
         "rollovers",
+        "diverged",
         "override %",
         "benign ovr %",
         "quiet ovr %",
         "RMS ovr °",
+        "brake %",
+        "Δv km/h",
         "max|R|",
         "ceiling",
         "µs/sample (≤)",
@@ -116,15 +119,18 @@ pub fn run_campaign(args: &SuiteArgs, n: usize) -> anyhow::Result<()> {
             .collect::<Vec<_>>()
             .join(" / ");
         println!(
-            "{:<26} {:>6} {:>6} {:>9} {:>10.1} {:>12} {:>12} {:>10.1} {:>7.3} {:>13} {:>16} {:>14}",
+            "{:<38} {:>6} {:>6} {:>9} {:>8} {:>10.1} {:>12} {:>12} {:>10.1} {:>8.2} {:>8.2} {:>7.3} {:>13} {:>16} {:>14}",
             st.controller,
             st.runs,
             st.lifts,
             st.rollovers,
+            st.diverged,
             100.0 * st.mean_override_fraction,
             percent(r.benign_override_fraction),
             percent(r.quiet_override_fraction),
             st.mean_rms_override_deg,
+            100.0 * st.mean_brake_fraction,
+            st.mean_speed_lost_kmh,
             st.max_abs_r,
             ceiling,
             if r.mean_sample_us > 0.0 {
@@ -140,6 +146,11 @@ pub fn run_campaign(args: &SuiteArgs, n: usize) -> anyhow::Result<()> {
             } else {
                 "-".into()
             }
+        );
+    }
+    if done.lines.iter().any(|l| l.report.stats.diverged > 0) {
+        println!(
+            "diverged: the run left the model (with braking under this steering, the truck spun: β beyond ±π); its figures are those up to that instant, and a spin is not a save"
         );
     }
     if let Some(path) = &done.written {

@@ -14,6 +14,7 @@ use rollsim_core::experiments::run_folder;
 use rollsim_core::experiments::shard::Shard;
 use rollsim_core::numfmt::Short;
 use rollsim_core::sense::SensorKind;
+use rollsim_core::vehicle::BrakeKind;
 
 /// The campaign's options (shared with `rollsim design`, whose `--seed`,
 /// `--error-box`, `--json` and `--continuous-epsilon` they are too).
@@ -43,6 +44,18 @@ pub struct SuiteArgs {
     /// each in (0, ε]), comma separated: the robust R keeps 1 − ε_lift.
     #[arg(long, value_delimiter = ',', value_name = "M,M,...")]
     pub backup_lift_margins: Vec<f64>,
+    /// Also run rac-backup with these `inputs` (comma separated, of
+    /// `steer`, `brake`, `steer+brake`): the backup may brake (issue 22);
+    /// `steer` (the paper's) is always run.
+    #[arg(long, value_delimiter = ',', value_name = "I,I,...", value_parser = ["steer", "brake", "steer+brake"])]
+    pub backup_inputs: Vec<String>,
+    /// Also run `rsc-brake`, the industry's braking roll stability control.
+    #[arg(long)]
+    pub rsc_brake: bool,
+    /// The plant's brake system (`ideal`: applied at once; `air`: 0.1 s
+    /// delay, 0.35 s rise; `ebs`: 0.02 s, 0.12 s) [default: ideal].
+    #[arg(long, value_name = "ideal|air|ebs", value_parser = ["ideal", "air", "ebs"])]
+    pub brakes: Option<String>,
     /// Leave rac-predictive out of the suite (it costs ~10× the others).
     #[arg(long)]
     pub no_predictive: bool,
@@ -130,6 +143,11 @@ impl SuiteArgs {
             delay_samples: self.delay(),
             duration: self.duration(),
             truck: self.truck(),
+            brakes: match self.brakes.as_deref() {
+                Some("air") => BrakeKind::Air,
+                Some("ebs") => BrakeKind::Ebs,
+                _ => BrakeKind::Ideal,
+            },
             ..SuiteConfig::default()
         }
     }
@@ -178,6 +196,9 @@ impl SuiteArgs {
             ("--estimator", self.estimator.is_some()),
             ("--warm", self.warm),
             ("--noise-scale", self.noise_scale.is_some()),
+            ("--backup-inputs", !self.backup_inputs.is_empty()),
+            ("--rsc-brake", self.rsc_brake),
+            ("--brakes", self.brakes.is_some()),
         ];
         given.iter().filter(|g| g.1).map(|g| g.0).collect()
     }
@@ -188,6 +209,7 @@ impl SuiteArgs {
             let option = match e.field {
                 "error_box" => "--error-box",
                 "delay_samples" => "--delay",
+                "brakes" => "--brakes",
                 _ => "--duration",
             };
             anyhow::bail!("{option} {}: {}", Short(e.value), e.allowed);
@@ -243,7 +265,7 @@ impl SuiteArgs {
 /// The controllers of the suite, in the table's order (`none` first), each
 /// checked by the core's [`ControllerSpec::validate`] with the option that set it named.
 pub fn choices(args: &SuiteArgs) -> anyhow::Result<Vec<ControllerSpec>> {
-    use rollsim_core::control::{ControllerKind as K, LoadBox, RacBackupParams};
+    use rollsim_core::control::{BackupInputs, ControllerKind as K, LoadBox, RacBackupParams};
     let mut choices: Vec<(String, ControllerSpec)> = vec![("".into(), ControllerSpec::None)];
     for e in args.epsilons() {
         choices.push((
@@ -271,6 +293,25 @@ pub fn choices(args: &SuiteArgs) -> anyhow::Result<Vec<ControllerSpec>> {
             format!("--backup-lift-margins {}", Short(m)),
             ControllerSpec::RacBackup(p),
         ));
+    }
+    for inputs in &args.backup_inputs {
+        let inputs = match inputs.as_str() {
+            "brake" => BackupInputs::Brake,
+            "steer+brake" => BackupInputs::SteerBrake,
+            _ => continue,
+        };
+        let p = RacBackupParams {
+            epsilon: args.backup_epsilon(),
+            inputs,
+            ..Default::default()
+        };
+        choices.push((
+            format!("--backup-inputs {}", inputs.name()),
+            ControllerSpec::RacBackup(p),
+        ));
+    }
+    if args.rsc_brake {
+        choices.push(("--rsc-brake".into(), K::RscBrake.default_spec()));
     }
     if args.load.is_some() {
         // The unknown truck: rac-backup also with a box that ignores the
@@ -316,5 +357,6 @@ pub fn campaign_config(args: &SuiteArgs, n: usize) -> anyhow::Result<CampaignCon
         speed_kmh: suite.speed_kmh,
         controllers: choices(args)?.iter().map(CampaignController::of).collect(),
         truck: suite.truck,
+        brakes: suite.brakes,
     })
 }

@@ -435,3 +435,126 @@ fn rsc_brake_takes_its_threshold_from_the_estimated_load() {
         "{t_empty} vs {a_empty}"
     );
 }
+
+/// rac-backup's inputs on the adversarial campaign with air brakes (issue
+/// 22): with `"steer+brake"` no drive lifts and the steering is overridden
+/// less on the quiet drives (open loop |R| < 1 − ε) than with `"steer"`;
+/// with `"brake"` the steering is never touched, and braking alone lets
+/// most drives lift (their steering is built to lift the wheels faster
+/// than the brakes fill). Measured on 400 drives (seed 1, ±10 %, air):
+/// quiet override 5.26 % → 4.10 %, brake 45.7 % of the time, 0 lifts;
+/// brake alone 349 lifts of 400 (none: 354), 17 spins (`diverged`).
+#[test]
+fn rac_backup_that_may_brake_takes_less_steering_and_keeps_the_wheels_down() {
+    use rayon::prelude::*;
+    use rollsim_core::control::{BackupInputs, ControllerSpec, RacBackupParams};
+    use rollsim_core::experiments::adversarial::{
+        generate_suite, run_case_timed, OpenLoop, SuiteConfig, SuiteReport,
+    };
+    let cfg = SuiteConfig {
+        brakes: BrakeKind::Air,
+        ..SuiteConfig::default()
+    };
+    let cases = generate_suite(&cfg, 400);
+    let run = |spec: &ControllerSpec| {
+        cases
+            .par_iter()
+            .map(|c| run_case_timed(c, spec, &cfg).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let none = run(&ControllerSpec::None);
+    let open_loop = OpenLoop::of(&none, 0.9);
+    let report = |inputs| {
+        let spec = ControllerSpec::RacBackup(RacBackupParams {
+            inputs,
+            ..Default::default()
+        });
+        let r = SuiteReport::from_runs(spec.label(), &run(&spec), Some(&open_loop));
+        println!(
+            "{:<40} lifts {:3} spins {:2} override {:5.2} % quiet {:5.2} % brake {:5.2} % Δv {:5.2} km/h mean steps {:.1} (worst {})",
+            r.stats.controller,
+            r.stats.lifts,
+            r.stats.diverged,
+            100.0 * r.stats.mean_override_fraction,
+            100.0 * r.quiet_override_fraction.unwrap(),
+            100.0 * r.stats.mean_brake_fraction,
+            r.stats.mean_speed_lost_kmh,
+            r.stats.mean_prediction_steps,
+            r.stats.worst_prediction_steps
+        );
+        r
+    };
+    let steer = report(BackupInputs::Steer);
+    let both = report(BackupInputs::SteerBrake);
+    let brake = report(BackupInputs::Brake);
+    assert!(
+        open_loop.quiet.len() >= 25,
+        "{} quiet drives",
+        open_loop.quiet.len()
+    );
+    assert_eq!(steer.stats.lifts, 0);
+    assert_eq!(steer.stats.mean_brake_fraction, 0.0);
+    assert_eq!(both.stats.lifts, 0, "lifted in {:?}", both.stats.lifted);
+    assert_eq!(both.stats.diverged, 0);
+    let (q_steer, q_both) = (
+        steer.quiet_override_fraction.unwrap(),
+        both.quiet_override_fraction.unwrap(),
+    );
+    assert!(
+        q_both < 0.9 * q_steer,
+        "steer+brake overrides {:.2} % of the quiet drives' time, steer {:.2} %",
+        100.0 * q_both,
+        100.0 * q_steer
+    );
+    assert!(both.stats.mean_brake_fraction > 0.1);
+    assert!(both.stats.mean_speed_lost_kmh > 5.0 + steer.stats.mean_speed_lost_kmh);
+    // Work: at most twice the steering-only filter's model steps a sample.
+    assert!(both.stats.mean_prediction_steps <= 2.0 * steer.stats.mean_prediction_steps);
+    // Brakes alone: the steering is never overridden, and they cannot save
+    // most of these drives.
+    assert_eq!(brake.stats.mean_override_fraction, 0.0);
+    assert!(brake.stats.lifts * 2 > cases.len());
+}
+
+/// The ECU's model of the air brake applies the filter's requests with the
+/// system's delay: on the pylon course with `inputs = "steer+brake"` the
+/// applied brake force follows the RAC's demand no sooner than T_d, and
+/// `"steer"` (the default) records no controller braking.
+#[test]
+fn rac_backup_brakes_through_the_brake_system_on_the_pylon_course() {
+    let text =
+        std::fs::read_to_string(common::scenarios_dir().join("pylon_course_rac_backup.toml"))
+            .expect("the shipped scenario");
+    let text = format!("{text}\n[brakes]\nkind = \"air\"\n");
+    let both =
+        common::run(&text.replace("[controller]\n", "[controller]\ninputs = \"steer+brake\"\n"));
+    let steer = common::run(&text);
+    let (sb, ss) = (both.summary(), steer.summary());
+    println!(
+        "pylon course, air: steer override {:.2} % RMS {:.2}°; steer+brake override {:.2} % RMS {:.2}°, brake {:.2} %, Δv {:.2} km/h, max |R| {:.3}",
+        100.0 * ss.override_fraction,
+        ss.rms_override_deg,
+        100.0 * sb.override_fraction,
+        sb.rms_override_deg,
+        100.0 * sb.brake_fraction,
+        sb.speed_lost_kmh,
+        sb.max_abs_r
+    );
+    assert!(!sb.wheel_lift && sb.max_abs_r <= 0.9 + 1e-3);
+    assert_eq!(ss.brake_fraction, 0.0);
+    assert!(sb.brake_fraction > 0.0);
+    let rows = both.telemetry();
+    let first_ask = rows
+        .iter()
+        .position(|r| r.brake_rac > 0.0)
+        .expect("it brakes");
+    let first_force = rows
+        .iter()
+        .position(|r| r.brake_force_front > 0.0)
+        .expect("the brakes apply");
+    let delay = rows[first_force].t - rows[first_ask].t;
+    assert!(
+        delay >= BrakeConfig::of_kind(BrakeKind::Air).delay - 1e-9,
+        "force {delay} s after the demand"
+    );
+}

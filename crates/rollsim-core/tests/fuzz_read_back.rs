@@ -196,6 +196,7 @@ fn every_file_read_back_is_refused_or_real() {
         .map(CampaignController::of)
         .collect(),
         truck: None,
+        brakes: Default::default(),
     };
     run_campaign(
         &CampaignRequest {

@@ -234,6 +234,7 @@ fn an_unknown_truck_campaign_reads_back_and_its_draw_is_checked() {
         .map(CampaignController::of)
         .collect(),
         truck: Some(truck(TruckEstimator::Ekf, true, 2.0)),
+        brakes: Default::default(),
     };
     let req = CampaignRequest {
         config: config.clone(),

@@ -107,10 +107,15 @@ pub trait SteeringController: Send {
     fn brake_request(&self) -> BrakeRequest {
         BrakeRequest::NONE
     }
+    /// Tells a braking controller the brake system it commands (called by
+    /// the sim when it is built and whenever its brakes are set); the others
+    /// ignore it.
+    fn use_brakes(&mut self, _config: &crate::vehicle::brakes::BrakeConfig) {}
 }
 
 pub mod params;
 pub use params::*;
+pub mod ecu_brake;
 pub mod rac_backup;
 pub mod rac_continuous;
 pub use rac_continuous::{RacContinuous, RacContinuousParams};

@@ -166,6 +166,55 @@ pub struct RacBackupParams {
     /// (the box is `robust_box` and the adaptive part alone, as with the
     /// oracle) while the model still follows the estimated load.
     pub load_box: LoadBox,
+    /// What the RAC may actuate (`inputs = "steer" | "brake" |
+    /// "steer+brake"`, default `"steer"`: the steering alone, as the paper's
+    /// RAC). With `"steer+brake"` the backup manoeuvre also brakes (at
+    /// `brake_level`, through the scenario's brake system with its delay and
+    /// pressure rise, the drive derated), so more of the driver's commands
+    /// keep a recovery and less steering is taken from the driver; with
+    /// `"brake"` the RAC never steers: its backup holds the driver's command
+    /// and brakes (docs/rac_backup.md, "Braking").
+    pub inputs: BackupInputs,
+    /// Brake demand of the backup manoeuvre, share of a full application
+    /// (default 0.5: 3 m/s² on the preset trucks, like `rsc-brake`'s cap,
+    /// so that the tyres keep lateral grip); ignored with `inputs = "steer"`.
+    pub brake_level: f64,
+}
+
+/// What rac-backup may actuate ([`RacBackupParams::inputs`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BackupInputs {
+    /// The steering only (the default).
+    #[default]
+    #[serde(rename = "steer")]
+    Steer,
+    /// The brakes only: the driver always steers.
+    #[serde(rename = "brake")]
+    Brake,
+    /// Steering and brakes.
+    #[serde(rename = "steer+brake")]
+    SteerBrake,
+}
+
+impl BackupInputs {
+    /// The scenario name (`steer`, `brake`, `steer+brake`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Steer => "steer",
+            Self::Brake => "brake",
+            Self::SteerBrake => "steer+brake",
+        }
+    }
+
+    /// Whether the RAC may brake.
+    pub fn brakes(self) -> bool {
+        self != Self::Steer
+    }
+
+    /// Whether the RAC may steer.
+    pub fn steers(self) -> bool {
+        self != Self::Brake
+    }
 }
 
 /// Where rac-backup's load box comes from ([`RacBackupParams::load_box`]).
@@ -193,6 +242,8 @@ impl Default for RacBackupParams {
             adaptive_box: 0.1,
             lift_margin: None,
             load_box: LoadBox::Estimator,
+            inputs: BackupInputs::Steer,
+            brake_level: 0.5,
         }
     }
 }
@@ -333,7 +384,7 @@ impl RacPredictiveParams {
 impl RacBackupParams {
     /// Checks ε ∈ (0, 1), Δt ∈ (0, 0.1] s, H ∈ (0, 5] s, h_b ∈ \[1e-4 s, min(H, 0.05 s)],
     /// `max_steps_per_sample` ∈ \[10, 100000], `roll_rate_gain` ∈ \[0, 1] s and
-    /// both boxes ∈ \[0, 0.5), `lift_margin` ∈ (0, ε]: the work of one sample is bounded by
+    /// both boxes ∈ \[0, 0.5), `brake_level` ∈ (0, 1], `lift_margin` ∈ (0, ε]: the work of one sample is bounded by
     /// `max_steps_per_sample` model steps.
     pub fn validate(&self) -> Result<(), ControlParamError> {
         check_prediction(
@@ -355,6 +406,12 @@ impl RacBackupParams {
         )?;
         check_box("robust_box", self.robust_box)?;
         check_box("adaptive_box", self.adaptive_box)?;
+        check(
+            self.brake_level > 0.0 && self.brake_level <= 1.0,
+            "brake_level",
+            self.brake_level,
+            "must be in (0, 1] (a share of a full brake application)",
+        )?;
         match self.lift_margin {
             Some(m) => check(
                 m > 0.0 && m <= self.epsilon,

@@ -58,13 +58,17 @@
 //! counted in [`ControllerStats`]; most checks end within a few steps
 //! (quiet states settle at once, unsafe candidates stop at the bound).
 
+use super::ecu_brake::{BrakePlan, EcuBrake};
 use super::prediction::{
     derivative_disturbed, interpolated_peak, rk4_held, DisturbanceEstimator, RForm, COMMAND_TOL,
     DISTURBANCE_DECAY_TAU, TERMINAL_LOOKAHEAD,
 };
-use super::{ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController};
+use super::{
+    BrakeRequest, ControllerStats, Decision, RacBackupParams, SampleInput, SteeringController,
+};
 use crate::vehicle::chassis::front_unload_angle;
-use crate::vehicle::{idx, AxleForceDemand, VehicleModel, VehicleState, G};
+use crate::vehicle::longitudinal::pedal_demand;
+use crate::vehicle::{idx, AxleForceDemand, BrakeConfig, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].
 pub const SETTLE_MIN_TIME: f64 = 0.1;
@@ -172,16 +176,39 @@ pub struct BackupChecker<'a> {
     pub swing_gain: f64,
     /// Roll natural frequency ω \[rad/s].
     pub roll_omega: f64,
+    /// The RAC's own brake over the trajectory (`inputs` with `"brake"`;
+    /// `None`: the held `demand` throughout, the steering-only filter).
+    pub brake: Option<&'a BrakePlan>,
 }
 
 impl BackupChecker<'_> {
-    /// One RK4 step of `h` from `state` with the command `c` held and the
-    /// disturbance `dist(t)` (t from the start of the step), returning the
-    /// check's R ([`effective_r`]) at the start of the step.
+    /// The axle force demand held over a model step \[s, s + h) (s from the
+    /// sample instant) from `state`: the sample's held demand, or with the
+    /// RAC's brake acting or asked (the drive then derated) the demand of
+    /// the applied brake share alone ([`pedal_demand`]).
+    #[inline]
+    fn demand_over(&self, state: &VehicleState, s: f64, h: f64) -> AxleForceDemand {
+        match self.brake {
+            Some(plan) if !plan.is_zero() => {
+                let p = plan.held(s, h);
+                if p > 0.0 || plan.derated(s + 0.5 * h) {
+                    return pedal_demand(self.model.params(), state.x[idx::V], 0.0, p);
+                }
+                self.demand
+            }
+            _ => self.demand,
+        }
+    }
+
+    /// One RK4 step of `h` from `state`, which is `s` seconds after the
+    /// sample instant, with the command `c` held and the disturbance
+    /// `dist(t)` (t from the start of the step), returning the check's R
+    /// ([`effective_r`]) at the start of the step.
     #[inline]
     fn rk4_step(
         &self,
         state: &mut VehicleState,
+        s: f64,
         h: f64,
         c: f64,
         dist: impl Fn(f64) -> [f64; 3],
@@ -190,7 +217,8 @@ impl BackupChecker<'_> {
             robust_box: self.robust_box,
             load_form: true,
         };
-        let (nominal, robust, _) = rk4_held(self.model, state, h, self.demand, c, dist, form);
+        let demand = self.demand_over(state, s, h);
+        let (nominal, robust, _) = rk4_held(self.model, state, h, demand, c, dist, form);
         effective_r(nominal, robust, self.lift_shift)
     }
 
@@ -227,7 +255,8 @@ impl BackupChecker<'_> {
             return unsafe_at(0.0, 0);
         }
         // 2. One sample of the candidate.
-        let r_start = self.rk4_step(&mut s, self.sample_period, c, |t| self.disturbance_at(t));
+        let dt = self.sample_period;
+        let r_start = self.rk4_step(&mut s, dt, dt, c, |t| self.disturbance_at(t));
         *budget -= 1;
         steps += 1;
         let mut peak = r_start.abs();
@@ -249,13 +278,14 @@ impl BackupChecker<'_> {
                 // by Δt, see the same continuous ramp).
                 let u_mid = self.policy.next(u, &s, 0.5 * h);
                 u = self.policy.next(u, &s, h);
-                self.rk4_step(&mut s, h, u_mid, |tt| self.disturbance_at(t + tt))
+                self.rk4_step(&mut s, dt + t, h, u_mid, |tt| self.disturbance_at(t + tt))
             } else {
+                let demand = self.demand_over(&s, dt + t, 0.0);
                 let (_, nominal, robust) = derivative_disturbed(
                     model,
                     &s,
                     u,
-                    self.demand,
+                    demand,
                     self.disturbance_at(t),
                     RForm {
                         robust_box: self.robust_box,
@@ -322,6 +352,10 @@ pub struct RacBackup {
     loaded: super::LoadRefresh,
     /// The robust box of the load's uncertainty (0 without an estimator).
     load_box: f64,
+    /// The ECU's model of the brakes it commands (`inputs` with `"brake"`).
+    brakes: Option<EcuBrake>,
+    /// The brake demand decided at the last sample \[0, 1].
+    brake_request: f64,
 }
 
 impl RacBackup {
@@ -329,7 +363,6 @@ impl RacBackup {
     pub fn new(params: RacBackupParams, model: VehicleModel) -> Self {
         let loaded = super::LoadRefresh::new(&model);
         Self {
-            params,
             model,
             stats: ControllerStats::default(),
             est: DisturbanceEstimator::default(),
@@ -338,6 +371,12 @@ impl RacBackup {
             last_fraction: std::cell::Cell::new(None),
             loaded,
             load_box: 0.0,
+            brakes: params
+                .inputs
+                .brakes()
+                .then(|| EcuBrake::new(&BrakeConfig::ideal(), params.sample_period)),
+            brake_request: 0.0,
+            params,
         }
     }
 
@@ -355,7 +394,12 @@ impl RacBackup {
     pub fn policy(&self) -> BackupPolicy {
         let a = self.model.actuator();
         BackupPolicy {
-            rate: a.rate_max,
+            // Brakes only: the backup holds the candidate steering command.
+            rate: if self.params.inputs.steers() {
+                a.rate_max
+            } else {
+                0.0
+            },
             roll_rate_gain: self.params.roll_rate_gain,
             l_f: self.model.params().l_f,
             angle_max: a.angle_max,
@@ -383,6 +427,7 @@ impl RacBackup {
             policy: self.policy(),
             swing_gain: (k_phi * k_phi + (k_d * omega).powi(2)).sqrt(),
             roll_omega: omega,
+            brake: None,
         }
     }
 
@@ -475,7 +520,7 @@ impl RacBackup {
         let mut start = *st;
         start.x[idx::THETA] = 0.0;
         start.x[idx::THETA_DOT] = 0.0;
-        chk.rk4_step(&mut start, dt, in_force, |t| chk.disturbance_at(t));
+        chk.rk4_step(&mut start, 0.0, dt, in_force, |t| chk.disturbance_at(t));
         *budget = budget.saturating_sub(1);
 
         let prev_override = match self.prev {
@@ -495,7 +540,7 @@ impl RacBackup {
         let mut start_drv = *st;
         start_drv.x[idx::THETA] = 0.0;
         start_drv.x[idx::THETA_DOT] = 0.0;
-        chk.rk4_step(&mut start_drv, dt, drv, |t| chk.disturbance_at(t));
+        chk.rk4_step(&mut start_drv, 0.0, dt, drv, |t| chk.disturbance_at(t));
         *budget = budget.saturating_sub(1);
         // Hand back at the first sample δ^drv passes: the switch from RAC to
         // driver may jump (the actuator follows at its rate limit, which the
@@ -515,6 +560,122 @@ impl RacBackup {
             return Decision::Override(near);
         }
         Self::recover(&chk, &start, near, a, &self.last_fraction, budget)
+    }
+
+    /// The decision and the brake demand with `inputs = "brake"` or
+    /// `"steer+brake"` (docs/rac_backup.md, "Braking"). The backup brakes at
+    /// `brake_level` from the sample after the candidate's on (through the
+    /// ECU's model of the brake system: delay, pressure rise). Steering as
+    /// [`Self::decide`] does, with these brake rules:
+    /// - released: δ^drv passes when it keeps the braking backup; else the
+    ///   RAC brakes, and δ^drv passes when it is safe with the brake applied
+    ///   now; else the steering override (with the brake) as without brakes;
+    /// - braking: the brake is released the first sample δ^drv is safe with
+    ///   no brake from now on and the steering-only backup (so that the
+    ///   release does not chatter); until then it brakes.
+    ///
+    /// With `"brake"` the backup holds the candidate's steering (the RAC
+    /// cannot steer): it brakes, and never overrides the steering.
+    fn decide_braking(
+        &mut self,
+        input: &SampleInput<'_>,
+        ecu: &EcuBrake,
+        budget: &mut u64,
+    ) -> (Decision, f64) {
+        let st = input.state;
+        let p = &self.params;
+        let level = p.brake_level;
+        let steers = p.inputs.steers();
+        let amax = self.model.actuator().angle_max;
+        let bound = 1.0 - p.epsilon;
+        let drv = input.delta_drv.clamp(-amax, amax);
+        if let Some(d) = super::off_four_wheel_decision(&self.model, input, bound, drv) {
+            let tipping = st.phase == crate::vehicle::ContactPhase::Tipping;
+            let d = if steers { d } else { Decision::Driver };
+            return (d, if tipping { level } else { 0.0 });
+        }
+        let horizon = 2.0 * p.sample_period + p.horizon + p.prediction_step;
+        let base = self.checker(input.demand);
+        let dt = p.sample_period;
+        let max_step = base.policy.rate * dt;
+        // The brake plans: released (only what the ECU asked already acts),
+        // braking from now on (`hold`) and, while released, braking from the
+        // backup on.
+        let free = ecu.plan(0.0, 0.0, horizon);
+        fn with<'b>(base: &BackupChecker<'b>, plan: &'b BrakePlan) -> BackupChecker<'b> {
+            BackupChecker {
+                brake: Some(plan),
+                ..*base
+            }
+        }
+        fn safe(
+            base: &BackupChecker<'_>,
+            plan: &BrakePlan,
+            from: &VehicleState,
+            c: f64,
+            budget: &mut u64,
+        ) -> bool {
+            with(base, plan).check(from, c, None, budget).safe
+        }
+        let in_force = match self.prev {
+            Decision::Driver => drv,
+            Decision::Override(a) => a,
+        };
+        let mut start = *st;
+        start.x[idx::THETA] = 0.0;
+        start.x[idx::THETA_DOT] = 0.0;
+        // The first sample is the same under every plan (requests in force).
+        with(&base, &free).rk4_step(&mut start, 0.0, dt, in_force, |t| base.disturbance_at(t));
+        *budget = budget.saturating_sub(1);
+        let prev_override = match self.prev {
+            Decision::Override(a) => Some(a),
+            Decision::Driver => None,
+        };
+        let hold = ecu.plan(level, level, horizon);
+        let Some(a) = prev_override else {
+            if safe(&base, &free, &start, drv, budget) {
+                return (Decision::Driver, 0.0);
+            }
+            if !steers || safe(&base, &hold, &start, drv, budget) {
+                return (Decision::Driver, level);
+            }
+            self.last_fraction.set(None);
+            let d = Self::recover(
+                &with(&base, &hold),
+                &start,
+                drv,
+                drv,
+                &self.last_fraction,
+                budget,
+            );
+            return (d, level);
+        };
+        // Overriding (the brake applied): hand the steering back as
+        // [`Self::decide`] does, with the brake kept.
+        let mut start_drv = *st;
+        start_drv.x[idx::THETA] = 0.0;
+        start_drv.x[idx::THETA_DOT] = 0.0;
+        with(&base, &free).rk4_step(&mut start_drv, 0.0, dt, drv, |t| base.disturbance_at(t));
+        *budget = budget.saturating_sub(1);
+        let near = drv.clamp(a - max_step, a + max_step);
+        if safe(&base, &hold, &start_drv, drv, budget) {
+            if near == drv || (drv - a).abs() > HANDBACK_WALK_STEPS * max_step {
+                return (Decision::Driver, level);
+            }
+            return (Decision::Override(near), level);
+        }
+        if near != drv && safe(&base, &hold, &start, near, budget) {
+            return (Decision::Override(near), level);
+        }
+        let d = Self::recover(
+            &with(&base, &hold),
+            &start,
+            near,
+            a,
+            &self.last_fraction,
+            budget,
+        );
+        (d, level)
     }
 
     /// Override when `near` (the command nearest δ^drv within the rate
@@ -593,7 +754,16 @@ impl SteeringController for RacBackup {
         self.est
             .update(&self.model, input, self.params.sample_period);
         self.update_model_error();
-        let d = self.decide(input, &mut budget);
+        let d = match self.brakes.take() {
+            None => self.decide(input, &mut budget),
+            Some(mut ecu) => {
+                let (d, brake) = self.decide_braking(input, &ecu, &mut budget);
+                self.brake_request = brake;
+                ecu.step(brake);
+                self.brakes = Some(ecu);
+                d
+            }
+        };
         let used = cap - budget;
         self.stats.record_sample(used);
         self.prev = d;
@@ -601,5 +771,24 @@ impl SteeringController for RacBackup {
     }
     fn stats(&self) -> ControllerStats {
         self.stats
+    }
+    fn steers(&self) -> bool {
+        self.params.inputs.steers()
+    }
+    fn brake_request(&self) -> BrakeRequest {
+        if self.brake_request > 0.0 {
+            BrakeRequest {
+                brake: self.brake_request,
+                derate: 1.0,
+            }
+        } else {
+            BrakeRequest::NONE
+        }
+    }
+    fn use_brakes(&mut self, config: &BrakeConfig) {
+        if self.params.inputs.brakes() {
+            self.brakes = Some(EcuBrake::new(config, self.params.sample_period));
+            self.brake_request = 0.0;
+        }
     }
 }

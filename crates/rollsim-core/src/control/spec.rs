@@ -7,9 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    ControlParamError, EpsilonSpec, Handback, LoadBox, RacBackup, RacBackupParams, RacContinuous,
-    RacContinuousParams, RacDiscrete, RacDiscreteParams, RacPredictive, RacPredictiveParams,
-    RscBrake, RscBrakeParams, SteeringController,
+    BackupInputs, ControlParamError, EpsilonSpec, Handback, LoadBox, RacBackup, RacBackupParams,
+    RacContinuous, RacContinuousParams, RacDiscrete, RacDiscreteParams, RacPredictive,
+    RacPredictiveParams, RscBrake, RscBrakeParams, SteeringController,
 };
 use crate::vehicle::VehicleModel;
 
@@ -227,6 +227,23 @@ impl ControllerSpec {
     /// parameters where they are not the defaults.
     pub fn label(&self) -> String {
         if let Self::RacBackup(p) = self {
+            if p.inputs != BackupInputs::Steer {
+                let steering = RacBackupParams {
+                    inputs: BackupInputs::Steer,
+                    brake_level: RacBackupParams::default().brake_level,
+                    ..p.clone()
+                };
+                let level = if p.brake_level != steering.brake_level {
+                    format!(" u_b={:.2}", p.brake_level)
+                } else {
+                    String::new()
+                };
+                return format!(
+                    "{} inputs={}{level}",
+                    Self::RacBackup(steering).label(),
+                    p.inputs.name()
+                );
+            }
             if p.load_box == LoadBox::Fixed {
                 let estimator_box = RacBackupParams {
                     load_box: LoadBox::Estimator,
@@ -362,6 +379,11 @@ mod tests {
             ..Default::default()
         });
         assert_eq!(f.label(), "rac-backup ε=0.10 box=fixed");
+        let sb = ControllerSpec::RacBackup(RacBackupParams {
+            inputs: BackupInputs::SteerBrake,
+            ..Default::default()
+        });
+        assert_eq!(sb.label(), "rac-backup ε=0.10 inputs=steer+brake");
         let d = ControllerSpec::RacDiscrete(RacDiscreteParams {
             handback: Handback::DriverAngle,
             epsilon: EpsilonSpec::Value(0.2),

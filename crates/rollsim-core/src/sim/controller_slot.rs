@@ -61,6 +61,14 @@ impl ControllerSlot {
         self.sample_every = sample_every(self.controller.as_deref(), dt);
     }
 
+    /// Tells the controller the brake system it commands
+    /// ([`SteeringController::use_brakes`]).
+    pub fn use_brakes(&mut self, config: &crate::vehicle::BrakeConfig) {
+        if let Some(c) = self.controller.as_mut() {
+            c.use_brakes(config);
+        }
+    }
+
     /// Enables or disables the controller; disabling hands back to the
     /// driver at once and drops the pending decisions.
     pub fn set_enabled(&mut self, on: bool) {

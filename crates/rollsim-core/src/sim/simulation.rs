@@ -150,6 +150,8 @@ impl Simulation {
         sim.last_r = sim
             .model
             .rollover_coefficient(&sim.state.chassis(), sim.state.x[idx::XI1]);
+        let brakes = *sim.brakes.config();
+        sim.controller.use_brakes(&brakes);
         sim
     }
 
@@ -166,6 +168,7 @@ impl Simulation {
     /// a braking controller's demand go through it. Without one (the
     /// default) the brakes are ideal: applied as demanded, at once.
     pub fn set_brakes(&mut self, brakes: BrakeSystem) {
+        self.controller.use_brakes(brakes.config());
         self.brakes = brakes;
     }
 
@@ -503,6 +506,8 @@ impl Simulation {
             override_angle.is_some(),
             (delta_cmd - delta_drv) * i_s,
         );
+        self.stats
+            .record_longitudinal(self.state.x[idx::V], self.last_brake_rac > 0.0);
         if self.record && self.step % self.config.telemetry_every.max(1) as u64 == 0 {
             let row = TelemetryRow::from(&self.snapshot());
             self.telemetry.push(row);

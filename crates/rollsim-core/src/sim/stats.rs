@@ -54,6 +54,14 @@ pub struct Summary {
     pub override_episodes: u32,
     /// RMS of (δ_cmd − δ_drv) at the steering wheel over the whole run \[deg].
     pub rms_override_deg: f64,
+    /// Fraction of time the controller asked for the brakes (`brake_rac` >
+    /// 0: rsc-brake, rac-backup with `inputs` that brake; 0 for the others).
+    #[serde(default)]
+    pub brake_fraction: f64,
+    /// Speed at the start less speed at the end \[km/h] (negative where the
+    /// truck ended faster).
+    #[serde(default)]
+    pub speed_lost_kmh: f64,
     /// Lateral acceleration at the first lift-off \[m/s²] (`null` without lift).
     pub lift_a_y: Option<f64>,
     /// Largest |a_y| \[m/s²].
@@ -79,9 +87,10 @@ pub struct Summary {
 
 /// The figures of a [`Summary`] that always hold a number, each with the
 /// range a run gives it: what a file read back (a campaign, a sweep) may hold.
-pub const FIGURE_RANGES: [(&str, f64, f64); 8] = [
+pub const FIGURE_RANGES: [(&str, f64, f64); 9] = [
     ("max_abs_r", 0.0, 1.0),
     ("override_fraction", 0.0, 1.0),
+    ("brake_fraction", 0.0, 1.0),
     ("min_margin", f64::NEG_INFINITY, 1.0),
     ("rms_override_deg", 0.0, f64::INFINITY),
     ("max_abs_a_y", 0.0, f64::INFINITY),
@@ -223,6 +232,10 @@ pub(crate) struct RunStats {
     pub off_road_steps: u64,
     /// Largest |y − y_ref(x)| \[m].
     pub max_lateral_deviation: f64,
+    /// Steps with the controller's brake request above 0.
+    pub brake_steps: u64,
+    /// Speed at the first and at the last instant recorded \[m/s].
+    pub speed: Option<(f64, f64)>,
 }
 
 impl RunStats {
@@ -246,6 +259,16 @@ impl RunStats {
             self.override_steps += 1;
         }
         self.override_sq_sum += sw_diff * sw_diff;
+    }
+
+    /// Records the speed `v` \[m/s] of an instant and whether the
+    /// controller's brake request is above 0.
+    #[inline]
+    pub fn record_longitudinal(&mut self, v: f64, controller_brakes: bool) {
+        self.speed = Some((self.speed.map_or(v, |s| s.0), v));
+        if controller_brakes {
+            self.brake_steps += 1;
+        }
     }
 
     /// A wheel lift at lateral acceleration `a_y` \[m/s²].
@@ -343,6 +366,8 @@ impl RunStats {
             override_fraction: self.override_steps as f64 / steps,
             override_episodes: self.override_episodes,
             rms_override_deg: (self.override_sq_sum / steps).sqrt().to_degrees(),
+            brake_fraction: self.brake_steps as f64 / steps,
+            speed_lost_kmh: self.speed.map_or(0.0, |(a, b)| (a - b) * 3.6),
             lift_a_y: self.lift_a_y,
             max_abs_a_y: self.max_abs_a_y,
             max_abs_phi: self.max_abs_phi,

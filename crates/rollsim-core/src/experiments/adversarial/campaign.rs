@@ -71,6 +71,14 @@ pub struct CampaignConfig {
     /// with the errors.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub truck: Option<UnknownTruck>,
+    /// The plant's brake system (`--brakes`); absent in the file (and in
+    /// files of rollsim before it): `ideal`.
+    #[serde(default, skip_serializing_if = "is_ideal")]
+    pub brakes: crate::vehicle::BrakeKind,
+}
+
+fn is_ideal(k: &crate::vehicle::BrakeKind) -> bool {
+    *k == crate::vehicle::BrakeKind::Ideal
 }
 
 impl CampaignConfig {
@@ -84,6 +92,7 @@ impl CampaignConfig {
             delay_samples: self.delay_samples,
             speed_kmh: self.speed_kmh,
             truck: self.truck.clone(),
+            brakes: self.brakes,
         }
     }
 }
@@ -113,6 +122,13 @@ pub struct DriveMetrics {
     pub override_episodes: u32,
     /// RMS override at the steering wheel \[deg].
     pub rms_override_deg: f64,
+    /// Fraction of the time the controller asked for the brakes (absent in
+    /// files of rollsim before brakes: 0).
+    #[serde(default)]
+    pub brake_fraction: f64,
+    /// Speed lost over the drive \[km/h] (absent in older files: 0).
+    #[serde(default)]
+    pub speed_lost_kmh: f64,
     /// Controller samples.
     pub samples: u64,
     /// Model prediction steps (predictive controllers).
@@ -140,6 +156,8 @@ impl DriveMetrics {
             override_fraction: s.override_fraction,
             override_episodes: s.override_episodes,
             rms_override_deg: s.rms_override_deg,
+            brake_fraction: s.brake_fraction,
+            speed_lost_kmh: s.speed_lost_kmh,
             samples: s.controller_stats.samples,
             prediction_steps: s.controller_stats.prediction_steps,
             worst_prediction_steps: s.worst_prediction_steps,
@@ -167,6 +185,8 @@ impl DriveMetrics {
         let figures = [
             ("max_abs_r", self.max_abs_r),
             ("override_fraction", self.override_fraction),
+            ("brake_fraction", self.brake_fraction),
+            ("speed_lost_kmh", self.speed_lost_kmh),
             ("min_margin", self.min_margin),
             ("max_abs_phi", self.max_abs_phi),
             ("max_abs_a_y", self.max_abs_a_y),
@@ -247,6 +267,9 @@ pub struct CampaignRow {
     pub lifts: usize,
     /// Drives that rolled over.
     pub rollovers: usize,
+    /// Drives that ended `diverged` (absent in older files: 0).
+    #[serde(default)]
+    pub diverged: usize,
     /// Mean override fraction over all drives.
     pub mean_override_fraction: f64,
     /// Drives that do not lift without a controller.
@@ -255,6 +278,12 @@ pub struct CampaignRow {
     pub benign_override_fraction: Option<f64>,
     /// Mean RMS override at the steering wheel \[deg].
     pub mean_rms_override_deg: f64,
+    /// Mean fraction of the time the controller braked (absent in older files: 0).
+    #[serde(default)]
+    pub mean_brake_fraction: f64,
+    /// Mean speed lost per drive \[km/h] (absent in older files: 0).
+    #[serde(default)]
+    pub mean_speed_lost_kmh: f64,
     /// Largest |R| over all drives.
     pub max_abs_r: f64,
     /// Mean prediction steps per sample.
@@ -397,10 +426,13 @@ impl Campaign {
                     runs: stats.runs,
                     lifts: stats.lifts,
                     rollovers: stats.rollovers,
+                    diverged: stats.diverged,
                     mean_override_fraction: stats.mean_override_fraction,
                     benign_runs,
                     benign_override_fraction,
                     mean_rms_override_deg: stats.mean_rms_override_deg,
+                    mean_brake_fraction: stats.mean_brake_fraction,
+                    mean_speed_lost_kmh: stats.mean_speed_lost_kmh,
                     max_abs_r: stats.max_abs_r,
                     mean_prediction_steps: stats.mean_prediction_steps,
                     worst_prediction_steps: stats.worst_prediction_steps,

@@ -67,6 +67,9 @@ pub struct SuiteConfig {
     /// what the controllers are told, [`UnknownTruck`]); `None`: the plant
     /// is the preset with the errors.
     pub truck: Option<UnknownTruck>,
+    /// The brake system of the plant (and of a braking controller's ECU
+    /// model, [`crate::control::SteeringController::use_brakes`]).
+    pub brakes: crate::vehicle::BrakeKind,
 }
 
 impl Default for SuiteConfig {
@@ -79,6 +82,7 @@ impl Default for SuiteConfig {
             delay_samples: 0,
             speed_kmh: (50.0, 90.0),
             truck: None,
+            brakes: crate::vehicle::BrakeKind::Ideal,
         }
     }
 }
@@ -135,6 +139,16 @@ impl SuiteConfig {
                 lo,
                 lo > 0.0 && lo <= hi && hi <= 200.0,
                 "must be 0 < lowest ≤ highest ≤ 200 km/h",
+            ),
+            (
+                "brakes",
+                self.brakes.default_delay(),
+                crate::vehicle::BrakeSystem::new(
+                    crate::vehicle::BrakeConfig::of_kind(self.brakes),
+                    self.dt,
+                )
+                .is_ok(),
+                "the brake system's transport delay must be a whole number of dt steps",
             ),
         ];
         for (field, value, ok, allowed) in checks {

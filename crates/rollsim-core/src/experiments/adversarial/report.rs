@@ -17,10 +17,17 @@ pub struct SuiteStats {
     pub lifts: usize,
     /// Runs that rolled over.
     pub rollovers: usize,
+    /// Runs that ended `diverged` (with braking: the truck spun, β beyond
+    /// ±π, outside the model; their figures are those up to that instant).
+    pub diverged: usize,
     /// Mean override fraction.
     pub mean_override_fraction: f64,
     /// Mean of the runs' RMS override at the steering wheel \[deg].
     pub mean_rms_override_deg: f64,
+    /// Mean fraction of the time the controller braked.
+    pub mean_brake_fraction: f64,
+    /// Mean speed lost per run \[km/h].
+    pub mean_speed_lost_kmh: f64,
     /// Largest |R| over all runs.
     pub max_abs_r: f64,
     /// Mean prediction steps per sample (predictive).
@@ -61,8 +68,11 @@ impl SuiteStats {
             runs: n,
             lifts: lifted.len(),
             rollovers: runs.iter().filter(|r| r.1.rolled_over).count(),
+            diverged: runs.iter().filter(|r| r.1.end_reason == "diverged").count(),
             mean_override_fraction: runs.iter().map(|r| r.1.override_fraction).sum::<f64>() / nf,
             mean_rms_override_deg: runs.iter().map(|r| r.1.rms_override_deg).sum::<f64>() / nf,
+            mean_brake_fraction: runs.iter().map(|r| r.1.brake_fraction).sum::<f64>() / nf,
+            mean_speed_lost_kmh: runs.iter().map(|r| r.1.speed_lost_kmh).sum::<f64>() / nf,
             max_abs_r: runs.iter().map(|r| r.1.max_abs_r).fold(0.0, f64::max),
             mean_prediction_steps: if samples > 0 {
                 steps as f64 / samples as f64

@@ -51,6 +51,14 @@ pub fn build_case_with_actuator(
         },
     );
     sim.set_recording(false);
+    if cfg.brakes != crate::vehicle::BrakeKind::Ideal {
+        let brakes = crate::vehicle::BrakeConfig::of_kind(cfg.brakes);
+        // SuiteConfig::validate refuses a delay off the dt grid; here it
+        // would fall back to ideal brakes rather than panic.
+        if let Ok(system) = crate::vehicle::BrakeSystem::new(brakes, cfg.dt) {
+            sim.set_brakes(system);
+        }
+    }
     if let (Some(truck), Some(drawn)) = (&cfg.truck, &case.truck) {
         install_truck(
             &mut sim,
@@ -185,6 +193,9 @@ impl SteeringController for TimedController {
     }
     fn steers(&self) -> bool {
         self.inner.steers()
+    }
+    fn use_brakes(&mut self, config: &crate::vehicle::BrakeConfig) {
+        self.inner.use_brakes(config);
     }
 }
 
