@@ -443,8 +443,15 @@ impl PyRun {
 /// every sample period (its `sample_period` attribute or argument, default
 /// 0.01 s) with the measured `State` and the driver's road-wheel command [rad];
 /// a float overrides the driver with that road-wheel angle [rad] until the
-/// next sample, `None` leaves the driver in charge. Optional attributes `name`
-/// and `epsilon` appear in the summary. An exception in the callable stops the
+/// next sample, `None` leaves the driver in charge. A tuple
+/// `(angle_or_None, brake)` steers the same way and brakes: `brake` is the
+/// controller's brake demand, a share of a full application (clipped to
+/// [0, 1], finite), held until the next sample, combined with the driver's
+/// pedal by select-high and applied through the scenario's `[brakes]`; while
+/// it is > 0 the drive is fully derated (telemetry `brake_rac`, `derate` = 1).
+/// A plain float or `None` does not brake. Optional attributes `name`
+/// and `epsilon` appear in the summary. An exception in the callable, or a
+/// return value of any other kind (or a NaN/inf angle or brake), stops the
 /// stepping and is raised from `step`/`run_to_end`.
 ///
 /// `plant`: `None` (the scenario's vehicle; a drive's plant errors), a dict of

@@ -120,3 +120,93 @@ def test_controller_cannot_reenter_its_simulation():
     holder["sim"] = sim
     with pytest.raises(RuntimeError, match="stepping"):
         sim.step()
+
+
+def _brake_from(t_on: float, share: float, angle=None):
+    """A controller that returns `(angle, share)` from `t_on` [s] on, `None` before."""
+
+    def controller(state, delta_drv):
+        return (angle, share) if state.t >= t_on - 1e-9 else None
+
+    return controller
+
+
+def test_a_tuple_returning_controller_brakes():
+    """`(None, share)`: the driver steers, the brakes get the share (telemetry `brake_rac`,
+    applied at once by the ideal brakes), the drive is derated and the truck slows;
+    a plain `None` before brakes nothing."""
+    path = SCENARIOS / "pylon_course.toml"  # [vehicle] longitudinal: the default "cruise"
+    sim = rollsim.Simulation(path, controller=_brake_from(1.0, 0.4))
+    ref = rollsim.Simulation(path)
+    sim.step(steps=3000)
+    ref.step(steps=3000)
+    tel, base = sim.telemetry(), ref.telemetry()
+    before, after = tel["t"] < 1.0, tel["t"] > 1.0
+    assert (tel["brake_rac"][before] == 0.0).all() and (tel["derate"][before] == 0.0).all()
+    assert (tel["brake_rac"][after] == 0.4).all() and (tel["derate"][after] == 1.0).all()
+    assert (tel["brake"][after] == 0.4).all() and (tel["throttle"][after] == 0.0).all()
+    assert (tel["brake_force_front"][after] > 0.0).all()
+    assert (tel["mode"] == 0).all() and (tel["delta_cmd"] == tel["delta_drv"]).all()
+    # The same drive as without the controller until it brakes.
+    k = int(before.sum())
+    assert (tel["v"][:k] == base["v"][:k]).all()
+    # 2 s at 0.4 of a full application (0.4 · 6 m/s²) with the running resistance
+    # and no drive: 5.2 m/s lost; the cruise control alone holds the speed.
+    v0, v_end, v_ref = tel["v"][k], tel["v"][-1], base["v"][-1]
+    assert abs(v_ref - v0) < 0.01 and 4.8 < v0 - v_end < 5.8, (v0, v_end, v_ref)
+    assert sim.snapshot()["brake"] == 0.4
+
+
+def test_a_tuple_brake_is_clipped_and_steers_like_a_float():
+    path = SCENARIOS / "pylon_course.toml"
+    # (angle, 0) is the float angle: no braking, the same telemetry byte for byte.
+    as_float = rollsim.run(path, controller=lambda s, d: 0.0).telemetry_csv()
+    assert rollsim.run(path, controller=lambda s, d: (0.0, 0.0)).telemetry_csv() == as_float
+    assert rollsim.run(path, controller=lambda s, d: (0.0, -0.3)).telemetry_csv() == as_float
+    sim = rollsim.Simulation(path, controller=_brake_from(0.0, 1.7, angle=0.0))
+    sim.step(steps=100)
+    tel = sim.telemetry()
+    assert (tel["brake_rac"][1:] == 1.0).all() and (tel["delta_cmd"] == 0.0).all()
+    assert (tel["mode"] == 1).all()
+
+
+def test_brake_requests_go_through_the_scenarios_brakes():
+    """Air brakes (fmvss136_j_turn.toml) apply the demanded share late; with
+    `longitudinal = "held"` the speed is held whatever the brakes ask."""
+    sim = rollsim.Simulation(SCENARIOS / "fmvss136_j_turn.toml", controller=_brake_from(1.0, 1.0))
+    sim.step(steps=1500)
+    tel = sim.telemetry()
+    on = tel["brake_rac"] > 0.0
+    assert (tel["brake_rac"][on] == 1.0).all() and on.sum() > 400
+    first = int(on.argmax())
+    assert tel["brake"][first] < 0.05 and 0.0 < tel["brake"][-1] <= 1.0
+    assert tel["brake"][-1] > tel["brake"][first]
+    held = rollsim.Scenario.load(SCENARIOS / "pylon_course.toml").replace(
+        vehicle__longitudinal="held"
+    )
+    sim = rollsim.Simulation(held, controller=_brake_from(0.5, 1.0))
+    sim.step(steps=2000)
+    tel = sim.telemetry()
+    assert tel["brake_rac"][-1] == 1.0 and (tel["v"] == tel["v"][0]).all()
+
+
+@pytest.mark.parametrize(
+    "ret, error, message",
+    [
+        ((0.1,), TypeError, r"returned a tuple of 1 items, \(0.1,\): expected a float"),
+        ((0.1, 0.2, 0.3), TypeError, "a tuple of 3 items"),
+        ((0.1, "hard"), TypeError, r"its brake 'hard' is not a float; expected a float"),
+        (("left", 0.1), TypeError, r"returned \('left', 0.1\): expected a float"),
+        ([0.1, 0.2], TypeError, r"returned \[0.1, 0.2\]: expected a float .* or a tuple"),
+        (
+            (0.1, float("nan")),
+            ValueError,
+            r"returned \(0.1, nan\) at t = 0 s: its brake nan must be finite",
+        ),
+        ((None, float("inf")), ValueError, r"\(None, inf\) .* its brake inf must be finite"),
+        ((float("nan"), 0.5), ValueError, "the command must be finite"),
+    ],
+)
+def test_bad_tuple_returns_are_refused(ret, error, message):
+    with pytest.raises(error, match=message):
+        rollsim.run(SCENARIOS / "pylon_course.toml", controller=lambda s, d: ret)

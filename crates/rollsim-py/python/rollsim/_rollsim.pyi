@@ -111,16 +111,26 @@ class Scenario:
     def nominal_model(self) -> VehicleModel: ...
     def plant_params(self) -> dict[str, float]: ...
 
+ControllerReturn = Union[None, float, tuple[Optional[float], float]]
+"""What a Python controller returns: an angle [rad], None, or `(angle or None, brake)`."""
+
 class Controller(Protocol):
-    """A steering controller: `controller(state, delta_drv) -> float | None`.
+    """A steering controller: `controller(state, delta_drv) -> float | None | (float | None, brake)`.
 
     Optional attributes: `sample_period` [s] (default 0.01), `epsilon`, `name`.
     A float overrides the driver with that road-wheel angle [rad] until the next
-    sample; `None` leaves the driver in charge."""
+    sample; `None` leaves the driver in charge; neither brakes. A tuple
+    `(angle_or_None, brake)` steers the same way and asks for `brake`, a share
+    of a full brake application (clipped to [0, 1]; must be finite), until the
+    next sample: combined with the driver's pedal by select-high, applied through
+    the scenario's `[brakes]`, and while it is > 0 the drive is fully derated
+    (telemetry `brake_rac` = the share, `derate` = 1). With `[vehicle]
+    longitudinal = "held"` the speed is held and braking does nothing. Any other
+    return value (or a NaN/inf angle or brake) raises from `step`/`run`."""
 
-    def __call__(self, state: State, delta_drv: float) -> Optional[float]: ...
+    def __call__(self, state: State, delta_drv: float) -> ControllerReturn: ...
 
-ControllerArg = Union[None, str, dict[str, Any], Controller, Callable[[State, float], Optional[float]]]
+ControllerArg = Union[None, str, dict[str, Any], Controller, Callable[[State, float], ControllerReturn]]
 SectionArg = Union[None, str, dict[str, Any]]
 """A `[sensors]` / `[estimator]` argument: a kind (`"imu"`, `"ekf"`) or the section as a dict."""
 PlantArg = Union[None, dict[str, float], VehicleModel]
