@@ -18,10 +18,13 @@ use std::thread::JoinHandle;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use rollsim_core::control::{ControllerStats, Decision, SampleInput, SteeringController};
+use rollsim_core::control::{
+    BrakeRequest, ControllerStats, Decision, SampleInput, SteeringController,
+};
 use rollsim_core::sim::Simulation;
 use rollsim_core::vehicle::{idx, ContactPhase, VehicleParams};
 
+use crate::controller::brake_share_request;
 use crate::scenario::PyScenario;
 use crate::sim::build_with;
 
@@ -34,12 +37,17 @@ const _: () = assert!(rollsim_core::sense::SENSOR_COLUMNS.len() == OBS_LEN + 2);
 const NO_COMMAND: u64 = f64::NAN.to_bits();
 
 /// The agent in the controller slot: every sample it overrides the driver
-/// with the command the environment stored, or passes the driver's.
-/// Like the single environment's Python `_AgentController`: named `agent`,
-/// ε unknown (NaN), one sample counted per call.
+/// with the command the environment stored, or passes the driver's, and
+/// asks for the brake share stored (`action_type="steer+brake"`; 0 otherwise).
+/// Like the single environment's Python `_AgentController` through
+/// [`crate::controller::PyController`]: named `agent`, ε unknown (NaN), one
+/// sample counted per call, the brake request by [`brake_share_request`].
 struct AgentController {
     sample_period: f64,
     command: Arc<AtomicU64>,
+    /// Brake demand share \[1] (f64 bits), as the action gave it.
+    brake: Arc<AtomicU64>,
+    request: BrakeRequest,
     stats: ControllerStats,
 }
 
@@ -55,6 +63,7 @@ impl SteeringController for AgentController {
     }
     fn sample(&mut self, _input: &SampleInput<'_>) -> Decision {
         self.stats.samples += 1;
+        self.request = brake_share_request(f64::from_bits(self.brake.load(Ordering::Relaxed)));
         let c = f64::from_bits(self.command.load(Ordering::Relaxed));
         if c.is_nan() {
             Decision::Driver
@@ -64,6 +73,9 @@ impl SteeringController for AgentController {
     }
     fn stats(&self) -> ControllerStats {
         self.stats
+    }
+    fn brake_request(&self) -> BrakeRequest {
+        self.request
     }
 }
 
@@ -78,16 +90,54 @@ struct Outcome {
     t: f64,
     delta_cmd: f64,
     delta_drv: f64,
+    /// Brake demand share of the step's action after clipping \[1] (0
+    /// without `steer+brake`).
+    brake: f64,
+}
+
+/// What an action is (`action_type`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum ActionType {
+    /// `[angle]`: the road-wheel command as a fraction of ξ1,max.
+    Angle,
+    /// `[flag, angle]`: flag > 0 overrides with angle · ξ1,max.
+    Override,
+    /// `[angle, brake]`: the command as `Angle`, and the brake demand share.
+    SteerBrake,
+}
+
+impl ActionType {
+    fn parse(s: &str) -> PyResult<Self> {
+        match s {
+            "angle" => Ok(Self::Angle),
+            "override" => Ok(Self::Override),
+            "steer+brake" => Ok(Self::SteerBrake),
+            _ => Err(PyValueError::new_err(format!(
+                "action_type={s:?}: allowed are 'angle', 'override' and 'steer+brake'"
+            ))),
+        }
+    }
+    /// Entries of one action.
+    fn len(self) -> usize {
+        match self {
+            Self::Angle => 1,
+            Self::Override | Self::SteerBrake => 2,
+        }
+    }
 }
 
 /// How actions become commands and steps become rewards (the single
 /// environment's arguments).
 #[derive(Clone, Copy)]
 struct Rules {
+    /// ξ1,max \[rad]: the command of action angle 1.
     angle_max: f64,
-    override_action: bool,
+    action_type: ActionType,
+    /// |δ_cmd − δ_drv| \[rad] at which the authority reward reaches 0.
     authority_scale: f64,
     lift_penalty: f64,
+    /// Subtracted per step times the brake demand share (`steer+brake`).
+    brake_penalty: f64,
     terminate_on_lift: bool,
     /// Observe the measurements (`observation="sensors"`) instead of the state.
     sensors: bool,
@@ -97,6 +147,7 @@ struct Rules {
 struct Env {
     sim: Option<Simulation>,
     command: Arc<AtomicU64>,
+    brake: Arc<AtomicU64>,
     steps_per_sample: u64,
     out: Outcome,
 }
@@ -136,13 +187,22 @@ impl Env {
     /// One controller sample with `action` (already checked finite).
     fn step(&mut self, action: &[f64], rules: &Rules) {
         let Some(sim) = &mut self.sim else { return };
-        let command = if rules.override_action {
-            (action[0] > 0.0).then(|| action[1].clamp(-1.0, 1.0) * rules.angle_max)
-        } else {
-            Some(action[0].clamp(-1.0, 1.0) * rules.angle_max)
+        let command = match rules.action_type {
+            ActionType::Override => {
+                (action[0] > 0.0).then(|| action[1].clamp(-1.0, 1.0) * rules.angle_max)
+            }
+            ActionType::Angle | ActionType::SteerBrake => {
+                Some(action[0].clamp(-1.0, 1.0) * rules.angle_max)
+            }
+        };
+        let brake = match rules.action_type {
+            ActionType::SteerBrake => action[1],
+            ActionType::Angle | ActionType::Override => 0.0,
         };
         self.command
             .store(command.map_or(NO_COMMAND, f64::to_bits), Ordering::Relaxed);
+        self.brake.store(brake.to_bits(), Ordering::Relaxed);
+        let brake = brake_share_request(brake).brake;
         let was_on_wheels = sim.state().phase == ContactPhase::FourWheel;
         for _ in 0..self.steps_per_sample {
             sim.step();
@@ -154,6 +214,9 @@ impl Env {
         if lifted {
             reward -= rules.lift_penalty;
         }
+        if rules.action_type == ActionType::SteerBrake {
+            reward -= rules.brake_penalty * brake;
+        }
         let terminated = s.rolled_over || (lifted && rules.terminate_on_lift);
         let truncated = sim.is_finished() && !terminated;
         self.out.reward = reward;
@@ -162,6 +225,7 @@ impl Env {
         self.out.lifted = lifted;
         self.out.delta_cmd = s.delta_cmd;
         self.out.delta_drv = s.delta_drv;
+        self.out.brake = brake;
         self.observe(rules.sensors);
     }
 }
@@ -329,9 +393,12 @@ impl PyVectorCore {
             ))
         })?;
         env.command.store(NO_COMMAND, Ordering::Relaxed);
+        env.brake.store(0.0f64.to_bits(), Ordering::Relaxed);
         let agent = AgentController {
             sample_period: self.sample_period,
             command: env.command.clone(),
+            brake: env.brake.clone(),
+            request: BrakeRequest::NONE,
             stats: ControllerStats::default(),
         };
         let mut sim = build_with(py, sc, Some(Box::new(agent)), plant.clone())?;
@@ -354,6 +421,7 @@ impl PyVectorCore {
         let mut t = vec![0.0; n];
         let mut dcmd = vec![0.0; n];
         let mut ddrv = vec![0.0; n];
+        let mut brake = vec![0.0; n];
         let mut rows: Vec<[f64; OBS_LEN]> = vec![[0.0; OBS_LEN]; n];
         self.pool.for_each(|i, env| {
             rows[i] = env.out.obs;
@@ -364,6 +432,7 @@ impl PyVectorCore {
             t[i] = env.out.t;
             dcmd[i] = env.out.delta_cmd;
             ddrv[i] = env.out.delta_drv;
+            brake[i] = env.out.brake;
         })?;
         for r in &rows {
             obs.extend_from_slice(r);
@@ -384,6 +453,7 @@ impl PyVectorCore {
                 f(dcmd).into_any(),
                 f(ddrv).into_any(),
                 b(lifted).into_any(),
+                f(brake).into_any(),
             ],
         )
     }
@@ -393,8 +463,12 @@ impl PyVectorCore {
 impl PyVectorCore {
     /// `num_envs` environments over `drives` (`(Scenario, plant parameters)`
     /// are resolved here, once), stepped on `threads` threads.
+    /// `sample_period` [s], `angle_max` (ξ1,max) [rad], `action_type`
+    /// (`"angle"`, `"override"`, `"steer+brake"`), `authority_scale` [rad],
+    /// `lift_penalty` and `brake_penalty` (≥ 0, per step times the brake
+    /// share) as the single environment's.
     #[new]
-    #[pyo3(signature = (drives, num_envs, *, sample_period, angle_max, override_action, authority_scale, lift_penalty, terminate_on_lift, threads, sensors = false))]
+    #[pyo3(signature = (drives, num_envs, *, sample_period, angle_max, action_type, authority_scale, lift_penalty, terminate_on_lift, threads, sensors = false, brake_penalty = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -402,13 +476,20 @@ impl PyVectorCore {
         num_envs: usize,
         sample_period: f64,
         angle_max: f64,
-        override_action: bool,
+        action_type: &str,
         authority_scale: f64,
         lift_penalty: f64,
         terminate_on_lift: bool,
         threads: usize,
         sensors: bool,
+        brake_penalty: f64,
     ) -> PyResult<Self> {
+        let action_type = ActionType::parse(action_type)?;
+        if !(brake_penalty.is_finite() && brake_penalty >= 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "brake_penalty={brake_penalty}: must be a finite number ≥ 0"
+            )));
+        }
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
@@ -429,9 +510,10 @@ impl PyVectorCore {
             .collect::<PyResult<Vec<_>>>()?;
         let rules = Rules {
             angle_max,
-            override_action,
+            action_type,
             authority_scale,
             lift_penalty,
+            brake_penalty,
             terminate_on_lift,
             sensors,
         };
@@ -439,11 +521,12 @@ impl PyVectorCore {
             .map(|_| Env {
                 sim: None,
                 command: Arc::new(AtomicU64::new(NO_COMMAND)),
+                brake: Arc::new(AtomicU64::new(0.0f64.to_bits())),
                 steps_per_sample: 1,
                 out: Outcome::default(),
             })
             .collect();
-        let action_len = if override_action { 2 } else { 1 };
+        let action_len = action_type.len();
         Ok(Self {
             drives,
             sample_period,
@@ -487,7 +570,9 @@ impl PyVectorCore {
     /// autoreset; reward 0, not done), the others apply `actions[i]`
     /// (shape (num_envs, 1) or (num_envs, 2), as the single environment's)
     /// in parallel with the GIL released. Returns `(obs, reward,
-    /// terminated, truncated, t, delta_cmd, delta_drv, lifted)` as arrays.
+    /// terminated, truncated, t, delta_cmd, delta_drv, lifted, brake)` as
+    /// arrays (`brake`: the brake demand share after clipping, 0 without
+    /// `steer+brake`).
     fn step<'py>(
         &self,
         py: Python<'py>,
@@ -496,7 +581,7 @@ impl PyVectorCore {
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let n = self.num_envs;
         let a = actions.as_array();
-        let action_len = if self.rules.override_action { 2 } else { 1 };
+        let action_len = self.rules.action_type.len();
         if a.shape() != [n, action_len] || reset.len() != n {
             return Err(PyValueError::new_err(format!(
                 "actions must have shape ({n}, {action_len}) and reset {n} entries, got {:?} and {}",

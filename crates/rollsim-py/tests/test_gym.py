@@ -122,3 +122,80 @@ def test_sensor_observation_is_what_the_ecu_measures():
     assert 0 < np.abs(errors).min() and np.abs(errors).max() < 6.0
     with pytest.raises(ValueError, match="observation"):
         RolloverAvoidance(observation="truth")
+
+
+def _follow_the_driver(env, brake: float, steps: int, drive: int = 0):
+    """`steps` steps on `drive` of an agent that commands the driver's angle and `brake`:
+    the rewards, the infos, and the observations at the start and at the end."""
+    obs, _ = env.reset(seed=0, options={"drive": drive})
+    first = obs
+    rewards, infos = [], []
+    for _ in range(steps):
+        action = np.array([obs[-1] / env.angle_max, brake], dtype=np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        rewards.append(reward)
+        infos.append(info)
+        assert not (terminated or truncated)
+    return np.array(rewards), infos, first, obs
+
+
+def test_steer_and_brake_spaces_and_check_env():
+    from gymnasium.utils.env_checker import check_env
+
+    env = RolloverAvoidance(suite_size=4, action_type="steer+brake")
+    space = env.action_space
+    assert space.shape == (2,) and space.dtype == np.float32
+    assert list(space.low) == [-1.0, 0.0] and list(space.high) == [1.0, 1.0]
+    assert env.observation_space.shape == (len(OBSERVATION_NAMES),) and OBSERVATION_NAMES[0] == "v"
+    check_env(env)
+    _, info = env.reset(seed=0)
+    assert "brake" not in info  # a step's info
+    *_, info = env.step(np.array([0.0, 0.25], np.float32))
+    assert info["brake"] == 0.25
+    for action_type in ("angle", "override"):
+        env = RolloverAvoidance(suite_size=2, action_type=action_type)
+        env.reset(seed=0)
+        assert "brake" not in env.step(env.action_space.sample() * 0)[-1]
+
+
+def test_an_agent_that_brakes_fully_loses_speed():
+    """The adversarial drives keep `[vehicle] longitudinal = "cruise"`: following the
+    driver with the brake at 1 for 1.5 s (the ideal brakes: up to 6 m/s², the drive
+    derated) loses 7.9 m/s (14.5 → 6.6 m/s); with the brake at 0 (or below, clipped) the cruise
+    control holds the speed, and a brake above 1 is a full application."""
+    env = RolloverAvoidance(suite_size=8, action_type="steer+brake", terminate_on_lift=False)
+    steps = 150
+    r0, i0, start, o0 = _follow_the_driver(env, 0.0, steps)
+    r1, i1, _, o1 = _follow_the_driver(env, 1.0, steps)
+    snap = env._sim.snapshot()
+    assert snap["brake"] == 1.0 and snap["throttle"] == 0.0
+    assert [i["brake"] for i in i1] == [1.0] * steps and [i["brake"] for i in i0] == [0.0] * steps
+    assert abs(o0[0] - start[0]) < 0.5, (start[0], o0[0])
+    lost = o0[0] - o1[0]
+    assert 7.5 < lost < 10.0, (o0[0], o1[0])
+    # Clipping: -0.5 is no braking, 1.7 a full application (bit for bit).
+    rn, _, _, on = _follow_the_driver(env, -0.5, steps)
+    assert (on == o0).all() and (rn == r0).all()
+    r2, i2, _, o2 = _follow_the_driver(env, 1.7, steps)
+    assert (o2 == o1).all() and (r2 == r1).all() and i2[-1]["brake"] == 1.0
+
+
+def test_brake_penalty_is_subtracted_per_step_and_validated():
+    kw = dict(suite_size=8, action_type="steer+brake", terminate_on_lift=False)
+    free, _, _, o_free = _follow_the_driver(RolloverAvoidance(**kw), 0.25, 100)
+    paid, _, _, o_paid = _follow_the_driver(RolloverAvoidance(brake_penalty=2.0, **kw), 0.25, 100)
+    assert (o_free == o_paid).all()
+    np.testing.assert_allclose(free - paid, 0.5, rtol=0, atol=1e-12)
+    assert RolloverAvoidance(suite_size=2).brake_penalty == 0.0
+    for bad in (-1.0, float("nan"), float("inf"), "high"):
+        with pytest.raises(ValueError, match="brake_penalty=.*must be a finite number ≥ 0"):
+            RolloverAvoidance(suite_size=2, action_type="steer+brake", brake_penalty=bad)
+    with pytest.raises(ValueError, match="'angle', 'override' and 'steer\\+brake'"):
+        RolloverAvoidance(suite_size=2, action_type="brake")
+
+
+def test_a_nan_brake_is_refused():
+    env = RolloverAvoidance(suite_size=2, action_type="steer+brake")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="its brake nan must be finite"):
+        env.step(np.array([0.0, np.nan], np.float32))

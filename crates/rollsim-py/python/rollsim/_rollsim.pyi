@@ -235,11 +235,13 @@ class _VectorCore:
         *,
         sample_period: float,
         angle_max: float,
-        override_action: bool,
+        action_type: str,
         authority_scale: float,
         lift_penalty: float,
         terminate_on_lift: bool,
         threads: int,
+        sensors: bool = False,
+        brake_penalty: float = 0.0,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

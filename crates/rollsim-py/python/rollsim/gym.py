@@ -17,11 +17,26 @@ and decides the command sent to the actuator.
 * Action (float32): ``action_type="angle"``: one value in [−1, 1], the
   road-wheel command as a fraction of the actuator's angle limit ξ1,max;
   ``action_type="override"``: ``[flag, angle]``, flag > 0 overrides the driver
-  with ``angle`` · ξ1,max, otherwise the driver's command passes.
+  with ``angle`` · ξ1,max, otherwise the driver's command passes;
+  ``action_type="steer+brake"``: ``[angle, brake]`` (low ``[−1, 0]``, high
+  ``[1, 1]``), ``angle`` as with ``"angle"`` and ``brake`` the controller's
+  brake demand as a share of a full application (clipped to [0, 1]; combined
+  with the driver's pedal by select-high and applied through the scenario's
+  ``[brakes]``, ideal brakes for the adversarial drives). While ``brake`` > 0
+  the drive is derated fully (no drive force, as ``rsc-brake`` by default),
+  and a braking agent cancels the cruise speed the drive would return to.
+  The adversarial drives run ``[vehicle] longitudinal = "cruise"`` (as the
+  core builds them), so braking slows the truck (its speed ``v`` is in the
+  observation); a scenario file with ``longitudinal = "held"`` holds the
+  speed and the brakes do nothing.
 * Reward per step: ``1 − min(1, |δ_cmd − δ_drv| / authority_scale)`` (driver
-  authority kept) minus ``lift_penalty`` at a wheel lift. An episode ends
-  (terminated) at a wheel lift (``terminate_on_lift``) or a rollover, and is
-  truncated at the end of the drive.
+  authority kept) minus ``lift_penalty`` at a wheel lift, minus
+  ``brake_penalty`` · ``brake`` with ``"steer+brake"`` (default 0: braking is
+  free). An episode ends (terminated) at a wheel lift (``terminate_on_lift``)
+  or a rollover, and is truncated at the end of the drive.
+* Info: ``drive``, ``scenario``, ``t``; after a step also ``delta_cmd``,
+  ``delta_drv`` [rad], ``lifted`` and, with ``"steer+brake"``, ``brake`` (the
+  brake demand share applied this step, after clipping).
 """
 
 from __future__ import annotations
@@ -64,11 +79,32 @@ SENSOR_OBSERVATION_NAMES = (
 ECU (``sensors.csv``'s channels, SI units and radians; zeros before the first)."""
 
 
-def _check_action_type(action_type: str, observation: str = "state") -> None:
-    if action_type not in ("angle", "override"):
-        raise ValueError(f"action_type={action_type!r}: allowed are 'angle' and 'override'")
+ACTION_TYPES = ("angle", "override", "steer+brake")
+"""The allowed ``action_type`` values (see the module docstring)."""
+
+
+def _check_arguments(action_type: str, observation: str, brake_penalty: float) -> float:
+    """Refuses unknown action types and observations and a bad ``brake_penalty``;
+    returns ``brake_penalty`` as a float."""
+    if action_type not in ACTION_TYPES:
+        raise ValueError(
+            f"action_type={action_type!r}: allowed are 'angle', 'override' and 'steer+brake'"
+        )
     if observation not in ("state", "sensors"):
         raise ValueError(f"observation={observation!r}: allowed are 'state' and 'sensors'")
+    try:
+        penalty = float(brake_penalty)
+    except (TypeError, ValueError):
+        raise ValueError(f"brake_penalty={brake_penalty!r}: must be a finite number ≥ 0") from None
+    if not (np.isfinite(penalty) and penalty >= 0.0):
+        raise ValueError(f"brake_penalty={brake_penalty!r}: must be a finite number ≥ 0")
+    return penalty
+
+
+def _brake_share(brake: float) -> float:
+    """The brake demand share of an action's ``brake`` clipped to [0, 1] (≤ 0, −0
+    included: 0), as the core's Python controller and the vector environment clip it."""
+    return min(brake, 1.0) if brake > 0.0 else 0.0
 
 
 def _with_sensors(drives: Sequence[rollsim.Scenario]) -> list[rollsim.Scenario]:
@@ -103,21 +139,27 @@ def _drives(
 def _spaces(action_type: str) -> tuple[spaces.Box, spaces.Box]:
     """One environment's observation and action spaces."""
     observation = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64)
+    if action_type == "steer+brake":
+        low, high = np.array([-1.0, 0.0], np.float32), np.array([1.0, 1.0], np.float32)
+        return observation, spaces.Box(low, high, dtype=np.float32)
     n_act = 1 if action_type == "angle" else 2
     return observation, spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
 
 
 class _AgentController:
-    """The agent in the controller slot: returns the command the agent chose."""
+    """The agent in the controller slot: returns the command the agent chose (an
+    angle, None, or ``(angle, brake)`` with ``"steer+brake"``)."""
 
     name = "agent"
     epsilon = None
 
     def __init__(self, sample_period: float) -> None:
         self.sample_period = sample_period
-        self.command: Optional[float] = None
+        self.command: Union[None, float, tuple[float, float]] = None
 
-    def __call__(self, state: rollsim.State, delta_drv: float) -> Optional[float]:
+    def __call__(
+        self, state: rollsim.State, delta_drv: float
+    ) -> Union[None, float, tuple[float, float]]:
         return self.command
 
 
@@ -134,16 +176,20 @@ class RolloverAvoidance(gymnasium.Env):
             picked with the environment's own RNG, seeded by ``reset(seed=)``).
         error_box: plant parameter errors of the suite (relative).
         duration: length of an adversarial drive [s].
-        action_type: ``"angle"`` or ``"override"``.
+        action_type: ``"angle"``, ``"override"`` or ``"steer+brake"`` (:data:`ACTION_TYPES`).
         sample_period: controller sample period [s] (one environment step).
         authority_scale: |δ_cmd − δ_drv| [rad] at which a step's authority reward reaches 0.
         lift_penalty: penalty of a wheel lift.
+        brake_penalty: subtracted from a step's reward times its brake demand share
+            (``"steer+brake"``; ≥ 0, default 0; no effect with the other action types).
         terminate_on_lift: end the episode at the first wheel lift.
         observation: ``"state"`` (:data:`OBSERVATION_NAMES`: the true state, R and
             the driver's command) or ``"sensors"`` (:data:`SENSOR_OBSERVATION_NAMES`:
             only what the truck's ECU measures, the latest sample of the
             ``[sensors] kind = "imu"`` model, which the drives get if they have none;
             no φ, β, R or wheel loads). The reward is computed from the truth either way.
+            With ``"steer+brake"`` the observation is the same (the speed ``v`` is its
+            first entry with ``"state"``; ``"sensors"`` has the wheel speeds and ``a_x``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -162,6 +208,7 @@ class RolloverAvoidance(gymnasium.Env):
         lift_penalty: float = 100.0,
         terminate_on_lift: bool = True,
         observation: str = "state",
+        brake_penalty: float = 0.0,
     ) -> None:
         super().__init__()
         if render_mode is not None:
@@ -177,7 +224,7 @@ class RolloverAvoidance(gymnasium.Env):
                     "`maturin develop --release` in crates/rollsim-py "
                     "(needs a Vulkan/GL adapter or Mesa lavapipe)."
                 )
-        _check_action_type(action_type, observation)
+        self.brake_penalty = _check_arguments(action_type, observation, brake_penalty)
         self.observation = observation
         self.render_mode = render_mode
         self.render_width, self.render_height = 640, 360
@@ -223,10 +270,13 @@ class RolloverAvoidance(gymnasium.Env):
             dtype=np.float64,
         )
 
-    def _command(self, action: np.ndarray) -> Optional[float]:
+    def _command(self, action: np.ndarray) -> Union[None, float, tuple[float, float]]:
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if self.action_type == "angle":
             return float(np.clip(a[0], -1.0, 1.0)) * self.angle_max
+        if self.action_type == "steer+brake":
+            # The brake as given: the controller clips it (and refuses NaN).
+            return float(np.clip(a[0], -1.0, 1.0)) * self.angle_max, float(a[1])
         if a[0] > 0.0:
             return float(np.clip(a[1], -1.0, 1.0)) * self.angle_max
         return None
@@ -262,7 +312,8 @@ class RolloverAvoidance(gymnasium.Env):
         if self._sim is None:
             raise RuntimeError("call reset() before step()")
         was_on_wheels = self._sim.state.phase == "four-wheel"
-        self._controller.command = self._command(action)
+        command = self._command(action)
+        self._controller.command = command
         finished = self._sim.step(steps=self._steps_per_sample)
         snap = self._sim.snapshot()
         phase = self._sim.state.phase
@@ -271,12 +322,17 @@ class RolloverAvoidance(gymnasium.Env):
         reward = 1.0 - min(1.0, deviation / self.authority_scale)
         if lifted:
             reward -= self.lift_penalty
+        if isinstance(command, tuple):
+            brake = _brake_share(command[1])
+            reward -= self.brake_penalty * brake
         terminated = bool(snap["rolled_over"] or (lifted and self.terminate_on_lift))
         truncated = bool(finished and not terminated)
         info = self._info()
         info.update(
             {"delta_cmd": snap["delta_cmd"], "delta_drv": snap["delta_drv"], "lifted": lifted}
         )
+        if isinstance(command, tuple):
+            info["brake"] = brake
         return self._observation(), float(reward), terminated, truncated, info
 
     def render(self) -> Optional[np.ndarray]:
@@ -306,8 +362,8 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
     next-step (``metadata["autoreset_mode"]``: the step after an episode ends
     resets that environment, ignoring its action, with reward 0), and
     ``infos`` hold ``drive``, ``scenario``, ``t`` and, for environments that
-    stepped, ``delta_cmd``, ``delta_drv`` and ``lifted``, each with its
-    ``_key`` mask. ``reset(options={"reset_mask": m})`` resets only the
+    stepped, ``delta_cmd``, ``delta_drv``, ``lifted`` (and ``brake`` with
+    ``action_type="steer+brake"``), each with its ``_key`` mask. ``reset(options={"reset_mask": m})`` resets only the
     environments of the boolean mask ``m``.
 
     ``gymnasium.make_vec("rollsim/RolloverAvoidance-v0", num_envs=N)`` (or
@@ -343,6 +399,7 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
         terminate_on_lift: bool = True,
         observation: str = "state",
         threads: Optional[int] = None,
+        brake_penalty: float = 0.0,
     ) -> None:
         if render_mode is not None:
             raise ValueError(
@@ -350,7 +407,7 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
                 "(allowed: None); render a RolloverAvoidance, or use "
                 "gymnasium.make_vec(..., vectorization_mode='sync')"
             )
-        _check_action_type(action_type, observation)
+        brake_penalty = _check_arguments(action_type, observation, brake_penalty)
         if int(num_envs) < 1:
             raise ValueError(f"num_envs={num_envs!r}: must be at least 1")
         import os
@@ -382,12 +439,13 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
             self.num_envs,
             sample_period=float(sample_period),
             angle_max=self.angle_max,
-            override_action=action_type == "override",
+            action_type=action_type,
             authority_scale=float(authority_scale),
             lift_penalty=float(lift_penalty),
             terminate_on_lift=bool(terminate_on_lift),
             threads=int(threads),
             sensors=observation == "sensors",
+            brake_penalty=brake_penalty,
         )
         self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
         self._drive = np.zeros(self.num_envs, dtype=np.int64)
@@ -418,9 +476,12 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
             "_t": every.copy(),
         }
         if stepped is not None and stepped.any():
-            _, _, _, _, _, delta_cmd, delta_drv, lifted = out
+            _, _, _, _, _, delta_cmd, delta_drv, lifted, brake = out
             idle = ~stepped
-            for key, value in (("delta_cmd", delta_cmd), ("delta_drv", delta_drv), ("lifted", lifted)):
+            stepped_info = [("delta_cmd", delta_cmd), ("delta_drv", delta_drv), ("lifted", lifted)]
+            if self.action_type == "steer+brake":
+                stepped_info.append(("brake", brake))
+            for key, value in stepped_info:
                 value[idle] = 0
                 infos[key] = value
                 infos["_" + key] = stepped.copy()
@@ -489,6 +550,7 @@ class RolloverAvoidanceVector(gymnasium.vector.VectorEnv):
 
 
 __all__ = [
+    "ACTION_TYPES",
     "OBSERVATION_NAMES",
     "SENSOR_OBSERVATION_NAMES",
     "RolloverAvoidance",
