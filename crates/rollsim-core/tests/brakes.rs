@@ -514,6 +514,17 @@ fn rac_backup_that_may_brake_takes_less_steering_and_keeps_the_wheels_down() {
     // most of these drives.
     assert_eq!(brake.stats.mean_override_fraction, 0.0);
     assert!(brake.stats.lifts * 2 > cases.len());
+    // The industry's rsc-brake neither.
+    let rsc = rollsim_core::control::ControllerKind::RscBrake.default_spec();
+    let rsc = SuiteReport::from_runs(rsc.label(), &run(&rsc), Some(&open_loop));
+    println!(
+        "rsc-brake lifts {} spins {} brake {:.2} %",
+        rsc.stats.lifts,
+        rsc.stats.diverged,
+        100.0 * rsc.stats.mean_brake_fraction
+    );
+    assert_eq!(rsc.stats.mean_override_fraction, 0.0);
+    assert!(rsc.stats.lifts * 2 > cases.len());
 }
 
 /// The ECU's model of the air brake applies the filter's requests with the
@@ -557,4 +568,45 @@ fn rac_backup_brakes_through_the_brake_system_on_the_pylon_course() {
         delay >= BrakeConfig::of_kind(BrakeKind::Air).delay - 1e-9,
         "force {delay} s after the demand"
     );
+}
+
+/// FMVSS No. 136's J-turn (46 km/h, air brakes) with rac-backup and each
+/// `inputs`: steering alone keeps the wheels down by opening the curve and
+/// leaves the lane (FAIL, 51.8 % override); with `"steer+brake"` it brakes
+/// too and passes, in the lane, with 14.4 % override; braking alone passes
+/// the standard's criteria but lifts a wheel once (the verdict judges
+/// rollover, not lift).
+#[test]
+fn rac_backup_with_brakes_passes_fmvss136_where_steering_alone_leaves_the_lane() {
+    let with = |inputs: &str| {
+        fmvss136(move |t| {
+            t.replace(
+                "kind = \"rsc-brake\"",
+                &format!("kind = \"rac-backup\"\ninputs = \"{inputs}\""),
+            )
+        })
+        .summary()
+    };
+    let (steer, both, brake) = (with("steer"), with("steer+brake"), with("brake"));
+    for (name, s) in [("steer", &steer), ("steer+brake", &both), ("brake", &brake)] {
+        println!(
+            "{name:<12} override {:5.1} % brake {:5.1} % Δv {:5.2} km/h lift {} — {}",
+            100.0 * s.override_fraction,
+            100.0 * s.brake_fraction,
+            s.speed_lost_kmh,
+            s.wheel_lift,
+            verdict(s).line()
+        );
+    }
+    let (vs, vb) = (verdict(&steer), verdict(&both));
+    assert!(
+        !vs.pass && !vs.in_lane && !steer.wheel_lift,
+        "{}",
+        vs.line()
+    );
+    assert!(vb.pass && vb.in_lane && !both.wheel_lift, "{}", vb.line());
+    assert!(both.override_fraction < 0.5 * steer.override_fraction);
+    assert!(both.brake_fraction > 0.0 && steer.brake_fraction == 0.0);
+    assert_eq!(brake.override_fraction, 0.0);
+    assert!(!brake.rolled_over);
 }
