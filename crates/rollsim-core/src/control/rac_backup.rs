@@ -222,6 +222,20 @@ impl BackupChecker<'_> {
         effective_r(nominal, robust, self.lift_shift)
     }
 
+    /// The state one sample Δt after `st` with the command `c` in force
+    /// (the tip states zeroed: the checks run the four-wheel model), at one
+    /// model step of `budget`.
+    fn after_one_sample(&self, st: &VehicleState, c: f64, budget: &mut u64) -> VehicleState {
+        let mut s = *st;
+        s.x[idx::THETA] = 0.0;
+        s.x[idx::THETA_DOT] = 0.0;
+        self.rk4_step(&mut s, 0.0, self.sample_period, c, |t| {
+            self.disturbance_at(t)
+        });
+        *budget = budget.saturating_sub(1);
+        s
+    }
+
     #[inline]
     fn disturbance_at(&self, t: f64) -> [f64; 3] {
         if self.disturbance == [0.0; 3] {
@@ -517,11 +531,7 @@ impl RacBackup {
             Decision::Driver => drv,
             Decision::Override(a) => a,
         };
-        let mut start = *st;
-        start.x[idx::THETA] = 0.0;
-        start.x[idx::THETA_DOT] = 0.0;
-        chk.rk4_step(&mut start, 0.0, dt, in_force, |t| chk.disturbance_at(t));
-        *budget = budget.saturating_sub(1);
+        let start = chk.after_one_sample(st, in_force, budget);
 
         let prev_override = match self.prev {
             Decision::Override(a) => Some(a),
@@ -537,11 +547,7 @@ impl RacBackup {
         };
         // Hand-back test with δ^drv in force from now on (what the driver
         // gets once handed back), so that the hand-back does not chatter.
-        let mut start_drv = *st;
-        start_drv.x[idx::THETA] = 0.0;
-        start_drv.x[idx::THETA_DOT] = 0.0;
-        chk.rk4_step(&mut start_drv, 0.0, dt, drv, |t| chk.disturbance_at(t));
-        *budget = budget.saturating_sub(1);
+        let start_drv = chk.after_one_sample(st, drv, budget);
         // Hand back at the first sample δ^drv passes: the switch from RAC to
         // driver may jump (the actuator follows at its rate limit, which the
         // check includes); walking the command to δ^drv first only kept
@@ -621,12 +627,8 @@ impl RacBackup {
             Decision::Driver => drv,
             Decision::Override(a) => a,
         };
-        let mut start = *st;
-        start.x[idx::THETA] = 0.0;
-        start.x[idx::THETA_DOT] = 0.0;
         // The first sample is the same under every plan (requests in force).
-        with(&base, &free).rk4_step(&mut start, 0.0, dt, in_force, |t| base.disturbance_at(t));
-        *budget = budget.saturating_sub(1);
+        let start = with(&base, &free).after_one_sample(st, in_force, budget);
         let prev_override = match self.prev {
             Decision::Override(a) => Some(a),
             Decision::Driver => None,
@@ -652,11 +654,7 @@ impl RacBackup {
         };
         // Overriding (the brake applied): hand the steering back as
         // [`Self::decide`] does, with the brake kept.
-        let mut start_drv = *st;
-        start_drv.x[idx::THETA] = 0.0;
-        start_drv.x[idx::THETA_DOT] = 0.0;
-        with(&base, &free).rk4_step(&mut start_drv, 0.0, dt, drv, |t| base.disturbance_at(t));
-        *budget = budget.saturating_sub(1);
+        let start_drv = with(&base, &free).after_one_sample(st, drv, budget);
         let near = drv.clamp(a - max_step, a + max_step);
         if safe(&base, &hold, &start_drv, drv, budget) {
             if near == drv || (drv - a).abs() > HANDBACK_WALK_STEPS * max_step {
