@@ -52,7 +52,7 @@ pub fn run_campaign(args: &SuiteArgs, n: usize) -> anyhow::Result<()> {
         config,
         shard: args.shard,
         out: args.out.clone(),
-        jobs: None,
+        jobs: args.jobs,
     };
     let done = run_in_core(&req, &Reporter::default())?;
     let controllers = req.config.controllers.len();

@@ -56,6 +56,10 @@ pub struct SuiteArgs {
     /// delay, 0.35 s rise; `ebs`: 0.02 s, 0.12 s) [default: ideal].
     #[arg(long, value_name = "ideal|air|ebs", value_parser = ["ideal", "air", "ebs"])]
     pub brakes: Option<String>,
+    /// Worker threads for the drives (default: all cores; the result is the
+    /// same whatever the number).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
     /// Leave rac-predictive out of the suite (it costs ~10× the others).
     #[arg(long)]
     pub no_predictive: bool,
@@ -199,6 +203,7 @@ impl SuiteArgs {
             ("--backup-inputs", !self.backup_inputs.is_empty()),
             ("--rsc-brake", self.rsc_brake),
             ("--brakes", self.brakes.is_some()),
+            ("--jobs", self.jobs.is_some()),
         ];
         given.iter().filter(|g| g.1).map(|g| g.0).collect()
     }
