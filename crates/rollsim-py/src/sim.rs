@@ -620,6 +620,10 @@ impl PySimulation {
         d.set_item("delta_wheel", s.delta_wheel)?;
         d.set_item("throttle", s.throttle)?;
         d.set_item("brake", s.brake)?;
+        d.set_item("brake_rac", s.brake_rac)?;
+        d.set_item("brake_force_front", s.brake_force_front)?;
+        d.set_item("brake_force_rear", s.brake_force_rear)?;
+        d.set_item("derate", s.derate)?;
         d.set_item("mode", s.mode.as_index())?;
         d.set_item("controller_active", s.controller_active)?;
         d.set_item("epsilon", s.epsilon)?;

@@ -154,7 +154,10 @@ def test_a_tuple_returning_controller_brakes():
     # and no drive: 5.2 m/s lost; the cruise control alone holds the speed.
     v0, v_end, v_ref = tel["v"][k], tel["v"][-1], base["v"][-1]
     assert abs(v_ref - v0) < 0.01 and 4.8 < v0 - v_end < 5.8, (v0, v_end, v_ref)
-    assert sim.snapshot()["brake"] == 0.4
+    snap = sim.snapshot()
+    assert snap["brake"] == 0.4 and snap["brake_rac"] == 0.4 and snap["derate"] == 1.0
+    assert snap["brake_force_front"] == tel["brake_force_front"][-1] > 0.0
+    assert snap["brake_force_rear"] == tel["brake_force_rear"][-1] > 0.0
 
 
 def test_a_tuple_brake_is_clipped_and_steers_like_a_float():

@@ -192,6 +192,8 @@ def test_brake_penalty_is_subtracted_per_step_and_validated():
             RolloverAvoidance(suite_size=2, action_type="steer+brake", brake_penalty=bad)
     with pytest.raises(ValueError, match="'angle', 'override' and 'steer\\+brake'"):
         RolloverAvoidance(suite_size=2, action_type="brake")
+    with pytest.raises(ValueError, match="only action_type='steer\\+brake' brakes"):
+        RolloverAvoidance(suite_size=2, action_type="angle", brake_penalty=1.0)
 
 
 def test_a_nan_brake_is_refused():

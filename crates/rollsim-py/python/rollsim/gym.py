@@ -98,6 +98,11 @@ def _check_arguments(action_type: str, observation: str, brake_penalty: float) -
         raise ValueError(f"brake_penalty={brake_penalty!r}: must be a finite number ≥ 0") from None
     if not (np.isfinite(penalty) and penalty >= 0.0):
         raise ValueError(f"brake_penalty={brake_penalty!r}: must be a finite number ≥ 0")
+    if penalty > 0.0 and action_type != "steer+brake":
+        raise ValueError(
+            f"brake_penalty={brake_penalty!r} with action_type={action_type!r}: only "
+            "action_type='steer+brake' brakes (leave brake_penalty at 0)"
+        )
     return penalty
 
 
