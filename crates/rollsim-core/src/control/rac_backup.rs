@@ -523,31 +523,46 @@ impl RacBackup {
             return d;
         }
         let chk = self.checker(input.demand);
-        let policy = chk.policy;
-        let dt = self.params.sample_period;
-        let max_step = policy.rate * dt;
         // 1. One sample of the command in force now.
         let in_force = match self.prev {
             Decision::Driver => drv,
             Decision::Override(a) => a,
         };
         let start = chk.after_one_sample(st, in_force, budget);
-
-        let prev_override = match self.prev {
-            Decision::Override(a) => Some(a),
-            Decision::Driver => None,
-        };
-        let Some(a) = prev_override else {
-            if chk.check(&start, drv, None, budget).safe {
-                return Decision::Driver;
+        match self.prev {
+            Decision::Driver => {
+                if chk.check(&start, drv, None, budget).safe {
+                    return Decision::Driver;
+                }
+                // Entry: the backup's own next command, from δ^drv.
+                self.last_fraction.set(None);
+                Self::recover(&chk, &start, drv, drv, &self.last_fraction, budget)
             }
-            // Entry: the backup's own next command, from δ^drv.
-            self.last_fraction.set(None);
-            return Self::recover(&chk, &start, drv, drv, &self.last_fraction, budget);
-        };
+            Decision::Override(a) => {
+                Self::overriding(&chk, &chk, st, &start, drv, a, &self.last_fraction, budget)
+            }
+        }
+    }
+
+    /// The decision while the override `a` is in force: hand back or go on
+    /// overriding. `first` steps the first sample (the requests in force),
+    /// `chk` checks the candidates; `start` is the state after the first
+    /// sample of `a`.
+    #[allow(clippy::too_many_arguments)]
+    fn overriding(
+        first: &BackupChecker<'_>,
+        chk: &BackupChecker<'_>,
+        st: &VehicleState,
+        start: &VehicleState,
+        drv: f64,
+        a: f64,
+        last_fraction: &std::cell::Cell<Option<f64>>,
+        budget: &mut u64,
+    ) -> Decision {
+        let max_step = chk.policy.rate * chk.sample_period;
         // Hand-back test with δ^drv in force from now on (what the driver
         // gets once handed back), so that the hand-back does not chatter.
-        let start_drv = chk.after_one_sample(st, drv, budget);
+        let start_drv = first.after_one_sample(st, drv, budget);
         // Hand back at the first sample δ^drv passes: the switch from RAC to
         // driver may jump (the actuator follows at its rate limit, which the
         // check includes); walking the command to δ^drv first only kept
@@ -562,10 +577,10 @@ impl RacBackup {
             }
             return Decision::Override(near);
         }
-        if near != drv && chk.check(&start, near, None, budget).safe {
+        if near != drv && chk.check(start, near, None, budget).safe {
             return Decision::Override(near);
         }
-        Self::recover(&chk, &start, near, a, &self.last_fraction, budget)
+        Self::recover(chk, start, near, a, last_fraction, budget)
     }
 
     /// The decision and the brake demand with `inputs = "brake"` or
@@ -573,12 +588,11 @@ impl RacBackup {
     /// `brake_level` from the sample after the candidate's on (through the
     /// ECU's model of the brake system: delay, pressure rise). Steering as
     /// [`Self::decide`] does, with these brake rules:
-    /// - released: δ^drv passes when it keeps the braking backup; else the
-    ///   RAC brakes, and δ^drv passes when it is safe with the brake applied
-    ///   now; else the steering override (with the brake) as without brakes;
-    /// - braking: the brake is released the first sample δ^drv is safe with
-    ///   no brake from now on and the steering-only backup (so that the
-    ///   release does not chatter); until then it brakes.
+    /// - δ^drv passes without the brake (released, or released now) when it
+    ///   is safe with no brake from now on and the steering-only backup;
+    /// - else the RAC brakes, and δ^drv passes when it is safe with the
+    ///   brake applied from now on (then the backup, braking too);
+    /// - else the steering is overridden (with the brake) as without brakes.
     ///
     /// With `"brake"` the backup holds the candidate's steering (the RAC
     /// cannot steer): it brakes, and never overrides the steering.
@@ -602,78 +616,48 @@ impl RacBackup {
         }
         let horizon = 2.0 * p.sample_period + p.horizon + p.prediction_step;
         let base = self.checker(input.demand);
-        let dt = p.sample_period;
-        let max_step = base.policy.rate * dt;
-        // The brake plans: released (only what the ECU asked already acts),
-        // braking from now on (`hold`) and, while released, braking from the
-        // backup on.
-        let free = ecu.plan(0.0, 0.0, horizon);
-        fn with<'b>(base: &BackupChecker<'b>, plan: &'b BrakePlan) -> BackupChecker<'b> {
-            BackupChecker {
-                brake: Some(plan),
-                ..*base
-            }
-        }
-        fn safe(
-            base: &BackupChecker<'_>,
-            plan: &BrakePlan,
-            from: &VehicleState,
-            c: f64,
-            budget: &mut u64,
-        ) -> bool {
-            with(base, plan).check(from, c, None, budget).safe
-        }
+        let with = |plan| BackupChecker {
+            brake: Some(plan),
+            ..base
+        };
+        // The brake plans: released (only what the ECU asked already acts)
+        // and braking from now on.
+        let (free, hold) = (ecu.plan(0.0, 0.0, horizon), ecu.plan(level, level, horizon));
+        let (free, hold) = (with(&free), with(&hold));
         let in_force = match self.prev {
             Decision::Driver => drv,
             Decision::Override(a) => a,
         };
         // The first sample is the same under every plan (requests in force).
-        let start = with(&base, &free).after_one_sample(st, in_force, budget);
-        let prev_override = match self.prev {
-            Decision::Override(a) => Some(a),
-            Decision::Driver => None,
-        };
-        let hold = ecu.plan(level, level, horizon);
-        let Some(a) = prev_override else {
-            if safe(&base, &free, &start, drv, budget) {
-                return (Decision::Driver, 0.0);
+        let start = free.after_one_sample(st, in_force, budget);
+        match self.prev {
+            Decision::Driver => {
+                if free.check(&start, drv, None, budget).safe {
+                    return (Decision::Driver, 0.0);
+                }
+                if !steers || hold.check(&start, drv, None, budget).safe {
+                    return (Decision::Driver, level);
+                }
+                self.last_fraction.set(None);
+                let d = Self::recover(&hold, &start, drv, drv, &self.last_fraction, budget);
+                (d, level)
             }
-            if !steers || safe(&base, &hold, &start, drv, budget) {
-                return (Decision::Driver, level);
+            // Overriding (the brake applied): hand the steering back as
+            // [`Self::decide`] does, with the brake kept.
+            Decision::Override(a) => {
+                let d = Self::overriding(
+                    &free,
+                    &hold,
+                    st,
+                    &start,
+                    drv,
+                    a,
+                    &self.last_fraction,
+                    budget,
+                );
+                (d, level)
             }
-            self.last_fraction.set(None);
-            let d = Self::recover(
-                &with(&base, &hold),
-                &start,
-                drv,
-                drv,
-                &self.last_fraction,
-                budget,
-            );
-            return (d, level);
-        };
-        // Overriding (the brake applied): hand the steering back as
-        // [`Self::decide`] does, with the brake kept.
-        let start_drv = with(&base, &free).after_one_sample(st, drv, budget);
-        let near = drv.clamp(a - max_step, a + max_step);
-        if safe(&base, &hold, &start_drv, drv, budget) {
-            if near == drv || (drv - a).abs() > HANDBACK_WALK_STEPS * max_step {
-                return (Decision::Driver, level);
-            }
-            return (Decision::Override(near), level);
         }
-        if near != drv && safe(&base, &hold, &start, near, budget) {
-            return (Decision::Override(near), level);
-        }
-        let d = Self::recover(
-            &with(&base, &hold),
-            &start,
-            near,
-            a,
-            &self.last_fraction,
-            budget,
-        );
-        (d, level)
     }
 
     /// Override when `near` (the command nearest δ^drv within the rate
