@@ -18,6 +18,7 @@ pub mod control;
 pub mod driver;
 pub mod estimate;
 pub mod experiments;
+pub mod log_csv;
 pub mod numerics;
 pub mod numfmt;
 pub mod scenario;

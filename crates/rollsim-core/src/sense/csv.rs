@@ -1,6 +1,6 @@
 //! `sensors.csv`: one row per delivered sensor sample.
 //!
-//! The columns are declared once, in `sensor_columns!`: name, unit and doc.
+//! The columns are declared once, below (`log_csv::log_record!`): name, unit and doc.
 //! [`Measurement`], [`SENSOR_COLUMNS`], [`SENSOR_HEADER`] and the writer
 //! [`write_sensors_csv`] are generated from that list. `t` and `t_sample`
 //! are written with 6 decimals (µs, like `telemetry.csv`'s `t`), the
@@ -8,97 +8,33 @@
 
 use std::io::Write;
 
-/// The one declaration of the sensor columns, in CSV order:
-/// `name, "unit", "doc";`.
-macro_rules! sensor_columns {
-    ($then:ident) => {
-        $then! {
-            t, "s", "Time the measurement reaches the ECU: sample time + CAN delay.";
-            t_sample, "s", "Time the sensors sampled the plant.";
-            yaw_rate, "rad/s", "Yaw gyro: r + offset + noise (positive turning left).";
-            roll_rate, "rad/s", "Roll gyro on the rolling body: φ̇ + offset + noise (positive rolling right).";
-            a_y, "m/s²",
-                "Lateral accelerometer on the rolling body at imu_height above the roll joint: \
-                 a_y cos φ + g sin φ − imu_height·φ̈ + offset + noise (positive to the left).";
-            a_x, "m/s²", "Longitudinal accelerometer: a_x + offset + noise.";
-            steering_wheel, "rad", "Steering-angle sensor: the driver's steering-wheel angle + noise (positive left).";
-            delta_wheel, "rad", "Steer-by-wire actuator's encoder: road-wheel angle ξ1 = δ_w + noise.";
-            wheel_speed_fl, "m/s", "ABS wheel speed, front left: rolling speed of the wheel + noise.";
-            wheel_speed_fr, "m/s", "ABS wheel speed, front right.";
-            wheel_speed_rl, "m/s", "ABS wheel speed, rear left.";
-            wheel_speed_rr, "m/s", "ABS wheel speed, rear right.";
-        }
-    };
+/// The name of a `sensors.csv` column with its unit and meaning.
+pub type SensorColumn = crate::log_csv::LogColumn;
+
+// The one declaration of the sensor columns, in CSV order.
+crate::log_csv::log_record! {
+    /// One delivered sensor sample (SI units, radians); fields as the
+    /// columns of `sensors.csv` ([`SENSOR_COLUMNS`]).
+    row = Measurement, columns = SENSOR_COLUMNS, header = SENSOR_HEADER;
+    t, "s", "Time the measurement reaches the ECU: sample time + CAN delay.";
+    t_sample, "s", "Time the sensors sampled the plant.";
+    yaw_rate, "rad/s", "Yaw gyro: r + offset + noise (positive turning left).";
+    roll_rate, "rad/s", "Roll gyro on the rolling body: φ̇ + offset + noise (positive rolling right).";
+    a_y, "m/s²",
+        "Lateral accelerometer on the rolling body at imu_height above the roll joint: \
+         a_y cos φ + g sin φ − imu_height·φ̈ + offset + noise (positive to the left).";
+    a_x, "m/s²", "Longitudinal accelerometer: a_x + offset + noise.";
+    steering_wheel, "rad", "Steering-angle sensor: the driver's steering-wheel angle + noise (positive left).";
+    delta_wheel, "rad", "Steer-by-wire actuator's encoder: road-wheel angle ξ1 = δ_w + noise.";
+    wheel_speed_fl, "m/s", "ABS wheel speed, front left: rolling speed of the wheel + noise.";
+    wheel_speed_fr, "m/s", "ABS wheel speed, front right.";
+    wheel_speed_rl, "m/s", "ABS wheel speed, rear left.";
+    wheel_speed_rr, "m/s", "ABS wheel speed, rear right.";
 }
-
-/// Name, unit and meaning of one `sensors.csv` column.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct SensorColumn {
-    /// CSV header name.
-    pub name: &'static str,
-    /// SI unit.
-    pub unit: &'static str,
-    /// What it is.
-    pub doc: &'static str,
-}
-
-macro_rules! sensor_row {
-    ($($col:ident, $unit:literal, $doc:literal;)*) => {
-        /// One delivered sensor sample (SI units, radians); fields as the
-        /// columns of `sensors.csv` ([`SENSOR_COLUMNS`]).
-        #[derive(Clone, Copy, Debug, Default, PartialEq)]
-        pub struct Measurement {
-            $(
-                #[doc = concat!($doc, " \\[", $unit, "]")]
-                pub $col: f64,
-            )*
-        }
-
-        /// Name, unit and meaning of every column, in CSV order.
-        pub const SENSOR_COLUMNS: &[SensorColumn] = &[
-            $(SensorColumn { name: stringify!($col), unit: $unit, doc: $doc },)*
-        ];
-
-        /// The CSV header.
-        pub const SENSOR_HEADER: &str = {
-            const WITH_COMMA: &str = concat!($(",", stringify!($col)),*);
-            match std::str::from_utf8(WITH_COMMA.as_bytes().split_at(1).1) {
-                Ok(s) => s,
-                Err(_) => panic!("the sensor header is ASCII"),
-            }
-        };
-
-        impl Measurement {
-            /// All values in column order.
-            pub fn values(&self) -> Vec<f64> {
-                vec![$(self.$col,)*]
-            }
-        }
-    };
-}
-
-sensor_columns!(sensor_row);
 
 /// Writes `rows` as `sensors.csv` (header, then one line per row).
 pub fn write_sensors_csv(out: &mut impl Write, rows: &[Measurement]) -> std::io::Result<()> {
-    use std::fmt::Write as _;
-    let mut text = String::with_capacity(64 + rows.len() * 200);
-    text.push_str(SENSOR_HEADER);
-    text.push('\n');
-    for row in rows {
-        for (i, v) in row.values().into_iter().enumerate() {
-            if i > 0 {
-                text.push(',');
-            }
-            if i < 2 {
-                let _ = write!(text, "{v:.6}");
-            } else {
-                let _ = write!(text, "{v:e}");
-            }
-        }
-        text.push('\n');
-    }
-    out.write_all(text.as_bytes())
+    crate::log_csv::write_log_csv(out, SENSOR_HEADER, rows.iter().map(Measurement::values), 2)
 }
 
 #[cfg(test)]
