@@ -86,14 +86,13 @@ impl EcuBrake {
             Some(0) => candidate,
             Some(_) => backup,
         };
+        let inputs: Vec<f64> = (0..=n).map(input).collect();
         let mut at_grid = Vec::with_capacity(n + 1);
         let mut p = self.applied;
-        for k in 0..=n {
+        for &w in &inputs {
             at_grid.push(p);
-            let w = input(k);
             p = w + (p - w) * self.decay;
         }
-        let inputs = (0..=n).map(input).collect();
         BrakePlan {
             dt: self.dt,
             tau: self.tau,
