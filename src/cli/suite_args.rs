@@ -88,6 +88,11 @@ pub struct SuiteArgs {
     /// (noise, offsets, drift; the EKF is not told) [default: 1].
     #[arg(long, value_name = "K")]
     pub noise_scale: Option<f64>,
+    /// With --estimator ekf: the filter's fading memory of the chassis states
+    /// and offsets while its NIS is above the gate, in 1/s (`[estimator]
+    /// fade_rate`, docs/estimation.md) [default: 0, off].
+    #[arg(long, value_name = "RATE")]
+    pub fade_rate: Option<f64>,
     /// Length of each suite drive in seconds [default: 5].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
@@ -174,6 +179,9 @@ impl SuiteArgs {
             noise_scale: self.noise_scale.unwrap_or(1.0),
             estimator,
             warm: self.warm,
+            fade_rate: self
+                .fade_rate
+                .unwrap_or(rollsim_core::estimate::DEFAULT_FADE_RATE),
         })
     }
 
@@ -200,6 +208,7 @@ impl SuiteArgs {
             ("--estimator", self.estimator.is_some()),
             ("--warm", self.warm),
             ("--noise-scale", self.noise_scale.is_some()),
+            ("--fade-rate", self.fade_rate.is_some()),
             ("--backup-inputs", !self.backup_inputs.is_empty()),
             ("--rsc-brake", self.rsc_brake),
             ("--brakes", self.brakes.is_some()),
@@ -244,6 +253,7 @@ impl SuiteArgs {
             ("--estimator", self.estimator.is_some()),
             ("--warm", self.warm),
             ("--noise-scale", self.noise_scale.is_some()),
+            ("--fade-rate", self.fade_rate.is_some()),
         ];
         match self.truck() {
             None => {
@@ -255,6 +265,9 @@ impl SuiteArgs {
                 if let Err(e) = t.validate(self.suite_config().dt) {
                     let option = match e {
                         UnknownTruckError::NoiseScale(_) => "--noise-scale",
+                        UnknownTruckError::FadeRate(_) | UnknownTruckError::FadeWithoutEkf => {
+                            "--fade-rate"
+                        }
                         UnknownTruckError::EkfWithoutImu => "--estimator ekf",
                         UnknownTruckError::WarmWithoutEkf => "--warm",
                         UnknownTruckError::Sensors(_) => "--sensors imu",

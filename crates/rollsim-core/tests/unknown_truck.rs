@@ -27,13 +27,13 @@ const QUIET: [usize; 18] = [
 ];
 /// Every drive a rac-backup row of the campaigns lets lift (any box, any
 /// setting); every other drive stays on its wheels with it.
-const LIFTS: [usize; 16] = [
-    53, 161, 162, 176, 184, 205, 212, 220, 230, 233, 265, 274, 336, 355, 366, 381,
+const LIFTS: [usize; 18] = [
+    53, 88, 96, 161, 162, 176, 184, 212, 220, 230, 233, 252, 274, 336, 355, 363, 366, 381,
 ];
 /// The drives rac-backup with the fixed box lets lift, cold.
-const FIXED_BOX_LIFTS: [usize; 9] = [161, 176, 184, 212, 220, 230, 274, 336, 381];
-/// The one drive rac-backup with the estimator's box lets lift cold and warm
-/// (a fishhook on `truck-high-cg` at m2 +27 %, h +22 %).
+const FIXED_BOX_LIFTS: [usize; 8] = [161, 176, 184, 212, 230, 274, 336, 381];
+/// The one drive rac-backup with the estimator's box lets lift cold (a
+/// fishhook on `truck-high-cg` at m2 +27 %, h +22 %); warm none does.
 const BACKUP_LIFT: usize = 230;
 
 fn truck(estimator: TruckEstimator, warm: bool, noise_scale: f64) -> UnknownTruck {
@@ -46,6 +46,7 @@ fn truck(estimator: TruckEstimator, warm: bool, noise_scale: f64) -> UnknownTruc
         noise_scale,
         estimator,
         warm,
+        fade_rate: 0.0,
     }
 }
 
@@ -103,28 +104,27 @@ fn the_quiet_drives_are_those_of_the_campaign() {
 
 /// Issue 21's headline: rac-backup on the EKF's estimate with the
 /// estimator's box, cold and warm. Targets 0 lifts, ≤ 3 % / ≤ 2 % override
-/// on the quiet drives: NOT met (1 lift, 8.6 % / 7.7 %); asserted as measured.
+/// on the quiet drives: lifts met warm (0), not cold (1); override not met
+/// (8.6 % / 8.1 % on these 18 drives); asserted as measured.
 #[test]
 fn rac_backup_on_the_estimate_cold_and_warm() {
     let spec = backup(LoadBox::Estimator);
-    for (warm, want_override) in [(false, 0.0864), (true, 0.0773)] {
+    let cold: &[usize] = &[BACKUP_LIFT];
+    for (warm, want_lifts, want_override) in [(false, cold, 0.0864), (true, &[][..], 0.0814)] {
         let cfg = suite(truck(TruckEstimator::Ekf, warm, 1.0), 0);
-        assert_eq!(lifts(&cfg, &spec, &LIFTS), [BACKUP_LIFT], "warm {warm}");
+        assert_eq!(lifts(&cfg, &spec, &LIFTS), want_lifts, "warm {warm}");
         let o = quiet_override(&cfg, &spec);
         assert!((o - want_override).abs() < 0.002, "warm {warm}: {o}");
     }
 }
 
-/// The estimator's box is worth 8 of the 9 lifts the fixed box lets
-/// through cold (6 of 7 warm), at the cost of override on the quiet drives.
+/// The estimator's box is worth 7 of the 8 lifts the fixed box lets
+/// through cold (all 5 warm), at the cost of override on the quiet drives.
 #[test]
 fn the_fixed_box_lets_the_unknown_truck_lift() {
     let fixed = backup(LoadBox::Fixed);
     let warm = suite(truck(TruckEstimator::Ekf, true, 1.0), 0);
-    assert_eq!(
-        lifts(&warm, &fixed, &LIFTS),
-        [161, 162, 176, 205, 265, 355, 381]
-    );
+    assert_eq!(lifts(&warm, &fixed, &LIFTS), [88, 96, 161, 162, 381]);
     let cfg = suite(truck(TruckEstimator::Ekf, false, 1.0), 0);
     assert_eq!(lifts(&cfg, &fixed, &LIFTS), FIXED_BOX_LIFTS);
     let (o_fixed, o_est) = (
@@ -158,12 +158,12 @@ fn knowing_the_load() {
 }
 
 /// Twice the sensor errors (the EKF not told) and one more sample of delay:
-/// 2 lifts cold, 1 warm, override 14.2 % / 12.0 % on the quiet drives.
+/// 2 lifts cold, 1 warm, override 14.2 % / 10.5 % on the quiet drives.
 #[test]
 fn twice_the_noise_and_one_more_sample_of_delay() {
     let spec = backup(LoadBox::Estimator);
     let cold: &[usize] = &[230, 233];
-    for (warm, want_lifts, want_override) in [(false, cold, 0.1421), (true, &[230][..], 0.1199)] {
+    for (warm, want_lifts, want_override) in [(false, cold, 0.1423), (true, &[220][..], 0.1053)] {
         let cfg = suite(truck(TruckEstimator::Ekf, warm, 2.0), 1);
         assert_eq!(lifts(&cfg, &spec, &LIFTS), want_lifts, "warm {warm}");
         let o = quiet_override(&cfg, &spec);
@@ -209,6 +209,34 @@ fn a_warm_filter_starts_from_the_load_carried_in() {
         (17_000.0, 1.9, 170.0, 0.0095)
     );
     assert!(cold.load().relative_sigma() > 10.0 * l.relative_sigma());
+    // The offsets learnt on an earlier drive, with their σ.
+    let o = warm.with_offsets([0.01, -0.02, 0.3], [2e-4, 2e-4, 3e-3]);
+    let (x, p) = (o.state(), o.covariance());
+    assert_eq!((x[5], x[6], x[7]), (0.01, -0.02, 0.3));
+    assert_eq!((p[(5, 5)], p[(6, 6)], p[(7, 7)]), (4e-8, 4e-8, 9e-6));
+    // A load beyond the prior's ±3σ is not admissible: it is projected
+    // onto it (m2 0.9 ± 3·0.25 and h 1.05 ± 3·0.175 of `[vehicle]`).
+    let v = nominal.params();
+    let far = cold.with_load(10.0 * v.m2, 0.01, 1.0, 0.01).load();
+    assert!((far.m2 / v.m2 - 1.65).abs() < 1e-12, "{}", far.m2 / v.m2);
+    assert!((far.h / v.h - 0.525).abs() < 1e-12, "{}", far.h / v.h);
+}
+
+/// The fading memory (`fade_rate`, off by default): at 2 /s it keeps drive
+/// 230 on its wheels cold (docs/estimation.md, "Fading memory").
+#[test]
+fn the_fading_memory_keeps_the_cold_lift_down() {
+    let spec = backup(LoadBox::Estimator);
+    let faded = suite(
+        UnknownTruck {
+            fade_rate: 2.0,
+            ..truck(TruckEstimator::Ekf, false, 1.0)
+        },
+        0,
+    );
+    assert!(!runs(&faded, &spec, &[BACKUP_LIFT])[0].wheel_lift);
+    let plain = suite(truck(TruckEstimator::Ekf, false, 1.0), 0);
+    assert!(runs(&plain, &spec, &[BACKUP_LIFT])[0].wheel_lift);
 }
 
 #[test]

@@ -66,6 +66,28 @@ use crate::vehicle::{
     VehicleModel, VehicleParams,
 };
 
+/// The load estimate is kept within this many σ of the prior's mean
+/// (projected onto it after every prediction and update: the admissible
+/// loads; the default prior's ±3σ are m2 0.15…1.65 and h 0.525…1.575 of
+/// `[vehicle]`, around every payload the four `[load]` presets span).
+pub const LOAD_BOUND_SIGMAS: f64 = 3.0;
+/// The states whose covariance fades while the NIS average is above the
+/// gate (`EkfConfig::fade_rate`): the chassis states v, β, r, φ, φ̇ and the
+/// sensor offsets, every state but the load (which has its own fade back to
+/// the prior). Fading the chassis states alone lets the model's error pile
+/// up in the offsets (measured, 2000 unknown-truck drives cold: 4 lifts
+/// against 1, docs/estimation.md).
+pub const FADED_STATES: [usize; 8] = [
+    sidx::V,
+    sidx::BETA,
+    sidx::R,
+    sidx::PHI,
+    sidx::PHI_DOT,
+    sidx::B_P,
+    sidx::B_R,
+    sidx::B_AY,
+];
+
 /// Number of filter states.
 pub const N_EST: usize = 10;
 /// Number of measurement channels the filter uses.
@@ -107,6 +129,12 @@ pub const FD_STEPS: [f64; N_EST] = [1e-5, 1e-6, 1e-6, 1e-6, 1e-5, 0.0, 0.0, 0.0,
 
 /// Longest covariance step of the prediction \[s] (longer gaps are split).
 pub const MAX_PREDICT_STEP: f64 = 0.01;
+/// Default fading-memory rate of the chassis states \[1/s]
+/// (`EkfConfig::fade_rate`): off. 2 /s takes the unknown-truck campaign's
+/// lifts down (2000 drives: 2 → 1 cold, 1 → 0 warm) but, with twice the
+/// sensor errors the filter is not told of, lets 2 of 400 drives roll over
+/// cold (none with it off): docs/estimation.md, "Fading memory".
+pub const DEFAULT_FADE_RATE: f64 = 0.0;
 /// Time constant of the NIS average \[s].
 pub const NIS_WINDOW: f64 = 2.0;
 /// Time constant with which the load's covariance fades back to the prior
@@ -186,6 +214,10 @@ pub struct EkfConfig {
     /// Lateral acceleration the accelerometer must read (less its
     /// estimated offset) for the load to be updated \[m/s²].
     pub load_excitation: f64,
+    /// Fading memory of the chassis states \[1/s] while the NIS average is
+    /// above the gate: at every update P ← D P D on [`FADED_STATES`], D =
+    /// √(1 + fade_rate·Δt·(NIS_avg/gate − 1)) (0: off).
+    pub fade_rate: f64,
 }
 
 impl Default for EkfConfig {
@@ -200,6 +232,7 @@ impl Default for EkfConfig {
             load_drift: 1e-3,
             nis_gate: 15.0,
             load_excitation: 0.5,
+            fade_rate: DEFAULT_FADE_RATE,
         }
     }
 }
@@ -372,9 +405,17 @@ impl Ekf {
             sh * sh,
         ];
         let p = EstMatrix::from_diagonal(&EstVector::from_column_slice(&p0));
+        // The prior's ±LOAD_BOUND_SIGMAS σ, inside the payload rule's
+        // working range (0.2…3 m2, 0.3…3 h of `[vehicle]`).
+        let bound = |mean: f64, sd: f64, base: f64, lo: f64| {
+            (
+                (mean - LOAD_BOUND_SIGMAS * sd).max(lo * base),
+                (mean + LOAD_BOUND_SIGMAS * sd).min(3.0 * base),
+            )
+        };
         let load_bounds = [
-            (0.2 * vehicle.m2, 3.0 * vehicle.m2),
-            (0.3 * vehicle.h, 3.0 * vehicle.h),
+            bound(m2, sm2, vehicle.m2, 0.2),
+            bound(h, sh, vehicle.h, 0.3),
         ];
         Ok(Self {
             vehicle,
@@ -472,6 +513,27 @@ impl Ekf {
                 self.p[(j, i)] = 0.0;
             }
             self.p[(i, i)] = var.max(0.0);
+        }
+        self
+    }
+
+    /// Starts the filter from sensor offsets carried in (learnt on an
+    /// earlier stretch of driving, "warm"): the roll-gyro, yaw-gyro
+    /// \[rad/s] and lateral-accelerometer \[m/s²] offsets `offsets` with
+    /// standard deviations `sigmas` (same units), uncorrelated with the
+    /// other states. Call it before the first measurement.
+    pub fn with_offsets(mut self, offsets: [f64; 3], sigmas: [f64; 3]) -> Self {
+        for ((i, b), sd) in [sidx::B_P, sidx::B_R, sidx::B_AY]
+            .into_iter()
+            .zip(offsets)
+            .zip(sigmas)
+        {
+            self.x[i] = b;
+            for j in 0..N_EST {
+                self.p[(i, j)] = 0.0;
+                self.p[(j, i)] = 0.0;
+            }
+            self.p[(i, i)] = sd * sd;
         }
         self
     }
@@ -689,6 +751,18 @@ impl Ekf {
                         self.p[(i, j)] *= f;
                         self.p[(j, i)] *= f;
                     }
+                }
+            }
+        }
+        // Fading memory of the chassis states while the innovations
+        // disagree with the covariance (module docs).
+        if self.config.fade_rate > 0.0 && self.nis_avg > self.config.nis_gate {
+            let excess = self.nis_avg / self.config.nis_gate - 1.0;
+            let f = (1.0 + self.config.fade_rate * period * excess).sqrt();
+            for i in FADED_STATES {
+                for j in 0..N_EST {
+                    self.p[(i, j)] *= f;
+                    self.p[(j, i)] *= f;
                 }
             }
         }

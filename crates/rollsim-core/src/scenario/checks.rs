@@ -225,7 +225,7 @@ impl KeyRange {
 /// one point of its checks, see [`Scenario::validate`]). A value outside
 /// its range is refused as `VALUE is not allowed: ALLOWED` ([`Limit::allowed`])
 /// on `section.key`, located in the file.
-pub static KEY_RANGES: [KeyRange; 56] = [
+pub static KEY_RANGES: [KeyRange; 57] = [
     KeyRange {
         section: "road",
         key: "length",
@@ -531,6 +531,12 @@ pub static KEY_RANGES: [KeyRange; 56] = [
         key: "load_excitation",
         value: |f| Some(f.estimator.load_excitation),
         limit: Limit::between(Closed(0.0), Closed(100.0), "m/s²"),
+    },
+    KeyRange {
+        section: "estimator",
+        key: "fade_rate",
+        value: |f| Some(f.estimator.fade_rate),
+        limit: Limit::between(Closed(0.0), Closed(100.0), "1/s"),
     },
     // `[brakes]`: the keys a file sets (the kinds' defaults are in range).
     KeyRange {

@@ -140,6 +140,9 @@ pub struct EstimatorSection {
     /// estimated offset) for the load to be updated (default 0.5): straight
     /// ahead m2 and h are not observable.
     pub load_excitation: f64,
+    /// Fading memory of the chassis states \[1/s] while the NIS average is
+    /// above `nis_gate` (default 0: off; docs/estimation.md).
+    pub fade_rate: f64,
 }
 
 impl Default for EstimatorSection {
@@ -159,6 +162,7 @@ impl Default for EstimatorSection {
             load_drift: c.load_drift,
             nis_gate: c.nis_gate,
             load_excitation: c.load_excitation,
+            fade_rate: c.fade_rate,
         }
     }
 }
@@ -186,6 +190,7 @@ impl EstimatorSection {
             load_drift: self.load_drift,
             nis_gate: self.nis_gate,
             load_excitation: self.load_excitation,
+            fade_rate: self.fade_rate,
         }
     }
 }

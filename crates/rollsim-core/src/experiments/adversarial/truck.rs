@@ -54,6 +54,13 @@ impl TruckEstimator {
 pub const WARM_SIGMA_M2: f64 = 0.01;
 /// Relative σ of h of a warm start's load estimate (0.5 %).
 pub const WARM_SIGMA_H: f64 = 0.005;
+/// σ of a warm start's gyro offsets \[rad/s]: what the filter reaches
+/// after the pylon course's 25 s (0.010 °/s on both gyros, laden,
+/// docs/estimation.md).
+pub const WARM_SIGMA_GYRO_OFFSET: f64 = 2e-4;
+/// σ of a warm start's lateral-accelerometer offset \[m/s²] (the same
+/// drive: 2.6e-3 m/s²).
+pub const WARM_SIGMA_ACCEL_OFFSET: f64 = 3e-3;
 /// Largest sensor noise scale.
 pub const MAX_NOISE_SCALE: f64 = 10.0;
 
@@ -76,12 +83,27 @@ pub struct UnknownTruck {
     pub noise_scale: f64,
     /// What the controllers are told.
     pub estimator: TruckEstimator,
-    /// With the EKF: start from a converged load estimate, the plant's m2
-    /// and h with σ of [`WARM_SIGMA_M2`] and [`WARM_SIGMA_H`]
-    /// ([`Ekf::with_load`]); otherwise from its prior (cold).
+    /// With the EKF: start from a converged estimate, what the ECU has
+    /// learnt after a stretch of ordinary driving: the plant's m2 and h with
+    /// σ of [`WARM_SIGMA_M2`] and [`WARM_SIGMA_H`] ([`Ekf::with_load`]) and
+    /// the sensors' offsets at the start with σ of
+    /// [`WARM_SIGMA_GYRO_OFFSET`] and [`WARM_SIGMA_ACCEL_OFFSET`]
+    /// ([`Ekf::with_offsets`]); otherwise from its prior (cold).
     #[serde(default)]
     pub warm: bool,
+    /// With the EKF: its fading memory of the chassis states \[1/s]
+    /// (`[estimator] fade_rate`, in [0, [`MAX_FADE_RATE`]]; default
+    /// [`crate::estimate::DEFAULT_FADE_RATE`], off).
+    #[serde(default = "default_fade_rate")]
+    pub fade_rate: f64,
 }
+
+fn default_fade_rate() -> f64 {
+    crate::estimate::DEFAULT_FADE_RATE
+}
+
+/// Largest fading-memory rate \[1/s] (as `[estimator] fade_rate`).
+pub const MAX_FADE_RATE: f64 = 100.0;
 
 /// An unknown-truck setting that cannot run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -89,6 +111,12 @@ pub enum UnknownTruckError {
     /// A noise scale outside (0, [`MAX_NOISE_SCALE`]].
     #[error("`noise_scale` = {}: must be in (0, 10]", crate::numfmt::Short(*.0))]
     NoiseScale(f64),
+    /// A fading-memory rate outside [0, [`MAX_FADE_RATE`]].
+    #[error("`fade_rate` = {}: must be in [0, 100] (1/s)", crate::numfmt::Short(*.0))]
+    FadeRate(f64),
+    /// A fading memory without the EKF.
+    #[error("`fade_rate` needs `estimator` = \"ekf\" (only the filter fades)")]
+    FadeWithoutEkf,
     /// The EKF without the IMU.
     #[error("`estimator` = \"ekf\" needs `sensors` = \"imu\" (the filter reads the IMU cluster)")]
     EkfWithoutImu,
@@ -112,6 +140,12 @@ impl UnknownTruck {
         if self.warm && self.estimator != TruckEstimator::Ekf {
             return Err(UnknownTruckError::WarmWithoutEkf);
         }
+        if !(self.fade_rate >= 0.0 && self.fade_rate <= MAX_FADE_RATE) {
+            return Err(UnknownTruckError::FadeRate(self.fade_rate));
+        }
+        if self.fade_rate != default_fade_rate() && self.estimator != TruckEstimator::Ekf {
+            return Err(UnknownTruckError::FadeWithoutEkf);
+        }
         if self.sensors == SensorKind::Imu {
             let c = SensorConfig::default();
             sample_steps(c.rate_hz, dt)?;
@@ -129,13 +163,21 @@ impl UnknownTruck {
             SensorKind::Imu => format!("imu, errors ×{}", crate::numfmt::Short(self.noise_scale)),
         };
         let start = match (self.estimator, self.warm) {
-            (TruckEstimator::Ekf, true) => " (warm: converged load carried in)",
+            (TruckEstimator::Ekf, true) => " (warm: converged load and sensor offsets carried in)",
             (TruckEstimator::Ekf, false) => " (cold: prior only)",
             (TruckEstimator::Oracle, _) => " (true state and true load)",
             (TruckEstimator::OracleState, _) => " (true state, load not told)",
         };
+        let fade = if self.fade_rate != default_fade_rate() {
+            format!(
+                ", fading memory {} /s",
+                crate::numfmt::Short(self.fade_rate)
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "unknown truck: payload drawn per drive over empty…top-heavy (m_p ∈ [0, {:.1}]·m2 at z_p ∈ [{:.2}, {:.2}]·h), sensors {sensors}, estimator {}{start}",
+            "unknown truck: payload drawn per drive over empty…top-heavy (m_p ∈ [0, {:.1}]·m2 at z_p ∈ [{:.2}, {:.2}]·h), sensors {sensors}, estimator {}{start}{fade}",
             PAYLOAD_MASS_SHARE.1,
             PAYLOAD_HEIGHT_SHARE.0,
             PAYLOAD_HEIGHT_SHARE.1,
@@ -271,6 +313,7 @@ pub fn install_truck(
     plant: &VehicleParams,
     dt: f64,
 ) {
+    let mut offsets = None;
     if truck.sensors == SensorKind::Imu {
         let geometry = SensorGeometry {
             track: plant.track,
@@ -278,6 +321,7 @@ pub fn install_truck(
         };
         let sensors = SensorModel::new(truck.sensor_config(drawn.sensor_seed), geometry, dt)
             .expect("UnknownTruck::validate checked the rate and delay for dt");
+        offsets = Some(sensors.offsets());
         sim.set_sensors(sensors);
     }
     match truck.estimator {
@@ -294,7 +338,11 @@ pub fn install_truck(
                 seed: drawn.sensor_seed,
                 ..SensorConfig::default()
             };
-            let mut ekf = Ekf::new(nominal, &datasheet, EkfConfig::default())
+            let config = EkfConfig {
+                fade_rate: truck.fade_rate,
+                ..EkfConfig::default()
+            };
+            let mut ekf = Ekf::new(nominal, &datasheet, config)
                 .expect("the presets' [vehicle] have a body (J_b > 0)");
             if truck.warm {
                 ekf = ekf.with_load(
@@ -303,6 +351,16 @@ pub fn install_truck(
                     WARM_SIGMA_M2 * plant.m2,
                     WARM_SIGMA_H * plant.h,
                 );
+                if let Some([yaw, roll, ay, _]) = offsets {
+                    ekf = ekf.with_offsets(
+                        [roll, yaw, ay],
+                        [
+                            WARM_SIGMA_GYRO_OFFSET,
+                            WARM_SIGMA_GYRO_OFFSET,
+                            WARM_SIGMA_ACCEL_OFFSET,
+                        ],
+                    );
+                }
             }
             sim.set_estimator(ekf);
         }
@@ -361,9 +419,23 @@ mod tests {
             noise_scale: 2.0,
             estimator: TruckEstimator::Ekf,
             warm: true,
+            fade_rate: 2.0,
         };
         assert_eq!(ok.validate(2e-3), Ok(()));
         let bad = |t: UnknownTruck| t.validate(2e-3).unwrap_err().to_string();
+        for rate in [-1.0, 101.0, f64::NAN] {
+            assert!(bad(UnknownTruck {
+                fade_rate: rate,
+                ..ok.clone()
+            })
+            .contains("`fade_rate` = "));
+        }
+        assert!(bad(UnknownTruck {
+            estimator: TruckEstimator::Oracle,
+            warm: false,
+            ..ok.clone()
+        })
+        .contains("`fade_rate` needs `estimator` = \"ekf\""));
         assert!(bad(UnknownTruck {
             noise_scale: 0.0,
             ..ok.clone()
