@@ -176,6 +176,59 @@ pub fn check_state(
     })
 }
 
+/// Checks the estimator's estimate handed to a controller sample: every
+/// chassis state and the load (with its σ) finite. `None` when it is.
+/// A filter that diverges (sensors far worse than it was told, a fading
+/// memory that inflates its covariance without end) must end the run as
+/// diverged, not reach the RAC as NaN.
+pub fn check_estimate(
+    e: &crate::estimate::StateEstimate,
+    step: u64,
+    t: f64,
+    dt: f64,
+    params: &VehicleParams,
+) -> Option<Divergence> {
+    let c = &e.chassis;
+    let l = &e.load;
+    let values = [
+        ("v", c.v),
+        ("beta", c.beta),
+        ("r", c.r),
+        ("phi", c.phi),
+        ("phi_dot", c.phi_dot),
+        ("m2", l.m2),
+        ("h", l.h),
+        ("sigma_m2", l.sigma_m2),
+        ("sigma_h", l.sigma_h),
+    ];
+    let (name, value) = *values.iter().find(|(_, v)| !v.is_finite())?;
+    let (stable_dt, mode) = largest_stable_dt(params);
+    let message = format!(
+        "the estimator diverged at step {step} (t = {} s): its estimate of {name} is no longer finite ({value}), so no controller can use it. Likely cause: sensors worse than the [estimator] settings assume (noise, offsets), or a fade_rate that keeps inflating the covariance; the plant itself was still within bounds",
+        Sig(t)
+    );
+    Some(Divergence {
+        step,
+        t,
+        quantity: format!("estimate.{name}").into(),
+        value,
+        bound: f64::INFINITY,
+        state: DivergedState {
+            x: f64::NAN,
+            y: f64::NAN,
+            v: c.v,
+            beta: c.beta,
+            r: c.r,
+            phi: c.phi,
+            phi_dot: c.phi_dot,
+        },
+        dt,
+        stable_dt,
+        stiffest_mode: mode.into(),
+        message,
+    })
+}
+
 /// A mode of the vehicle with a closed-form eigenvalue.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mode {

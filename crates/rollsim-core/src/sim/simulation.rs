@@ -490,7 +490,10 @@ impl Simulation {
         self.last_a_y = eval.a_y;
         self.last_a_x = eval.a_x;
 
-        self.sample_controller(delta_drv, demand);
+        if let Some(d) = self.sample_controller(delta_drv, demand) {
+            self.divergence = Some(Box::new(d));
+            return self.finish(EndReason::Diverged);
+        }
         let override_angle = self.controller.override_angle();
         let delta_cmd = override_angle.unwrap_or(delta_drv);
         self.last_delta_drv = delta_drv;
@@ -629,8 +632,14 @@ impl Simulation {
     }
 
     /// The controller sample of this step (decision unit + calculation
-    /// unit), if one is due, with the override episode it starts or ends.
-    fn sample_controller(&mut self, delta_drv: f64, demand: AxleForceDemand) {
+    /// unit), if one is due, with the override episode it starts or ends;
+    /// the divergence of the estimator if its estimate is no longer finite
+    /// (the controller is then not asked).
+    fn sample_controller(
+        &mut self,
+        delta_drv: f64,
+        demand: AxleForceDemand,
+    ) -> Option<super::Divergence> {
         let mut estimated;
         let mut input = SampleInput {
             t: self.t,
@@ -641,10 +650,19 @@ impl Simulation {
         };
         if let Some(est) = self.estimator.as_deref() {
             if !self.controller.due(self.step) {
-                return;
+                return None;
             }
             let (ekf, actuator) = est;
             let e = ekf.estimate_at(self.t, demand);
+            if let Some(d) = super::divergence::check_estimate(
+                &e,
+                self.step,
+                self.t,
+                self.config.dt,
+                self.model.params(),
+            ) {
+                return Some(d);
+            }
             // Only what the ECU knows: the estimate, its actuator model;
             // position and heading are not estimated (no RAC reads them),
             // a lifted wheel is not detected (four wheels).
@@ -669,6 +687,7 @@ impl Simulation {
             Some(ModeChange::OverrideEnd) => self.events.push(Event::OverrideEnd { t: self.t }),
             None => {}
         }
+        None
     }
 
     /// One RK4 step of the plant from the chassis evaluation `eval` of this
