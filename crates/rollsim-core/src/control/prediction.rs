@@ -222,9 +222,11 @@ pub(crate) fn rk4_held(
     let base = *state;
     let (k1, nominal, robust) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
     let four_wheel = base.phase == ContactPhase::FourWheel;
+    // The stages sit at the step fractions ½, ½, 1: two disturbance values.
+    let (dist_half, dist_end) = (dist(0.5 * h), dist(h));
     state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
         let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
-        let dt = dist(frac * h);
+        let dt = if frac == 1.0 { dist_end } else { dist_half };
         // As derivative_disturbed: no disturbance off four wheels, or when
         // there is none and no box (bit for bit the same derivative).
         if four_wheel && !(dt == [0.0; 3] && form.robust_box <= 0.0) {

@@ -133,8 +133,15 @@ impl BackupPolicy {
     /// The command `h` seconds after `u`, moving toward τ(`s`) at the rate.
     #[inline]
     pub fn next(&self, u: f64, s: &VehicleState, h: f64) -> f64 {
+        self.toward(u, self.target(s), h)
+    }
+    /// The command `h` seconds after `u`, moving toward the recovery angle
+    /// `target` \[rad] ([`Self::target`]) at the rate: [`Self::next`] with
+    /// τ(x) given (the check's mid-step and end-of-step commands share one τ).
+    #[inline]
+    pub fn toward(&self, u: f64, target: f64, h: f64) -> f64 {
         let step = self.rate * h;
-        u + (self.target(s) - u).clamp(-step, step)
+        u + (target - u).clamp(-step, step)
     }
 }
 
@@ -290,8 +297,9 @@ impl BackupChecker<'_> {
                 // The ramp held at its mid-step value (second order in h, so
                 // the checks of successive samples, whose grids are offset
                 // by Δt, see the same continuous ramp).
-                let u_mid = self.policy.next(u, &s, 0.5 * h);
-                u = self.policy.next(u, &s, h);
+                let target = self.policy.target(&s);
+                let u_mid = self.policy.toward(u, target, 0.5 * h);
+                u = self.policy.toward(u, target, h);
                 self.rk4_step(&mut s, dt + t, h, u_mid, |tt| self.disturbance_at(t + tt))
             } else {
                 let demand = self.demand_over(&s, dt + t, 0.0);
