@@ -3,7 +3,8 @@ mod common;
 
 use rollsim_core::numerics::rk4_array;
 use rollsim_core::vehicle::{
-    Chassis, ChassisState, HsriTyre, Preset, VehicleModel, VehicleParams, G,
+    AxleForceDemand, Chassis, ChassisSeed, ChassisState, HsriTyre, Preset, VehicleModel,
+    VehicleParams, G,
 };
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -306,6 +307,89 @@ fn load_fixed_point_converges() {
     }
     assert!(count > 1000);
     assert!(worst < 1e-9, "worst fixed-point residual {worst}");
+}
+
+/// The seeded chassis solve (Newton started from the last evaluation's R
+/// offset, sin/cos by angle addition, the last Newton step extrapolated)
+/// finds the same fixed point as a fresh one: along short trajectories
+/// through the grid of `load_fixed_point_converges` (with roll rate and a
+/// braking demand too), R, a_y, φ̈ and the axle forces of a seeded
+/// evaluation agree with a fresh evaluation of the same state to 1e-11
+/// (relative to the force / acceleration scale); a fresh seed gives
+/// `evaluate` bit for bit.
+#[test]
+fn seeded_evaluations_are_the_fixed_point() {
+    let model = VehicleModel::new(Preset::TruckHighCg.params()).unwrap();
+    let chassis = model.chassis();
+    let (mut worst_r, mut worst_a, mut worst_f) = (0.0f64, 0.0f64, 0.0f64);
+    let mut count = 0;
+    for iv in 0..6 {
+        for ib in -3..=3 {
+            for ir in -3..=3 {
+                for iphi in -3..=3 {
+                    for ixi in -4..=4 {
+                        for &(phi_dot, brake) in &[(0.0, 0.0), (0.2, -8e3)] {
+                            let demand = AxleForceDemand {
+                                front: brake,
+                                rear: brake,
+                            };
+                            let q0 = ChassisState {
+                                v: 10.0 + 4.0 * iv as f64,
+                                beta: 0.01 * ib as f64,
+                                r: 0.05 * ir as f64,
+                                phi: 0.03 * iphi as f64,
+                                phi_dot: phi_dot * (iphi as f64).signum(),
+                            };
+                            let xi0 = 0.02 * ixi as f64;
+                            let mut seed = ChassisSeed::default();
+                            for k in 0..6 {
+                                // The stage-to-stage moves of a 10 ms step.
+                                let t = k as f64 * 5e-3;
+                                let q = ChassisState {
+                                    beta: q0.beta + 0.02 * t,
+                                    r: q0.r + 0.3 * t,
+                                    phi: q0.phi + 0.2 * t,
+                                    phi_dot: q0.phi_dot + 2.0 * t,
+                                    ..q0
+                                };
+                                let xi1 = xi0 + 0.5 * t;
+                                let fresh = chassis.evaluate(&q, xi1, demand, None);
+                                if k == 0 {
+                                    let mut first = ChassisSeed::default();
+                                    assert_eq!(
+                                        chassis.evaluate_seeded(&q, xi1, demand, None, &mut first),
+                                        fresh
+                                    );
+                                }
+                                let e = chassis.evaluate_seeded(&q, xi1, demand, None, &mut seed);
+                                if fresh.rollover_coefficient.abs() >= 0.999 {
+                                    continue;
+                                }
+                                let a_scale = fresh.a_y.abs().max(1.0);
+                                let f_scale = fresh.fz_axles[0] + fresh.fz_axles[1];
+                                worst_r = worst_r.max(
+                                    (e.rollover_coefficient - fresh.rollover_coefficient).abs(),
+                                );
+                                worst_a = worst_a
+                                    .max((e.a_y - fresh.a_y).abs() / a_scale)
+                                    .max((e.phi_ddot - fresh.phi_ddot).abs() / a_scale);
+                                worst_f = worst_f
+                                    .max((e.fy_front - fresh.fy_front).abs() / f_scale)
+                                    .max((e.fy_rear - fresh.fy_rear).abs() / f_scale)
+                                    .max((e.fx_total - fresh.fx_total).abs() / f_scale);
+                                count += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(count > 20_000, "{count}");
+    println!("seeded vs fresh over {count} states: R {worst_r:e}, accelerations {worst_a:e}, forces {worst_f:e}");
+    assert!(worst_r <= 1e-11, "R: {worst_r:e}");
+    assert!(worst_a <= 1e-11, "a_y, φ̈: {worst_a:e}");
+    assert!(worst_f <= 1e-11, "forces: {worst_f:e}");
 }
 
 /// HSRI: linear below σ = 0.5, saturates at μ F_z, C¹ at σ = 0.5, odd in α.

@@ -9,7 +9,7 @@
 use super::SampleInput;
 use crate::vehicle::chassis::{load_accelerations, rollover_balance};
 use crate::vehicle::ContactPhase;
-use crate::vehicle::{idx, AxleForceDemand, StateVector, VehicleModel, VehicleState};
+use crate::vehicle::{idx, AxleForceDemand, StageSeed, StateVector, VehicleModel, VehicleState};
 
 /// Bisection tolerance on the command \[rad] (0.57° at the steering wheel for i_s = 20).
 pub const COMMAND_TOL: f64 = 5e-4;
@@ -168,6 +168,10 @@ pub const DISTURBED: [usize; 3] = [idx::BETA, idx::R, idx::PHI_DOT];
 /// Returns (derivative, R of the nominal parameters with the disturbance,
 /// the robust R of `form`): the backup filter compares both with their own
 /// bounds, the predictive RAC uses the robust one.
+///
+/// `seed` carries the chassis solve's starting point and the angles' sines
+/// and cosines along a trajectory ([`VehicleModel::derivative_seeded`]); a
+/// fresh one gives [`VehicleModel::derivative`]'s numbers bit for bit.
 #[inline]
 pub(crate) fn derivative_disturbed(
     model: &VehicleModel,
@@ -176,12 +180,13 @@ pub(crate) fn derivative_disturbed(
     demand: AxleForceDemand,
     dist: [f64; 3],
     form: RForm,
+    seed: &mut StageSeed,
 ) -> (StateVector, f64, f64) {
     let RForm {
         robust_box: rho,
         load_form,
     } = form;
-    let (mut d, e) = model.derivative(s, c, demand);
+    let (mut d, e) = model.derivative_seeded(s, c, demand, seed);
     if s.phase != ContactPhase::FourWheel || (dist == [0.0; 3] && rho <= 0.0) {
         return (d, e.rollover_coefficient, e.rollover_coefficient);
     }
@@ -209,6 +214,11 @@ pub(crate) fn derivative_disturbed(
 /// robust) and the derivative there. R (with its robust box and load form,
 /// the costly part of a derivative) is taken only at the start, where it is
 /// used; the three inner stages take the disturbed derivative alone.
+///
+/// `seed` carries the chassis solve's starting point and the angles' sines
+/// and cosines from evaluation to evaluation along one trajectory
+/// ([`StageSeed`]: fresh for a trajectory's first step, then passed on).
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn rk4_held(
     model: &VehicleModel,
@@ -218,14 +228,16 @@ pub(crate) fn rk4_held(
     c: f64,
     dist: impl Fn(f64) -> [f64; 3],
     form: RForm,
+    seed: &mut StageSeed,
 ) -> (f64, f64, StateVector) {
     let base = *state;
-    let (k1, nominal, robust) = derivative_disturbed(model, &base, c, demand, dist(0.0), form);
+    let (k1, nominal, robust) =
+        derivative_disturbed(model, &base, c, demand, dist(0.0), form, seed);
     let four_wheel = base.phase == ContactPhase::FourWheel;
     // The stages sit at the step fractions ½, ½, 1: two disturbance values.
     let (dist_half, dist_end) = (dist(0.5 * h), dist(h));
     state.x = crate::numerics::rk4_from_k1(base.x, k1, h, |x, frac| {
-        let (mut d, _) = model.derivative(&VehicleState { x: *x, ..base }, c, demand);
+        let (mut d, _) = model.derivative_seeded(&VehicleState { x: *x, ..base }, c, demand, seed);
         let dt = if frac == 1.0 { dist_end } else { dist_half };
         // As derivative_disturbed: no disturbance off four wheels, or when
         // there is none and no box (bit for bit the same derivative).
@@ -274,6 +286,7 @@ impl Predictor<'_> {
         let mut steps = 0u64;
         let (mut r1, mut r2) = (f64::NAN, f64::NAN); // R one and two steps back
         let mut sum_abs = 0.0;
+        let mut seed = StageSeed::default();
         let exit = exit_above.unwrap_or(f64::INFINITY);
         let stop = |peak: f64, steps: u64, complete: bool, safe: bool, sum: f64| Prediction {
             peak,
@@ -296,6 +309,7 @@ impl Predictor<'_> {
                     c,
                     |t| self.disturbance_at(t0 + t),
                     RForm::spring(self.robust_box),
+                    &mut seed,
                 );
                 (r, k1)
             } else {
@@ -307,6 +321,7 @@ impl Predictor<'_> {
                     self.demand,
                     self.disturbance_at(t0),
                     RForm::spring(self.robust_box),
+                    &mut seed,
                 );
                 (r, d)
             };

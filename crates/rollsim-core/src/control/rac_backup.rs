@@ -68,7 +68,7 @@ use super::{
 };
 use crate::vehicle::chassis::front_unload_angle;
 use crate::vehicle::longitudinal::pedal_demand;
-use crate::vehicle::{idx, AxleForceDemand, BrakeConfig, VehicleModel, VehicleState, G};
+use crate::vehicle::{idx, AxleForceDemand, BrakeConfig, StageSeed, VehicleModel, VehicleState, G};
 
 /// A backup trajectory may end early as settled only after this time \[s].
 pub const SETTLE_MIN_TIME: f64 = 0.1;
@@ -210,7 +210,8 @@ impl BackupChecker<'_> {
     /// One RK4 step of `h` from `state`, which is `s` seconds after the
     /// sample instant, with the command `c` held and the disturbance
     /// `dist(t)` (t from the start of the step), returning the check's R
-    /// ([`effective_r`]) at the start of the step.
+    /// ([`effective_r`]) at the start of the step; `seed` carries the
+    /// chassis solve along the trajectory ([`StageSeed`]).
     #[inline]
     fn rk4_step(
         &self,
@@ -219,13 +220,14 @@ impl BackupChecker<'_> {
         h: f64,
         c: f64,
         dist: impl Fn(f64) -> [f64; 3],
+        seed: &mut StageSeed,
     ) -> f64 {
         let form = RForm {
             robust_box: self.robust_box,
             load_form: true,
         };
         let demand = self.demand_over(state, s, h);
-        let (nominal, robust, _) = rk4_held(self.model, state, h, demand, c, dist, form);
+        let (nominal, robust, _) = rk4_held(self.model, state, h, demand, c, dist, form, seed);
         effective_r(nominal, robust, self.lift_shift)
     }
 
@@ -236,9 +238,14 @@ impl BackupChecker<'_> {
         let mut s = *st;
         s.x[idx::THETA] = 0.0;
         s.x[idx::THETA_DOT] = 0.0;
-        self.rk4_step(&mut s, 0.0, self.sample_period, c, |t| {
-            self.disturbance_at(t)
-        });
+        self.rk4_step(
+            &mut s,
+            0.0,
+            self.sample_period,
+            c,
+            |t| self.disturbance_at(t),
+            &mut StageSeed::default(),
+        );
         *budget = budget.saturating_sub(1);
         s
     }
@@ -277,7 +284,8 @@ impl BackupChecker<'_> {
         }
         // 2. One sample of the candidate.
         let dt = self.sample_period;
-        let r_start = self.rk4_step(&mut s, dt, dt, c, |t| self.disturbance_at(t));
+        let mut seed = StageSeed::default();
+        let r_start = self.rk4_step(&mut s, dt, dt, c, |t| self.disturbance_at(t), &mut seed);
         *budget -= 1;
         steps += 1;
         let mut peak = r_start.abs();
@@ -300,7 +308,14 @@ impl BackupChecker<'_> {
                 let target = self.policy.target(&s);
                 let u_mid = self.policy.toward(u, target, 0.5 * h);
                 u = self.policy.toward(u, target, h);
-                self.rk4_step(&mut s, dt + t, h, u_mid, |tt| self.disturbance_at(t + tt))
+                self.rk4_step(
+                    &mut s,
+                    dt + t,
+                    h,
+                    u_mid,
+                    |tt| self.disturbance_at(t + tt),
+                    &mut seed,
+                )
             } else {
                 let demand = self.demand_over(&s, dt + t, 0.0);
                 let (_, nominal, robust) = derivative_disturbed(
@@ -313,6 +328,7 @@ impl BackupChecker<'_> {
                         robust_box: self.robust_box,
                         load_form: true,
                     },
+                    &mut seed,
                 );
                 effective_r(nominal, robust, self.lift_shift)
             };

@@ -59,7 +59,7 @@ use super::{
     SteeringController,
 };
 use crate::vehicle::chassis::front_unload_angle;
-use crate::vehicle::{idx, AxleForceDemand, VehicleModel};
+use crate::vehicle::{idx, AxleForceDemand, StageSeed, VehicleModel};
 
 /// Predictive safety filter with a backup policy.
 pub struct RacPredictive {
@@ -143,6 +143,7 @@ impl RacPredictive {
             in_force,
             |t| pred.disturbance_at(t),
             RForm::spring(pred.robust_box),
+            &mut StageSeed::default(),
         );
         *budget = budget.saturating_sub(1);
         let safe = |c: f64, budget: &mut u64| pred.run(&start, c, Some(bound), budget).safe;

@@ -4,6 +4,7 @@
 use super::longitudinal::Longitudinal;
 use super::params::{VehicleParams, G};
 use super::tyre::HsriTyre;
+use crate::numerics::NearTrig;
 
 /// Speed below which slip angles and β̇ use this floor in their denominators \[m/s].
 pub const LOW_SPEED_GUARD: f64 = 1.0;
@@ -75,6 +76,25 @@ pub struct ChassisEval {
     pub fz_axles: [f64; 2],
     /// Residual |R_out − R_in| of the load ↔ force fixed point when it stopped.
     pub fixed_point_residual: f64,
+    /// Where a next evaluation along the same trajectory may start from
+    /// (this one's angles and R offset, [`ChassisSeed`]).
+    pub(crate) seed: ChassisSeed,
+}
+
+/// What successive chassis evaluations along one trajectory (the RK4 stages
+/// of its steps) carry from one to the next ([`Chassis::evaluate_seeded`]):
+/// β, ξ1 and φ of an earlier evaluation with their sines and cosines (the
+/// later ones follow by angle addition, [`NearTrig`]) and the last
+/// evaluation's offset of R from its kinematic first guess (the next one
+/// starts its Newton iteration there: R moves little from stage to stage).
+/// A fresh seed ([`ChassisSeed::default`]) makes [`Chassis::evaluate_seeded`]
+/// exactly [`Chassis::evaluate`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ChassisSeed {
+    /// β, ξ1, φ of the first evaluation with their sines and cosines.
+    trig: Option<[NearTrig; 3]>,
+    /// R − R_kin of the last four-wheel evaluation (R_kin: R of a_y = v r, φ̈ = 0).
+    r_offset: Option<f64>,
 }
 
 /// Lateral and vertical acceleration of the load m2 relative to the chassis
@@ -185,6 +205,12 @@ struct ChassisConstants {
 pub const FIXED_POINT_MAX_EVALS: u32 = 8;
 /// Tolerance on R at which the load fixed point stops early.
 pub const FIXED_POINT_TOL: f64 = 1e-12;
+/// Residual |g(R) − R| below which the load fixed point takes its last
+/// Newton step without evaluating the tyres again (the forces extrapolated
+/// linearly in R): Newton's next error and the extrapolation's are both
+/// O(ΔR²) with ΔR ≈ the residual, below 1e-13 here (the tyre factor's
+/// curvature in R is bounded, docs/model.md §1.2).
+pub const FIXED_POINT_EXTRAPOLATE: f64 = 1e-7;
 
 impl Chassis {
     /// Builds the chassis from (validated) parameters. Per-wheel tyre stiffness
@@ -344,9 +370,29 @@ impl Chassis {
         demand: AxleForceDemand,
         tip: Option<(f64, f64)>,
     ) -> ChassisEval {
+        self.evaluate_seeded(q, xi1, demand, tip, &mut ChassisSeed::default())
+    }
+
+    /// [`Self::evaluate`] for one stage of an RK4 step, with what the
+    /// step's earlier stages left in `seed` ([`ChassisSeed`]; updated for
+    /// the next stage): sin and cos of β, ξ1, φ by angle addition from the
+    /// first stage's, and Newton on R started at this state's kinematic
+    /// guess plus the last stage's offset from it. The stopping rule is
+    /// the same ([`FIXED_POINT_TOL`]), so the result is the same fixed point
+    /// to its tolerance, not the same bits.
+    pub fn evaluate_seeded(
+        &self,
+        q: &ChassisState,
+        xi1: f64,
+        demand: AxleForceDemand,
+        tip: Option<(f64, f64)>,
+        seed: &mut ChassisSeed,
+    ) -> ChassisEval {
         match self.longitudinal {
-            Longitudinal::Cruise => self.evaluate_as::<false>(q, xi1, demand, tip),
-            Longitudinal::Held => self.evaluate_as::<true>(q, xi1, AxleForceDemand::default(), tip),
+            Longitudinal::Cruise => self.evaluate_as::<false>(q, xi1, demand, tip, seed),
+            Longitudinal::Held => {
+                self.evaluate_as::<true>(q, xi1, AxleForceDemand::default(), tip, seed)
+            }
         }
     }
 
@@ -359,13 +405,26 @@ impl Chassis {
         xi1: f64,
         demand: AxleForceDemand,
         tip: Option<(f64, f64)>,
+        seed: &mut ChassisSeed,
     ) -> ChassisEval {
         let p = &self.p;
-        let (sb, cb) = q.beta.sin_cos();
+        let [trig_beta, trig_xi1, trig_phi] = match &mut seed.trig {
+            Some([b, x, f]) => [b.at(q.beta), x.at(xi1), f.at(q.phi)],
+            None => {
+                let t = [
+                    NearTrig::new(q.beta),
+                    NearTrig::new(xi1),
+                    NearTrig::new(q.phi),
+                ];
+                seed.trig = Some(t);
+                t.map(|t| (t.sin, t.cos))
+            }
+        };
+        let (sb, cb) = trig_beta;
         let vx = q.v * cb;
         let vy = q.v * sb;
         let vx_guard = vx.max(LOW_SPEED_GUARD);
-        let (sx, cx) = xi1.sin_cos();
+        let (sx, cx) = trig_xi1;
         // tan α of the slip angles α_f = ξ1 − atan2(v_y + l_f r, v_x),
         // α_r = −atan2(v_y − l_r r, v_x) (v_x ≥ the guard > 0), without the
         // atan2 and tan: tan(ξ1 − θ) = (v_x sin ξ1 − w cos ξ1)/(v_x cos ξ1 + w sin ξ1)
@@ -383,7 +442,6 @@ impl Chassis {
         // Wheel slip from the demanded axle force (linear inverse, |s| ≤ 0.5).
         let s_f = (demand.front / p.c_s_f).clamp(-0.5, 0.5);
         let s_r = (demand.rear / p.c_s_r).clamp(-0.5, 0.5);
-        let trig_phi = q.phi.sin_cos();
         let sin_lean = match tip {
             Some((side, theta)) => (q.phi + side * theta).sin(),
             None => trig_phi.0,
@@ -399,9 +457,11 @@ impl Chassis {
         let tyre_r = self.rear.operating_point(s_r, tan_r, q.v);
 
         // g(R): tyre forces for loads split by R, then the 2×2 solve, then R
-        // again. `forces` also gives dF_Y/dR (the load slopes of the four
-        // tyres; 0 where the split is clamped).
+        // again. `forces` also gives the slopes of the axles' factor sums
+        // in R (the load slopes of the four tyres; 0 where the split is
+        // clamped), hence dF_Y/dR.
         let lateral_f = tyre_f.fx_free * sx + tyre_f.fy_free * cx;
+        let longitudinal_f = tyre_f.fx_free * cx - tyre_f.fy_free * sx;
         let forces = |r_in: f64| {
             let rc = r_in.clamp(-1.0, 1.0);
             let right = 0.5 * (1.0 + rc);
@@ -418,12 +478,13 @@ impl Chassis {
             let fy_front = fxf * sx + fyf * cx;
             let fy_total = fy_front + fyr;
             let fx_total = fxf * cx - fyf * sx + fxr;
-            let dfy_dr = if r_in.abs() < 1.0 {
-                lateral_f * (dfr - dfl) * 0.5 * fz[0] + tyre_r.fy_free * (drr - drl) * 0.5 * fz[1]
+            let (dsum_f, dsum_r) = if r_in.abs() < 1.0 {
+                ((dfr - dfl) * 0.5 * fz[0], (drr - drl) * 0.5 * fz[1])
             } else {
-                0.0
+                (0.0, 0.0)
             };
-            (fy_front, fyr, fy_total, fx_total, dfy_dr)
+            let dfy_dr = lateral_f * dsum_f + tyre_r.fy_free * dsum_r;
+            (fy_front, fyr, fy_total, fx_total, dfy_dr, (dsum_f, dsum_r))
         };
         let solve = |fy_total: f64| {
             // [m, −c; −c, I] [a_y; φ̈] = [F_Y + rhs1_extra; τ]
@@ -436,7 +497,7 @@ impl Chassis {
         let mut residual = 0.0;
         let (fy_front, fy_rear, fx_total, a_y, phi_ddot, r_out) = match tip {
             Some((side, _)) => {
-                let (ff, fr, ft, fx, _) = forces(side);
+                let (ff, fr, ft, fx, _, _) = forces(side);
                 let (a_y, phi_ddot) = solve(ft);
                 (ff, fr, fx, a_y, phi_ddot, side)
             }
@@ -445,31 +506,43 @@ impl Chassis {
                 // (da_y/dF_Y = I/det, dφ̈/dF_Y = c/det), so are N and D:
                 // dR/dF_Y = (N' − R D')/D with N' = 2 (m1 z1 a_y' + m2 h_R a_y2'),
                 // a_y2' = a_y' − h cos φ φ̈', D' = −T m2 h sin φ φ̈'.
+                //
+                // So R = (N0 + N1 F_Y)/(D0 + D1 F_Y) with N0, D0 those of
+                // F_Y = 0 (a_y = a_y0, φ̈ = φ̈0 below): one division per
+                // evaluation of g, a_y and φ̈ only for the final F_Y.
                 let (s_phi, c_phi) = trig_phi;
                 let (ay1, pd1) = (inertia * inv_det, coupling * inv_det);
                 let n1 = 2.0 * (p.m1 * p.z1 * ay1 + p.m2 * p.h_roll * (ay1 - p.h * c_phi * pd1));
                 let d1 = -p.track * p.m2 * p.h * s_phi * pd1;
+                let (ay0, pd0) = solve(0.0);
+                let (ay2_0, az2_0) = load_accelerations_trig(p, trig_phi, q.phi_dot, ay0, pd0);
+                let n0 = 2.0
+                    * (p.m1 * p.z1 * ay0
+                        + p.m2 * p.h_roll * ay2_0
+                        + p.c_phi * q.phi
+                        + p.d_phi * q.phi_dot);
+                let d0 = p.track * ((p.m1 + p.m2) * G + p.m2 * az2_0);
                 let g = |r_in: f64| {
                     let f = forces(r_in);
-                    let (a_y, phi_ddot) = solve(f.2);
-                    let r_out = self.rollover_from_accelerations_trig(
-                        trig_phi, q.phi, q.phi_dot, a_y, phi_ddot,
-                    );
-                    let a_z2 = -p.h * (phi_ddot * s_phi + q.phi_dot * q.phi_dot * c_phi);
-                    let den = p.track * ((p.m1 + p.m2) * G + p.m2 * a_z2);
-                    let slope = (n1 - r_out * d1) / den * f.4;
-                    (r_out, f, a_y, phi_ddot, slope)
+                    let inv_den = 1.0 / (d0 + d1 * f.2);
+                    let r_out = (n0 + n1 * f.2) * inv_den;
+                    let slope = (n1 - r_out * d1) * inv_den * f.4;
+                    (r_out, f, slope)
                 };
                 // Newton on F(R) = g(R) − R from the R of the kinematic
                 // acceleration (a_y ≈ v r, φ̈ = 0); a plain fixed-point step
                 // where g' is too close to 1 for Newton.
-                let mut x = self.rollover_from_accelerations_trig(
+                let r_kin = self.rollover_from_accelerations_trig(
                     trig_phi,
                     q.phi,
                     q.phi_dot,
                     q.v * q.r,
                     0.0,
                 );
+                let mut x = match seed.r_offset {
+                    Some(offset) => r_kin + offset,
+                    None => r_kin,
+                };
                 let mut evals = 0u32;
                 let best = loop {
                     let out = g(x);
@@ -479,15 +552,32 @@ impl Chassis {
                     if residual <= FIXED_POINT_TOL || evals >= FIXED_POINT_MAX_EVALS {
                         break out;
                     }
-                    let df = out.4 - 1.0;
+                    let df = out.2 - 1.0;
                     let next = x - f / df;
-                    x = if df.abs() > 1e-3 && next.is_finite() {
-                        next
-                    } else {
-                        out.0
-                    };
+                    let newton = df.abs() > 1e-3 && next.is_finite();
+                    if newton
+                        && residual <= FIXED_POINT_EXTRAPOLATE
+                        && x.abs() < 1.0
+                        && next.abs() < 1.0
+                    {
+                        // The Newton step's end without another tyre
+                        // evaluation: the forces are affine in R to
+                        // O(ΔR²) (ΔR = next − x), a_y and φ̈ linear in F_Y.
+                        let dr = next - x;
+                        let (ff, fr, _, fx, _, (dsum_f, dsum_r)) = out.1;
+                        let ff = ff + lateral_f * dsum_f * dr;
+                        let fr = fr + tyre_r.fy_free * dsum_r * dr;
+                        let fx = fx + (longitudinal_f * dsum_f + tyre_r.fx_free * dsum_r) * dr;
+                        let ft = ff + fr;
+                        let r_out = (n0 + n1 * ft) / (d0 + d1 * ft);
+                        residual = (r_out - next).abs();
+                        break (r_out, (ff, fr, ft, fx, 0.0, (0.0, 0.0)), 0.0);
+                    }
+                    x = if newton { next } else { out.0 };
                 };
-                let (r_out, f, a_y, phi_ddot, _) = best;
+                let (r_out, f, _) = best;
+                let (a_y, phi_ddot) = solve(f.2);
+                seed.r_offset = Some(r_out - r_kin);
                 (f.0, f.1, f.3, a_y, phi_ddot, r_out)
             }
         };
@@ -520,6 +610,7 @@ impl Chassis {
             fx_total,
             fz_axles: fz,
             fixed_point_residual: residual,
+            seed: *seed,
         }
     }
 }

@@ -14,11 +14,11 @@ pub mod tyre;
 
 pub use actuator::{Actuator, ActuatorOrder};
 pub use brakes::{BrakeConfig, BrakeKind, BrakeSystem};
-pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
+pub use chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisSeed, ChassisState};
 pub use contact::ContactPhase;
 pub use integrate::rk4_vehicle;
 pub use longitudinal::Longitudinal;
-pub use model::{idx, PhaseEvent, StateVector, VehicleModel, VehicleState, N_STATES};
+pub use model::{idx, PhaseEvent, StageSeed, StateVector, VehicleModel, VehicleState, N_STATES};
 pub use params::{param_name, ParamError, Preset, VehicleParams, ERROR_PARAMS, G, N_PARAMS};
 pub use payload::{LoadPreset, Payload, PayloadError};
 pub use tyre::{HsriOperatingPoint, HsriTyre};

@@ -4,10 +4,11 @@
 use nalgebra::SVector;
 
 use super::actuator::{Actuator, ActuatorOrder};
-use super::chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisState};
+use super::chassis::{AxleForceDemand, Chassis, ChassisEval, ChassisSeed, ChassisState};
 use super::longitudinal::Longitudinal;
 use super::params::{ParamError, VehicleParams, G};
 use super::ContactPhase;
+use crate::numerics::NearTrig;
 
 /// Number of continuous states.
 pub const N_STATES: usize = 13;
@@ -86,6 +87,28 @@ impl VehicleState {
     /// Tip angle signed like φ (positive = tipping about the right wheels).
     pub fn signed_tip_angle(&self) -> f64 {
         self.tip_side * self.x[idx::THETA]
+    }
+}
+
+/// What the derivatives along one trajectory (the RK4 stages of its steps)
+/// carry from one to the next ([`VehicleModel::derivative_seeded`]): the
+/// chassis's [`ChassisSeed`] and sin, cos of an earlier course angle ψ + β
+/// (the kinematics). Start each trajectory with [`StageSeed::default`]; a
+/// fresh seed gives exactly [`VehicleModel::derivative`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageSeed {
+    chassis: ChassisSeed,
+    course: Option<NearTrig>,
+}
+
+impl StageSeed {
+    /// The seed a chassis evaluation `e` left (its [`ChassisSeed`]; the
+    /// course angle's sine and cosine are taken afresh).
+    pub fn after(e: &ChassisEval) -> Self {
+        Self {
+            chassis: e.seed,
+            course: None,
+        }
     }
 }
 
@@ -218,14 +241,43 @@ impl VehicleModel {
         delta: f64,
         demand: AxleForceDemand,
     ) -> (StateVector, ChassisEval) {
+        self.derivative_seeded(state, delta, demand, &mut StageSeed::default())
+    }
+
+    /// [`Self::derivative`] for one stage of an RK4 step, with what the
+    /// step's earlier stages left in `seed` (updated for the next stage):
+    /// the chassis solve of [`Chassis::evaluate_seeded`] and sin, cos of
+    /// ψ + β by angle addition ([`NearTrig`]). The same derivative to the
+    /// chassis solve's tolerance and a few ulp, not the same bits.
+    #[inline]
+    pub fn derivative_seeded(
+        &self,
+        state: &VehicleState,
+        delta: f64,
+        demand: AxleForceDemand,
+        seed: &mut StageSeed,
+    ) -> (StateVector, ChassisEval) {
         match state.phase {
             ContactPhase::FourWheel | ContactPhase::Tipping => {
                 let tip = (state.phase == ContactPhase::Tipping)
                     .then_some((state.tip_side, state.x[idx::THETA]));
-                let e = self
-                    .chassis
-                    .evaluate(&state.chassis(), state.x[idx::XI1], demand, tip);
-                (self.derivative_with_eval(state, delta, &e), e)
+                let e = self.chassis.evaluate_seeded(
+                    &state.chassis(),
+                    state.x[idx::XI1],
+                    demand,
+                    tip,
+                    &mut seed.chassis,
+                );
+                let course = state.x[idx::PSI] + state.x[idx::BETA];
+                let trig = match &mut seed.course {
+                    Some(t) => t.at(course),
+                    None => {
+                        let t = NearTrig::new(course);
+                        seed.course = Some(t);
+                        (t.sin, t.cos)
+                    }
+                };
+                (self.derivative_with_eval_trig(state, delta, &e, trig), e)
             }
             ContactPhase::RolledOver => {
                 let x = &state.x;
@@ -263,11 +315,24 @@ impl VehicleModel {
         delta: f64,
         e: &ChassisEval,
     ) -> StateVector {
+        let trig = (state.x[idx::PSI] + state.x[idx::BETA]).sin_cos();
+        self.derivative_with_eval_trig(state, delta, e, trig)
+    }
+
+    /// [`Self::derivative_with_eval`] with (sin, cos) of ψ + β given.
+    #[inline]
+    fn derivative_with_eval_trig(
+        &self,
+        state: &VehicleState,
+        delta: f64,
+        e: &ChassisEval,
+        course_trig: (f64, f64),
+    ) -> StateVector {
         debug_assert!(state.phase != ContactPhase::RolledOver);
         let x = &state.x;
         let q = state.chassis();
         let xi = state.actuator();
-        let mut d = Self::kinematics(state);
+        let mut d = Self::kinematics_trig(state, course_trig);
         d[idx::V] = e.v_dot;
         d[idx::BETA] = e.beta_dot;
         d[idx::R] = e.r_dot;
@@ -289,9 +354,14 @@ impl VehicleModel {
     #[inline]
     fn kinematics(state: &VehicleState) -> StateVector {
         let x = &state.x;
+        Self::kinematics_trig(state, (x[idx::PSI] + x[idx::BETA]).sin_cos())
+    }
+
+    /// [`Self::kinematics`] with (sin, cos) of the course angle ψ + β given.
+    #[inline]
+    fn kinematics_trig(state: &VehicleState, (spb, cpb): (f64, f64)) -> StateVector {
         let q = state.chassis();
         let mut d = StateVector::zeros();
-        let (spb, cpb) = (x[idx::PSI] + q.beta).sin_cos();
         d[idx::X] = q.v * cpb;
         d[idx::Y] = q.v * spb;
         d[idx::PSI] = q.r;
