@@ -546,24 +546,19 @@ pub fn design_u_bound(model: &VehicleModel, epsilon: f64) -> UBoundDesign {
 /// `designed_table_is_the_design` (tests/rac_continuous.rs) recomputes every
 /// entry. Regenerate with `rollsim design --controller rac-continuous`.
 pub const DESIGNED_U: [(Preset, ActuatorOrder, f64, f64); 4] = [
-    (
-        Preset::Truck,
-        ActuatorOrder::Second,
-        0.1,
-        6.9886529406434414,
-    ),
-    (Preset::Truck, ActuatorOrder::Third, 0.1, 5.687062390635379),
+    (Preset::Truck, ActuatorOrder::Second, 0.1, 6.20916320694012),
+    (Preset::Truck, ActuatorOrder::Third, 0.1, 5.687062390492167),
     (
         Preset::TruckHighCg,
         ActuatorOrder::Second,
         0.1,
-        2.2066714673906365,
+        2.198756977831121,
     ),
     (
         Preset::TruckHighCg,
         ActuatorOrder::Third,
         0.1,
-        19.939694286816284,
+        19.9396942868027,
     ),
 ];
 
