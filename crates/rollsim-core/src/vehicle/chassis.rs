@@ -76,9 +76,11 @@ pub struct ChassisEval {
     pub fz_axles: [f64; 2],
     /// Residual |R_out − R_in| of the load ↔ force fixed point when it stopped.
     pub fixed_point_residual: f64,
-    /// Where a next evaluation along the same trajectory may start from
-    /// (this one's angles and R offset, [`ChassisSeed`]).
-    pub(crate) seed: ChassisSeed,
+    /// R − R_kin of this evaluation (R_kin: R of a_y = v r, φ̈ = 0; `None`
+    /// in the tip phase): where a next evaluation along the same trajectory
+    /// starts its Newton iteration ([`ChassisSeed`]; the offset alone keeps
+    /// this struct small enough to be copied without a `memcpy` call).
+    pub(crate) r_offset: Option<f64>,
 }
 
 /// What successive chassis evaluations along one trajectory (the RK4 stages
@@ -92,9 +94,9 @@ pub struct ChassisEval {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ChassisSeed {
     /// β, ξ1, φ of the first evaluation with their sines and cosines.
-    trig: Option<[NearTrig; 3]>,
+    pub(crate) trig: Option<[NearTrig; 3]>,
     /// R − R_kin of the last four-wheel evaluation (R_kin: R of a_y = v r, φ̈ = 0).
-    r_offset: Option<f64>,
+    pub(crate) r_offset: Option<f64>,
 }
 
 /// Lateral and vertical acceleration of the load m2 relative to the chassis
@@ -610,7 +612,7 @@ impl Chassis {
             fx_total,
             fz_axles: fz,
             fixed_point_residual: residual,
-            seed: *seed,
+            r_offset: seed.r_offset,
         }
     }
 }

@@ -102,11 +102,14 @@ pub struct StageSeed {
 }
 
 impl StageSeed {
-    /// The seed a chassis evaluation `e` left (its [`ChassisSeed`]; the
-    /// course angle's sine and cosine are taken afresh).
+    /// The seed a chassis evaluation `e` leaves for the next stage: its R
+    /// offset (the sines and cosines are taken afresh).
     pub fn after(e: &ChassisEval) -> Self {
         Self {
-            chassis: e.seed,
+            chassis: ChassisSeed {
+                trig: None,
+                r_offset: e.r_offset,
+            },
             course: None,
         }
     }
