@@ -411,6 +411,43 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_non_finite_estimate_is_a_divergence_naming_its_field() {
+        use crate::estimate::{LoadEstimate, StateEstimate};
+        use crate::vehicle::{ChassisState, Preset};
+        let params = Preset::Truck.params();
+        let mut e = StateEstimate {
+            t: 1.0,
+            chassis: ChassisState {
+                v: 20.0,
+                beta: 0.0,
+                r: 0.0,
+                phi: 0.01,
+                phi_dot: 0.0,
+            },
+            load: LoadEstimate {
+                m2: params.m2,
+                h: params.h,
+                sigma_m2: 10.0,
+                sigma_h: 0.01,
+                consistent: true,
+            },
+        };
+        assert!(check_estimate(&e, 500, 1.0, 2e-3, &params).is_none());
+        e.chassis.phi = f64::NAN;
+        let d = check_estimate(&e, 500, 1.0, 2e-3, &params).expect("diverged");
+        assert_eq!(d.quantity, "estimate.phi");
+        assert!(
+            d.message.contains("the estimator diverged at step 500"),
+            "{}",
+            d.message
+        );
+        e.chassis.phi = 0.0;
+        e.load.sigma_h = f64::INFINITY;
+        let d = check_estimate(&e, 500, 1.0, 2e-3, &params).expect("diverged");
+        assert_eq!(d.quantity, "estimate.sigma_h");
+    }
+
+    #[test]
     fn rk4_region_matches_the_known_limits() {
         assert!(rk4_amplification(-2.78, 0.0) <= 1.0);
         assert!(rk4_amplification(-2.79, 0.0) > 1.0);
