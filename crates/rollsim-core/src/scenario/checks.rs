@@ -1333,6 +1333,7 @@ mod tests {
                 "estimator.load_drift: must be in [0, 1] 1/√s",
                 "estimator.nis_gate: must be in (0, 1e6]",
                 "estimator.load_excitation: must be in [0, 100] m/s²",
+                "estimator.fade_rate: must be in [0, 100] 1/s",
                 "brakes.delay_s: must be in [0, 2] s",
                 "brakes.time_constant_s: must be in [0, 5] s",
                 "fmvss136.radius_ft: must be in [30, 3000] ft",
