@@ -272,37 +272,41 @@ fn roll_free_decay_matches_linearised_roll_equation() {
     }
 }
 
+/// The grid of chassis states and road-wheel angles of the fixed-point
+/// tests: v 10…30 m/s, β ±0.03 rad, r ±0.15 rad/s, φ ±0.09 rad with roll
+/// rate `phi_dot` in the direction of φ, ξ1 ±0.08 rad.
+fn state_grid(phi_dot: f64) -> impl Iterator<Item = (ChassisState, f64)> {
+    (0..6).flat_map(move |iv| {
+        (-3..=3).flat_map(move |ib| {
+            (-3..=3).flat_map(move |ir| {
+                (-3..=3).flat_map(move |iphi| {
+                    (-4..=4).map(move |ixi| {
+                        let q = ChassisState {
+                            v: 10.0 + 4.0 * iv as f64,
+                            beta: 0.01 * ib as f64,
+                            r: 0.05 * ir as f64,
+                            phi: 0.03 * iphi as f64,
+                            phi_dot: phi_dot * (iphi as f64).signum(),
+                        };
+                        (q, 0.02 * ixi as f64)
+                    })
+                })
+            })
+        })
+    })
+}
+
 /// The load ↔ tyre-force fixed point converges over a wide range of states.
 #[test]
 fn load_fixed_point_converges() {
     let model = VehicleModel::new(Preset::TruckHighCg.params()).unwrap();
     let mut worst: f64 = 0.0;
     let mut count = 0;
-    for iv in 0..6 {
-        for ib in -3..=3 {
-            for ir in -3..=3 {
-                for iphi in -3..=3 {
-                    for ixi in -4..=4 {
-                        let q = ChassisState {
-                            v: 10.0 + 4.0 * iv as f64,
-                            beta: 0.01 * ib as f64,
-                            r: 0.05 * ir as f64,
-                            phi: 0.03 * iphi as f64,
-                            phi_dot: 0.0,
-                        };
-                        let e = model.chassis().evaluate(
-                            &q,
-                            0.02 * ixi as f64,
-                            Default::default(),
-                            None,
-                        );
-                        if e.rollover_coefficient.abs() < 0.999 {
-                            worst = worst.max(e.fixed_point_residual);
-                            count += 1;
-                        }
-                    }
-                }
-            }
+    for (q, xi1) in state_grid(0.0) {
+        let e = model.chassis().evaluate(&q, xi1, Default::default(), None);
+        if e.rollover_coefficient.abs() < 0.999 {
+            worst = worst.max(e.fixed_point_residual);
+            count += 1;
         }
     }
     assert!(count > 1000);
@@ -323,65 +327,47 @@ fn seeded_evaluations_are_the_fixed_point() {
     let chassis = model.chassis();
     let (mut worst_r, mut worst_a, mut worst_f) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0;
-    for iv in 0..6 {
-        for ib in -3..=3 {
-            for ir in -3..=3 {
-                for iphi in -3..=3 {
-                    for ixi in -4..=4 {
-                        for &(phi_dot, brake) in &[(0.0, 0.0), (0.2, -8e3)] {
-                            let demand = AxleForceDemand {
-                                front: brake,
-                                rear: brake,
-                            };
-                            let q0 = ChassisState {
-                                v: 10.0 + 4.0 * iv as f64,
-                                beta: 0.01 * ib as f64,
-                                r: 0.05 * ir as f64,
-                                phi: 0.03 * iphi as f64,
-                                phi_dot: phi_dot * (iphi as f64).signum(),
-                            };
-                            let xi0 = 0.02 * ixi as f64;
-                            let mut seed = ChassisSeed::default();
-                            for k in 0..6 {
-                                // The stage-to-stage moves of a 10 ms step.
-                                let t = k as f64 * 5e-3;
-                                let q = ChassisState {
-                                    beta: q0.beta + 0.02 * t,
-                                    r: q0.r + 0.3 * t,
-                                    phi: q0.phi + 0.2 * t,
-                                    phi_dot: q0.phi_dot + 2.0 * t,
-                                    ..q0
-                                };
-                                let xi1 = xi0 + 0.5 * t;
-                                let fresh = chassis.evaluate(&q, xi1, demand, None);
-                                if k == 0 {
-                                    let mut first = ChassisSeed::default();
-                                    assert_eq!(
-                                        chassis.evaluate_seeded(&q, xi1, demand, None, &mut first),
-                                        fresh
-                                    );
-                                }
-                                let e = chassis.evaluate_seeded(&q, xi1, demand, None, &mut seed);
-                                if fresh.rollover_coefficient.abs() >= 0.999 {
-                                    continue;
-                                }
-                                let a_scale = fresh.a_y.abs().max(1.0);
-                                let f_scale = fresh.fz_axles[0] + fresh.fz_axles[1];
-                                worst_r = worst_r.max(
-                                    (e.rollover_coefficient - fresh.rollover_coefficient).abs(),
-                                );
-                                worst_a = worst_a
-                                    .max((e.a_y - fresh.a_y).abs() / a_scale)
-                                    .max((e.phi_ddot - fresh.phi_ddot).abs() / a_scale);
-                                worst_f = worst_f
-                                    .max((e.fy_front - fresh.fy_front).abs() / f_scale)
-                                    .max((e.fy_rear - fresh.fy_rear).abs() / f_scale)
-                                    .max((e.fx_total - fresh.fx_total).abs() / f_scale);
-                                count += 1;
-                            }
-                        }
-                    }
+    for &(phi_dot, brake) in &[(0.0, 0.0), (0.2, -8e3)] {
+        let demand = AxleForceDemand {
+            front: brake,
+            rear: brake,
+        };
+        for (q0, xi0) in state_grid(phi_dot) {
+            let mut seed = ChassisSeed::default();
+            for k in 0..6 {
+                // The stage-to-stage moves of a 10 ms step.
+                let t = k as f64 * 5e-3;
+                let q = ChassisState {
+                    beta: q0.beta + 0.02 * t,
+                    r: q0.r + 0.3 * t,
+                    phi: q0.phi + 0.2 * t,
+                    phi_dot: q0.phi_dot + 2.0 * t,
+                    ..q0
+                };
+                let xi1 = xi0 + 0.5 * t;
+                let fresh = chassis.evaluate(&q, xi1, demand, None);
+                if k == 0 {
+                    let mut first = ChassisSeed::default();
+                    assert_eq!(
+                        chassis.evaluate_seeded(&q, xi1, demand, None, &mut first),
+                        fresh
+                    );
                 }
+                let e = chassis.evaluate_seeded(&q, xi1, demand, None, &mut seed);
+                if fresh.rollover_coefficient.abs() >= 0.999 {
+                    continue;
+                }
+                let a_scale = fresh.a_y.abs().max(1.0);
+                let f_scale = fresh.fz_axles[0] + fresh.fz_axles[1];
+                worst_r = worst_r.max((e.rollover_coefficient - fresh.rollover_coefficient).abs());
+                worst_a = worst_a
+                    .max((e.a_y - fresh.a_y).abs() / a_scale)
+                    .max((e.phi_ddot - fresh.phi_ddot).abs() / a_scale);
+                worst_f = worst_f
+                    .max((e.fy_front - fresh.fy_front).abs() / f_scale)
+                    .max((e.fy_rear - fresh.fy_rear).abs() / f_scale)
+                    .max((e.fx_total - fresh.fx_total).abs() / f_scale);
+                count += 1;
             }
         }
     }
