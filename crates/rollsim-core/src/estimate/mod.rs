@@ -191,34 +191,56 @@ impl LoadPrior {
     }
 }
 
-/// The filter's settings (SI).
-#[derive(Clone, Debug, PartialEq)]
-pub struct EkfConfig {
-    /// The load prior.
-    pub prior: LoadPrior,
-    /// Process noise on v̇ \[m/s/√s] (the held demand, the resistance).
-    pub speed_noise: f64,
-    /// Process noise on β̇ \[rad/√s] (the held road-wheel angle, tyre model).
-    pub beta_noise: f64,
-    /// Process noise on ṙ \[rad/s/√s].
-    pub yaw_noise: f64,
-    /// Process noise on φ̇ \[rad/√s].
-    pub roll_noise: f64,
-    /// Process noise on φ̈ \[rad/s/√s].
-    pub roll_rate_noise: f64,
-    /// Relative random walk of m2 and h \[1/√s] (a load that may shift).
-    pub load_drift: f64,
-    /// NIS average (5 degrees of freedom) above which the load's covariance
-    /// fades back toward the prior.
-    pub nis_gate: f64,
-    /// Lateral acceleration the accelerometer must read (less its
-    /// estimated offset) for the load to be updated \[m/s²].
-    pub load_excitation: f64,
-    /// Fading memory of the chassis states \[1/s] while the NIS average is
-    /// above the gate: at every update P ← D P D on [`FADED_STATES`], D =
-    /// √(1 + fade_rate·Δt·(NIS_avg/gate − 1)) (0: off).
-    pub fade_rate: f64,
+/// The one declaration of the filter's scalar settings: calls `$callback!`
+/// with each (its doc comment, then its name as in `[estimator]`, all `f64`
+/// in SI units), in order. [`EkfConfig`]'s fields after the prior and the
+/// scenario format's `[estimator]` keys (`scenario::EstimatorSection`) are
+/// both generated from it; the defaults are [`EkfConfig::default`]'s.
+macro_rules! ekf_setting_list {
+    ($callback:ident) => {
+        $callback! {
+            /// Process noise on v̇ \[m/s/√s] (the held demand, the resistance).
+            speed_noise,
+            /// Process noise on β̇ \[rad/√s] (the held road-wheel angle, tyre model).
+            beta_noise,
+            /// Process noise on ṙ \[rad/s/√s].
+            yaw_noise,
+            /// Process noise on φ̇ \[rad/√s].
+            roll_noise,
+            /// Process noise on φ̈ \[rad/s/√s].
+            roll_rate_noise,
+            /// Relative random walk of m2 and h \[1/√s] (a load that may shift).
+            load_drift,
+            /// NIS average (5 degrees of freedom) above which the load's covariance
+            /// fades back toward the prior (and, with `fade_rate`, the chassis
+            /// states' covariance fades).
+            nis_gate,
+            /// Lateral acceleration the accelerometer must read (less its
+            /// estimated offset) for the load to be updated \[m/s²]: straight
+            /// ahead m2 and h are not observable.
+            load_excitation,
+            /// Fading memory of the chassis states and offsets \[1/s] while the
+            /// NIS average is above the gate: at every update P ← D P D on
+            /// [`crate::estimate::FADED_STATES`], D = √(1 + fade_rate·Δt·(NIS_avg/gate − 1))
+            /// (0: off, the default; docs/estimation.md).
+            fade_rate,
+        }
+    };
 }
+pub(crate) use ekf_setting_list;
+
+macro_rules! define_ekf_config {
+    ($($(#[doc = $doc:expr])* $f:ident,)*) => {
+        /// The filter's settings (SI).
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct EkfConfig {
+            /// The load prior.
+            pub prior: LoadPrior,
+            $($(#[doc = $doc])* pub $f: f64,)*
+        }
+    };
+}
+ekf_setting_list!(define_ekf_config);
 
 impl Default for EkfConfig {
     fn default() -> Self {

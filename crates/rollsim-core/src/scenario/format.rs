@@ -100,100 +100,70 @@ pub struct ScenarioFile {
     pub estimator: EstimatorSection,
 }
 
-/// `[estimator]`: what the controllers read (`crate::estimate`,
-/// docs/estimation.md). `kind = "oracle"` (the default) gives them the
-/// plant's true state and no load estimate; `"ekf"` the extended Kalman
-/// filter of the chassis state, the inertial sensors' offsets and the load
-/// on the `[sensors] kind = "imu"` measurements (required), recorded as
-/// `estimator.csv`. The load prior is the ±2σ interval of m2 and h as shares
-/// of `[vehicle]`'s; the process noises are SI densities. Defaults:
-/// docs/scenario-format.md.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EstimatorSection {
-    /// `oracle` (default) or `ekf`.
-    pub kind: EstimatorKind,
-    /// Prior: m2 from this share of `[vehicle]`'s m2 (default 0.4, −60 %).
-    pub m2_min: f64,
-    /// Prior: m2 up to this share (default 1.4, +40 %).
-    pub m2_max: f64,
-    /// Prior: h from this share of `[vehicle]`'s h (default 0.7, −30 %).
-    pub h_min: f64,
-    /// Prior: h up to this share (default 1.4, +40 %).
-    pub h_max: f64,
-    /// Process noise on v̇ \[m/s/√s] (default 0.01).
-    pub speed_noise: f64,
-    /// Process noise on β̇ \[rad/√s] (default 0.0001).
-    pub beta_noise: f64,
-    /// Process noise on ṙ \[rad/s/√s] (default 0.0003).
-    pub yaw_noise: f64,
-    /// Process noise on φ̇ \[rad/√s] (default 0.00003).
-    pub roll_noise: f64,
-    /// Process noise on φ̈ \[rad/s/√s] (default 0.0003).
-    pub roll_rate_noise: f64,
-    /// Relative random walk of m2 and h \[1/√s] (default 0.001).
-    pub load_drift: f64,
-    /// NIS average (5 degrees of freedom) above which the load's covariance
-    /// fades back toward the prior (default 15).
-    pub nis_gate: f64,
-    /// Lateral acceleration \[m/s²] the accelerometer must read (less its
-    /// estimated offset) for the load to be updated (default 0.5): straight
-    /// ahead m2 and h are not observable.
-    pub load_excitation: f64,
-    /// Fading memory of the chassis states \[1/s] while the NIS average is
-    /// above `nis_gate` (default 0: off; docs/estimation.md).
-    pub fade_rate: f64,
-}
-
-impl Default for EstimatorSection {
-    fn default() -> Self {
-        let c = EkfConfig::default();
-        Self {
-            kind: EstimatorKind::Oracle,
-            m2_min: c.prior.m2_min,
-            m2_max: c.prior.m2_max,
-            h_min: c.prior.h_min,
-            h_max: c.prior.h_max,
-            speed_noise: c.speed_noise,
-            beta_noise: c.beta_noise,
-            yaw_noise: c.yaw_noise,
-            roll_noise: c.roll_noise,
-            roll_rate_noise: c.roll_rate_noise,
-            load_drift: c.load_drift,
-            nis_gate: c.nis_gate,
-            load_excitation: c.load_excitation,
-            fade_rate: c.fade_rate,
+/// Generates [`EstimatorSection`] from [`crate::estimate::ekf_setting_list`].
+macro_rules! estimator_section {
+    ($($(#[doc = $doc:expr])* $f:ident,)*) => {
+        /// `[estimator]`: what the controllers read (`crate::estimate`,
+        /// docs/estimation.md). `kind = "oracle"` (the default) gives them the
+        /// plant's true state and no load estimate; `"ekf"` the extended Kalman
+        /// filter of the chassis state, the inertial sensors' offsets and the load
+        /// on the `[sensors] kind = "imu"` measurements (required), recorded as
+        /// `estimator.csv`. The load prior is the ±2σ interval of m2 and h as shares
+        /// of `[vehicle]`'s; the process noises are SI densities. Defaults:
+        /// `EkfConfig::default`, listed in docs/scenario-format.md.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct EstimatorSection {
+            /// `oracle` (default) or `ekf`.
+            pub kind: EstimatorKind,
+            /// Prior: m2 from this share of `[vehicle]`'s m2 (default 0.4, −60 %).
+            pub m2_min: f64,
+            /// Prior: m2 up to this share (default 1.4, +40 %).
+            pub m2_max: f64,
+            /// Prior: h from this share of `[vehicle]`'s h (default 0.7, −30 %).
+            pub h_min: f64,
+            /// Prior: h up to this share (default 1.4, +40 %).
+            pub h_max: f64,
+            $($(#[doc = $doc])* pub $f: f64,)*
         }
-    }
-}
 
-impl EstimatorSection {
-    /// The section is the default one (not written back).
-    pub fn is_default(&self) -> bool {
-        *self == Self::default()
-    }
-
-    /// The filter's settings.
-    pub fn config(&self) -> EkfConfig {
-        EkfConfig {
-            prior: LoadPrior {
-                m2_min: self.m2_min,
-                m2_max: self.m2_max,
-                h_min: self.h_min,
-                h_max: self.h_max,
-            },
-            speed_noise: self.speed_noise,
-            beta_noise: self.beta_noise,
-            yaw_noise: self.yaw_noise,
-            roll_noise: self.roll_noise,
-            roll_rate_noise: self.roll_rate_noise,
-            load_drift: self.load_drift,
-            nis_gate: self.nis_gate,
-            load_excitation: self.load_excitation,
-            fade_rate: self.fade_rate,
+        impl Default for EstimatorSection {
+            fn default() -> Self {
+                let c = EkfConfig::default();
+                Self {
+                    kind: EstimatorKind::Oracle,
+                    m2_min: c.prior.m2_min,
+                    m2_max: c.prior.m2_max,
+                    h_min: c.prior.h_min,
+                    h_max: c.prior.h_max,
+                    $($f: c.$f,)*
+                }
+            }
         }
-    }
+
+        impl EstimatorSection {
+            /// The section is the default one (not written back).
+            pub fn is_default(&self) -> bool {
+                *self == Self::default()
+            }
+
+            /// The filter's settings.
+            pub fn config(&self) -> EkfConfig {
+                EkfConfig {
+                    prior: LoadPrior {
+                        m2_min: self.m2_min,
+                        m2_max: self.m2_max,
+                        h_min: self.h_min,
+                        h_max: self.h_max,
+                    },
+                    $($f: self.$f,)*
+                }
+            }
+        }
+    };
 }
+
+crate::estimate::ekf_setting_list!(estimator_section);
 
 /// `[brakes]`: the service brake system between the brake demands (pedal,
 /// cruise control, a braking controller) and the brake force in the tyres
