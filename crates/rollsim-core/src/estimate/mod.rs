@@ -49,7 +49,10 @@
 //! Update in Joseph form; NIS νᵀS⁻¹ν of each update, its exponential
 //! average over [`NIS_WINDOW`]; while the average is above the gate
 //! (`EkfConfig::nis_gate`) the load's covariance fades back toward the
-//! prior (the box of rac-backup grows back, the load is learnt again).
+//! prior (the box of rac-backup grows back, the load is learnt again) and,
+//! with `EkfConfig::fade_rate` > 0, the other states' covariance fades
+//! (fading memory). The load is kept within the prior's ±3σ
+//! ([`LOAD_BOUND_SIGMAS`]).
 
 mod csv;
 
@@ -68,8 +71,9 @@ use crate::vehicle::{
 
 /// The load estimate is kept within this many σ of the prior's mean
 /// (projected onto it after every prediction and update: the admissible
-/// loads; the default prior's ±3σ are m2 0.15…1.65 and h 0.525…1.575 of
-/// `[vehicle]`, around every payload the four `[load]` presets span).
+/// loads; with the default prior m2 0.2…1.65 (the ±3σ's 0.15 raised to the
+/// payload rule's 0.2) and h 0.525…1.575 of `[vehicle]`, around every
+/// payload the four `[load]` presets span).
 pub const LOAD_BOUND_SIGMAS: f64 = 3.0;
 /// The states whose covariance fades while the NIS average is above the
 /// gate (`EkfConfig::fade_rate`): the chassis states v, β, r, φ, φ̇ and the
