@@ -534,11 +534,7 @@ impl Ekf {
             (sidx::M2, sigma_m2 * sigma_m2),
             (sidx::H, sigma_h * sigma_h),
         ] {
-            for j in 0..N_EST {
-                self.p[(i, j)] = 0.0;
-                self.p[(j, i)] = 0.0;
-            }
-            self.p[(i, i)] = var.max(0.0);
+            self.reset_covariance(i, var.max(0.0));
         }
         self
     }
@@ -555,13 +551,27 @@ impl Ekf {
             .zip(sigmas)
         {
             self.x[i] = b;
-            for j in 0..N_EST {
-                self.p[(i, j)] = 0.0;
-                self.p[(j, i)] = 0.0;
-            }
-            self.p[(i, i)] = sd * sd;
+            self.reset_covariance(i, sd * sd);
         }
         self
+    }
+
+    /// State `i` uncorrelated with every other, with variance `var`.
+    fn reset_covariance(&mut self, i: usize, var: f64) {
+        for j in 0..N_EST {
+            self.p[(i, j)] = 0.0;
+            self.p[(j, i)] = 0.0;
+        }
+        self.p[(i, i)] = var;
+    }
+
+    /// P ← D P D with D the identity but `f` at state `i`: σ_i scaled by
+    /// `f`, its correlations kept (the load's fade and the fading memory).
+    fn scale_state(&mut self, i: usize, f: f64) {
+        for j in 0..N_EST {
+            self.p[(i, j)] *= f;
+            self.p[(j, i)] *= f;
+        }
     }
 
     fn chassis_of(x: &EstVector) -> ChassisState {
@@ -772,11 +782,7 @@ impl Ekf {
             for (k, i) in [sidx::M2, sidx::H].into_iter().enumerate() {
                 let v = self.p[(i, i)];
                 if v < self.load_var0[k] {
-                    let f = (grow.min(self.load_var0[k] / v)).sqrt();
-                    for j in 0..N_EST {
-                        self.p[(i, j)] *= f;
-                        self.p[(j, i)] *= f;
-                    }
+                    self.scale_state(i, (grow.min(self.load_var0[k] / v)).sqrt());
                 }
             }
         }
@@ -786,10 +792,7 @@ impl Ekf {
             let excess = self.nis_avg / self.config.nis_gate - 1.0;
             let f = (1.0 + self.config.fade_rate * period * excess).sqrt();
             for i in FADED_STATES {
-                for j in 0..N_EST {
-                    self.p[(i, j)] *= f;
-                    self.p[(j, i)] *= f;
-                }
+                self.scale_state(i, f);
             }
         }
         let ch = self.chassis_for(&self.x);
